@@ -1,0 +1,1 @@
+# target_sources(landkit PRIVATE <command>.cc) — one line per subcommand

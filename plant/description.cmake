@@ -1,0 +1,1 @@
+target_sources(landkit_plant PRIVATE robot_loader.cc)

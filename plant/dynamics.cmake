@@ -1,0 +1,1 @@
+target_sources(landkit_plant PRIVATE multibody.cc srbm_params.cc)

@@ -1,0 +1,7 @@
+# landkit_solvers: landing NLP, Ipopt adapter, QP, WBC, controller. Depends on plant + common.
+# Ipopt is PRIVATE: its headers appear only in ipopt_solver.cc.
+add_library(landkit_solvers STATIC)
+target_link_libraries(landkit_solvers PUBLIC landkit_plant landkit_common PRIVATE PkgConfig::IPOPT)
+include(nlp.cmake)    # landing NLP description, initial guess, solution checker
+include(ipopt.cmake)  # Ipopt adapter
+include(qp.cmake)     # dense QP solver

@@ -1,0 +1,1 @@
+target_sources(landkit_solvers PRIVATE qp_solver.cc)

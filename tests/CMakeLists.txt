@@ -1,0 +1,20 @@
+# GoogleTest suites mirroring the tree. One executable per area, labelled unit / integration / slow.
+include(GoogleTest)
+
+# landkit_add_test(<name> SOURCES ... LIBS ... LABELS ...)
+function(landkit_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE LANDKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(NOT T_LABELS)
+    set(T_LABELS unit)
+  endif()
+  gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(toolkit/common)
+add_subdirectory(plant)
+add_subdirectory(solvers)
+add_subdirectory(analyses)

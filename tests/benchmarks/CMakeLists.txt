@@ -1,0 +1,1 @@
+# Google Benchmark programs (speed is measured here, not in tests)

@@ -1,0 +1,2 @@
+include(description.cmake)
+include(dynamics.cmake)

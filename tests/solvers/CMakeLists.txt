@@ -1,0 +1,3 @@
+include(nlp.cmake)
+include(ipopt.cmake)
+include(qp.cmake)

@@ -1,0 +1,1 @@
+#include "toolkit/common/error.h"

@@ -1,0 +1,1 @@
+#include "toolkit/report/gnuplot.h"
