@@ -95,6 +95,12 @@ struct RobotModel {
   ContactGeometry contact;
   LegGeometry legs;
   double gravity = 9.81;  // m/s^2, magnitude along -z of the world frame
+  // Nominal joint angles (leg-major): the pose at which the SRBM composite inertia is taken.
+  Eigen::Matrix<double, kNumJoints, 1> nominal_q = Eigen::Matrix<double, kNumJoints, 1>::Zero();
+  // Hip locations the SRBM/NLP uses for its kinematic box, in B (author: (+-0.19, +-0.1, 0)).
+  std::array<Eigen::Vector3d, kNumLegs> srbm_hip_in_body;
+  // Joint limits the landing optimizer uses (tighter than the URDF's), per joint type.
+  std::array<double, kJointsPerLeg> nlp_q_min{}, nlp_q_max{};
 
   // Rotor masses are lumped into the link that carries the motor in the URDF; their spin
   // inertia enters only through the reflected inertia on the joint diagonal (see multibody.h).
