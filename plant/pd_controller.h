@@ -1,0 +1,53 @@
+// Baseline controllers implementing plant::Controller, for tests and as the baseline every
+// landing is compared with (DESIGN.md §6: "a plain joint-PD landing").
+//
+// - ZeroTorqueController: limp robot, zero command; status kOk.
+// - PdHoldController: joint PD holding fixed target angles (a landing crouch), zero feedforward.
+//   The PD is evaluated by the motor board at the physics rate (controller_interface.h).
+#pragma once
+
+#include <array>
+#include <string_view>
+
+#include "plant/controller_interface.h"
+#include "plant/robot_model.h"
+
+namespace landkit::plant {
+
+class ZeroTorqueController final : public Controller {
+ public:
+  void Reset(const ControllerInput&) override {}
+  ControllerOutput Tick(const ControllerInput& in) noexcept override;
+  std::string_view Name() const noexcept override { return "zero_torque"; }
+};
+
+struct PdHoldOptions {
+  // Target angles per joint type (ab/ad, hip, knee), applied to all four legs. Default: the
+  // crouch the landing NLP's initial guess uses (DESIGN.md §4).
+  std::array<double, kJointsPerLeg> q_target{0.0, -0.8, 1.6};
+  // Gains per joint type. Defaults: the MIT "recovery stand" stiffness (Kp 80, DESIGN.md §5)
+  // with more damping than its Kd 1, so a 0.5 m drop lands without bouncing; see
+  // tests/toolkit/sim for the drops these gains were checked on.
+  std::array<double, kJointsPerLeg> kp{80.0, 80.0, 80.0};  // N m / rad
+  std::array<double, kJointsPerLeg> kd{2.0, 2.0, 2.0};     // N m s / rad
+  // Throws common::ConfigError naming the field if a value is non-finite or a gain negative.
+  void Validate() const;
+};
+
+class PdHoldController final : public Controller {
+ public:
+  explicit PdHoldController(const PdHoldOptions& options = PdHoldOptions{});
+  // Holds arbitrary per-joint targets with per-joint gains (gains must be >= 0 and finite).
+  PdHoldController(const JointVector& q_target, const JointVector& kp, const JointVector& kd);
+
+  void Reset(const ControllerInput&) override {}
+  ControllerOutput Tick(const ControllerInput& in) noexcept override;
+  std::string_view Name() const noexcept override { return "pd_hold"; }
+
+  const JointCommand& Command() const { return command_; }
+
+ private:
+  JointCommand command_;
+};
+
+}  // namespace landkit::plant
