@@ -2,9 +2,12 @@
 // Eigen::AutoDiffScalar, ceres::Jet). Header-only; no allocation.
 //
 // Chain for leg l with joint angles q = (ab/ad, hip, knee):
-//   p_B_foot = a + Rx(q0) * (h + Ry(q1) * (k + Ry(q2) * f))
+//   p_B_foot = a + Rx(q0) * (h + Ry(-q1) * (k + Ry(-q2) * f))
 // with a = abad_in_body, h = hip_in_abad, k = knee_in_hip, f = foot_in_knee (LegGeometry).
-// Sign convention: see robot_model.h (hip < 0 swings the thigh forward, knee > 0 folds back).
+// The hip and knee turn about -y of their (unrotated) frames, which reproduces the MIT
+// Cheetah-Software convention (its hip frame is rotated by pi about z and turns about +y):
+// hip < 0 swings the thigh backward, knee > 0 swings the shank forward, so the knee points
+// backward as on the real robot. The loader checks the URDF axes match (robot_model.h).
 #pragma once
 
 #include <cmath>
@@ -19,7 +22,7 @@ Vec3<T> KneePositionInBody(const LegGeometry& g, int leg, const Vec3<T>& q) {
   const Vec3<T> k = g.knee_in_hip[leg].template cast<T>();
   const Vec3<T> h = g.hip_in_abad[leg].template cast<T>();
   const Vec3<T> a = g.abad_in_body[leg].template cast<T>();
-  return a + RotX(q(0)) * (h + RotY(q(1)) * k);
+  return a + RotX(q(0)) * (h + RotY(T(-q(1))) * k);
 }
 
 template <typename T>
@@ -28,7 +31,7 @@ Vec3<T> FootPositionInBody(const LegGeometry& g, int leg, const Vec3<T>& q) {
   const Vec3<T> k = g.knee_in_hip[leg].template cast<T>();
   const Vec3<T> h = g.hip_in_abad[leg].template cast<T>();
   const Vec3<T> a = g.abad_in_body[leg].template cast<T>();
-  return a + RotX(q(0)) * (h + RotY(q(1)) * (k + RotY(q(2)) * f));
+  return a + RotX(q(0)) * (h + RotY(T(-q(1))) * (k + RotY(T(-q(2))) * f));
 }
 
 // d p_B_foot / d q (3x3), analytic.
@@ -37,8 +40,8 @@ Mat3<T> FootJacobianInBody(const LegGeometry& g, int leg, const Vec3<T>& q) {
   const Vec3<T> f = g.foot_in_knee[leg].template cast<T>();
   const Vec3<T> k = g.knee_in_hip[leg].template cast<T>();
   const Vec3<T> h = g.hip_in_abad[leg].template cast<T>();
-  const Mat3<T> rx = RotX(q(0)), ry1 = RotY(q(1)), ry2 = RotY(q(2));
-  const Vec3<T> ex(T(1), T(0), T(0)), ey(T(0), T(1), T(0));
+  const Mat3<T> rx = RotX(q(0)), ry1 = RotY(T(-q(1))), ry2 = RotY(T(-q(2)));
+  const Vec3<T> ex(T(1), T(0), T(0)), ey(T(0), T(-1), T(0));  // ey: the hip/knee axis, -y
   const Vec3<T> shank = ry2 * f;              // knee -> foot, in the thigh frame
   const Vec3<T> thigh = ry1 * (k + shank);    // hip -> foot, in the ab/ad frame
   Mat3<T> j;
@@ -60,6 +63,7 @@ struct IkResult {
 // hip offset along y, thigh and shank along -z of their frames (x components zero), which the
 // loader checks. Out-of-reach targets return kOutOfReach and the angles of the nearest
 // reachable point along the same direction. Joint limits are not checked here.
+// Branch: q2 in [0, pi], i.e. the knee behind the hip-foot line.
 inline IkResult FootInverseKinematics(const LegGeometry& g, int leg,
                                       const Eigen::Vector3d& p_B_foot) {
   IkResult out;
@@ -76,7 +80,7 @@ inline IkResult FootInverseKinematics(const LegGeometry& g, int leg,
   const double zr = -std::sqrt(yz2);
   out.q(0) = std::atan2(r.z(), r.y()) - std::atan2(zr, d);
   out.q(0) = std::remainder(out.q(0), 2.0 * M_PI);
-  // Sagittal two-link problem: (x, zr) = -l1 (sin q1, cos q1) - l2 (sin(q1+q2), cos(q1+q2)).
+  // Sagittal two-link problem: (x, zr) = (l1 sin q1 + l2 sin(q1+q2), -l1 cos q1 - l2 cos(q1+q2)).
   const double x = r.x();
   double len = std::hypot(x, zr);
   const double len_max = l1 + l2, len_min = std::abs(l1 - l2);
@@ -95,7 +99,7 @@ inline IkResult FootInverseKinematics(const LegGeometry& g, int leg,
   }
   const double c2 = std::clamp((len * len - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), -1.0, 1.0);
   out.q(2) = std::acos(c2);
-  out.q(1) = std::atan2(-cx, -cz) - std::atan2(l2 * std::sin(out.q(2)), l1 + l2 * c2);
+  out.q(1) = std::atan2(cx, -cz) - std::atan2(l2 * std::sin(out.q(2)), l1 + l2 * c2);
   return out;
 }
 

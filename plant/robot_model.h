@@ -6,9 +6,11 @@
 // - Leg order FR, FL, HR, HL (index 0..3); side sign -1, +1, -1, +1 (y of right legs mirrored).
 // - Joint index j = 3 * leg + {0: ab/ad, 1: hip, 2: knee}.
 // - Body frame B: origin at the trunk COM, x forward, y left, z up.
-// - Joint axes: ab/ad about +x, hip about +y, knee about +y of their frames. With q = 0 the leg
-//   hangs straight down; hip < 0 swings the thigh forward, knee > 0 folds the shank back
-//   (the MIT convention: home pose (0, -1.45, 2.65), crouch (0, -0.8, 1.6)).
+// - Joint axes: ab/ad about +x, hip about -y, knee about -y of their frames (all link frames
+//   parallel to B at q = 0). With q = 0 the leg hangs straight down; hip < 0 swings the thigh
+//   backward, knee > 0 swings the shank forward, so the knee points backward (the MIT
+//   Cheetah-Software convention, whose hip frame is rotated by pi about z and turns about +y:
+//   home pose (0, -1.45, 2.65) lies folded, crouch (0, -0.8, 1.6) has the foot under the hip).
 #pragma once
 
 #include <array>
