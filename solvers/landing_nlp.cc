@@ -1,1 +1,1080 @@
-// placeholder: filled by its owner
+// The landing NLP: options, YAML loading, structure building and the element-wise evaluation of
+// values and exact derivatives (see landing_nlp.h for the formulation).
+#include "solvers/landing_nlp.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <set>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "plant/leg_kinematics.h"
+#include "plant/rotation.h"
+#include "solvers/element_ad.h"
+#include "solvers/initial_guess.h"
+#include "toolkit/common/error.h"
+
+namespace landkit::solvers {
+
+namespace {
+
+constexpr double kInf = 1e20;
+using common::ConfigError;
+
+bool Finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
+
+// ---------------------------------------------------------------------------------------------
+// Strict YAML map reader: every requested key must exist; Finish() rejects keys never read.
+class StrictMap {
+ public:
+  StrictMap(const YAML::Node& node, std::string file) : node_(node), file_(std::move(file)) {
+    if (!node_.IsMap()) throw ConfigError(file_, "<root>", "expected a YAML map");
+  }
+  YAML::Node Get(const std::string& key) {
+    const YAML::Node n = node_[key];
+    if (!n) throw ConfigError(file_, key, "missing key");
+    read_.insert(key);
+    return n;
+  }
+  double Double(const std::string& key) {
+    const YAML::Node n = Get(key);
+    try {
+      const double v = n.as<double>();
+      if (!std::isfinite(v)) throw ConfigError(file_, key, "must be finite");
+      return v;
+    } catch (const YAML::Exception&) {
+      throw ConfigError(file_, key, "expected a number");
+    }
+  }
+  bool Bool(const std::string& key) {
+    const YAML::Node n = Get(key);
+    try {
+      return n.as<bool>();
+    } catch (const YAML::Exception&) {
+      throw ConfigError(file_, key, "expected true or false");
+    }
+  }
+  std::string String(const std::string& key) {
+    const YAML::Node n = Get(key);
+    if (!n.IsScalar()) throw ConfigError(file_, key, "expected a string");
+    return n.as<std::string>();
+  }
+  std::vector<double> DoubleList(const std::string& key) {
+    const YAML::Node n = Get(key);
+    if (!n.IsSequence()) throw ConfigError(file_, key, "expected a list of numbers");
+    std::vector<double> out;
+    for (const auto& e : n) {
+      try {
+        out.push_back(e.as<double>());
+      } catch (const YAML::Exception&) {
+        throw ConfigError(file_, key, "expected a list of numbers");
+      }
+    }
+    return out;
+  }
+  void Finish() const {
+    for (const auto& kv : node_) {
+      const std::string key = kv.first.as<std::string>();
+      if (!read_.count(key)) throw ConfigError(file_, key, "unknown key");
+    }
+  }
+
+ private:
+  YAML::Node node_;
+  std::string file_;
+  std::set<std::string> read_;
+};
+
+YAML::Node LoadYamlFile(const std::string& path) {
+  try {
+    return YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw ConfigError(path, "<file>", "cannot open");
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(path, "<file>", std::string("YAML parse error: ") + e.what());
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Element kernels. Each computes the NONLINEAR part of some constraint rows as a function of at
+// most 9 local inputs (each a variable or a difference of two); the linear parts of those rows
+// are constant triplets. Written once, templated on the scalar (double, Dual1, Dual2).
+
+struct KernelConstants {
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d inertia_inv = Eigen::Matrix3d::Identity();
+  std::array<Eigen::Vector3d, 4> hip;  // SRBM hips in B
+  plant::LegGeometry legs;
+  double force_scale = 1.0;
+};
+
+struct Term {
+  int var = 0;
+  double coef = 1.0;
+};
+struct Local {
+  Term t[2];
+  int n = 1;
+};
+
+struct Element {
+  int leg = 0;
+  double w = 0.0;  // time weight (dt or dt / 2)
+  int num_out = 0;
+  int rows[4] = {0, 0, 0, 0};
+  Local loc[9];
+  int jac_begin = 0, hess_begin = 0, hess_end = 0;
+};
+
+template <typename T>
+using V3 = plant::Vec3<T>;
+template <typename T>
+using M3 = plant::Mat3<T>;
+
+template <typename T>
+M3<T> CastM(const Eigen::Matrix3d& m) {
+  return m.template cast<T>();
+}
+
+// -w * T(Theta) omega. Inputs: roll, pitch, wx, wy, wz.
+struct EulerRateKernel {
+  static constexpr int kIn = 5, kOut = 3;
+  template <typename T>
+  static void Eval(const KernelConstants&, const Element& e, const T* in, T* out) {
+    using std::cos;
+    using std::sin;
+    const T sr = sin(in[0]), cr = cos(in[0]);
+    const T sp = sin(in[1]), cp = cos(in[1]);
+    const T inv_cp = T(1.0) / cp;
+    const T a = sr * in[3] + cr * in[4];
+    out[0] = -e.w * (in[2] + sp * inv_cp * a);
+    out[1] = -e.w * (cr * in[3] - sr * in[4]);
+    out[2] = -e.w * (a * inv_cp);
+  }
+};
+
+// -w * I^-1 R^T (r x s ft). Inputs: Theta (3), r = c - p (3), ft (3).
+struct LegMomentKernel {
+  static constexpr int kIn = 9, kOut = 3;
+  template <typename T>
+  static void Eval(const KernelConstants& kc, const Element& e, const T* in, T* out) {
+    const V3<T> rpy(in[0], in[1], in[2]);
+    const V3<T> r(in[3], in[4], in[5]);
+    const V3<T> f(in[6], in[7], in[8]);
+    const M3<T> rot = plant::RotationFromEulerZYX(rpy);
+    const V3<T> m_W = r.cross(f);
+    const V3<T> m_B = rot.transpose() * m_W;
+    const double s = -e.w * kc.force_scale;
+    for (int i = 0; i < 3; ++i) {
+      out[i] = (kc.inertia_inv(i, 0) * s) * m_B(0) + (kc.inertia_inv(i, 1) * s) * m_B(1) +
+               (kc.inertia_inv(i, 2) * s) * m_B(2);
+    }
+  }
+};
+
+// +w * I^-1 (omega x I omega). Inputs: omega (3).
+struct GyroKernel {
+  static constexpr int kIn = 3, kOut = 3;
+  template <typename T>
+  static void Eval(const KernelConstants& kc, const Element& e, const T* in, T* out) {
+    const V3<T> w(in[0], in[1], in[2]);
+    const V3<T> iw = CastM<T>(kc.inertia) * w;
+    const V3<T> g = w.cross(iw);
+    for (int i = 0; i < 3; ++i) {
+      out[i] = (kc.inertia_inv(i, 0) * e.w) * g(0) + (kc.inertia_inv(i, 1) * e.w) * g(1) +
+               (kc.inertia_inv(i, 2) * e.w) * g(2);
+    }
+  }
+};
+
+// s ft_z c_z. Inputs: ft_z, c_z.
+struct ComplementarityKernel {
+  static constexpr int kIn = 2, kOut = 1;
+  template <typename T>
+  static void Eval(const KernelConstants& kc, const Element&, const T* in, T* out) {
+    out[0] = kc.force_scale * (in[0] * in[1]);
+  }
+};
+
+// s ft_z d, d = c_{k+1} - c_k. Inputs: ft_z, d (3).
+struct NoSlipKernel {
+  static constexpr int kIn = 4, kOut = 3;
+  template <typename T>
+  static void Eval(const KernelConstants& kc, const Element&, const T* in, T* out) {
+    const T sf = kc.force_scale * in[0];
+    for (int i = 0; i < 3; ++i) out[i] = sf * in[1 + i];
+  }
+};
+
+// -R p_hip. Inputs: Theta (3).
+struct HipBoxKernel {
+  static constexpr int kIn = 3, kOut = 3;
+  template <typename T>
+  static void Eval(const KernelConstants& kc, const Element& e, const T* in, T* out) {
+    const V3<T> rpy(in[0], in[1], in[2]);
+    const V3<T> h = plant::RotationFromEulerZYX(rpy) * kc.hip[e.leg].template cast<T>();
+    for (int i = 0; i < 3; ++i) out[i] = -h(i);
+  }
+};
+
+// |r - R p_hip|^2. Inputs: r = c - p (3), Theta (3).
+struct LegLengthKernel {
+  static constexpr int kIn = 6, kOut = 1;
+  template <typename T>
+  static void Eval(const KernelConstants& kc, const Element& e, const T* in, T* out) {
+    const V3<T> rpy(in[3], in[4], in[5]);
+    const V3<T> h = plant::RotationFromEulerZYX(rpy) * kc.hip[e.leg].template cast<T>();
+    const V3<T> d(in[0] - h(0), in[1] - h(1), in[2] - h(2));
+    out[0] = d.dot(d);
+  }
+};
+
+// -R FK(q). Inputs: Theta (3), q (3).
+struct FootFkKernel {
+  static constexpr int kIn = 6, kOut = 3;
+  template <typename T>
+  static void Eval(const KernelConstants& kc, const Element& e, const T* in, T* out) {
+    const V3<T> rpy(in[0], in[1], in[2]);
+    const V3<T> q(in[3], in[4], in[5]);
+    const V3<T> foot = plant::RotationFromEulerZYX(rpy) * plant::FootPositionInBody(kc.legs, e.leg, q);
+    for (int i = 0; i < 3; ++i) out[i] = -foot(i);
+  }
+};
+
+// J(q)^T (-R^T s ft). Inputs: Theta (3), q (3), ft (3).
+struct TorqueKernel {
+  static constexpr int kIn = 9, kOut = 3;
+  template <typename T>
+  static void Eval(const KernelConstants& kc, const Element& e, const T* in, T* out) {
+    const V3<T> rpy(in[0], in[1], in[2]);
+    const V3<T> q(in[3], in[4], in[5]);
+    const V3<T> f(in[6], in[7], in[8]);
+    const M3<T> rot = plant::RotationFromEulerZYX(rpy);
+    const V3<T> f_B = rot.transpose() * f;
+    const M3<T> jac = plant::FootJacobianInBody(kc.legs, e.leg, q);
+    const V3<T> tau = jac.transpose() * f_B;
+    for (int i = 0; i < 3; ++i) out[i] = -kc.force_scale * tau(i);
+  }
+};
+
+enum Kind : int {
+  kKindEulerRate = 0,
+  kKindLegMoment,
+  kKindGyro,
+  kKindComplementarity,
+  kKindNoSlip,
+  kKindHipBox,
+  kKindLegLength,
+  kKindFootFk,
+  kKindTorque,
+  kNumKinds
+};
+
+constexpr int KindInputs(int kind) {
+  constexpr int n[] = {EulerRateKernel::kIn,  LegMomentKernel::kIn,       GyroKernel::kIn,
+                       ComplementarityKernel::kIn, NoSlipKernel::kIn,     HipBoxKernel::kIn,
+                       LegLengthKernel::kIn,  FootFkKernel::kIn,          TorqueKernel::kIn};
+  return n[kind];
+}
+
+struct LinearTerm {
+  int row = 0, var = 0;
+  double coef = 0.0;
+  int slot = 0;
+};
+struct JacEntry {
+  int slot = 0;
+  double coef = 0.0;
+};
+struct HessEntry {
+  int slot = 0;
+  int packed = 0;
+  double coef = 0.0;
+};
+
+std::int64_t Key(int r, int c) { return (static_cast<std::int64_t>(r) << 32) | static_cast<std::uint32_t>(c); }
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Conditions and options.
+
+void ValidateCondition(const FallCondition& c) {
+  if (!Finite3(c.rpy) || !Finite3(c.omega_B) || !Finite3(c.v_W))
+    throw ConfigError("fall condition: every value must be finite");
+  if (std::abs(c.rpy(1)) >= M_PI / 2)
+    throw ConfigError("fall condition: |pitch| must be < pi/2 (ZYX Euler singularity), got " +
+                      std::to_string(c.rpy(1)));
+  if (c.v_W(2) > 0.0)
+    throw ConfigError("fall condition: v_z must be <= 0 (falling), got " +
+                      std::to_string(c.v_W(2)));
+}
+
+void BoxParams::Validate() const {
+  auto req = [](bool ok, const std::string& what) {
+    if (!ok) throw ConfigError("box params: " + what);
+  };
+  req(std::isfinite(b_max_x) && b_max_x >= 0, "b_max_x must be finite and >= 0");
+  req(std::isfinite(b_max_y) && b_max_y >= 0, "b_max_y must be finite and >= 0");
+  req(std::isfinite(v_max) && v_max > 0, "v_max must be > 0");
+  req(std::isfinite(x_half) && x_half > 0, "x_half must be > 0");
+  req(std::isfinite(y_outboard) && std::isfinite(y_inboard) && y_outboard + y_inboard > 0,
+      "y_outboard + y_inboard must be > 0");
+  req(std::isfinite(z_min) && std::isfinite(z_max) && z_min < z_max && z_max < 0,
+      "need z_min < z_max < 0");
+}
+
+Eigen::Vector2d BoxParams::Widening(const Eigen::Vector3d& v_B) const {
+  if (!velocity_adaptive) return Eigen::Vector2d::Zero();
+  return {b_max_x * std::min(std::abs(v_B.x()), v_max) / v_max,
+          b_max_y * std::min(std::abs(v_B.y()), v_max) / v_max};
+}
+
+BoxParams LoadBoxParams(const std::string& yaml_path) {
+  StrictMap m(LoadYamlFile(yaml_path), yaml_path);
+  BoxParams b;
+  b.b_max_x = m.Double("b_max_x");
+  b.b_max_y = m.Double("b_max_y");
+  b.v_max = m.Double("v_max");
+  b.velocity_adaptive = m.Bool("velocity_adaptive");
+  b.x_half = m.Double("x_half");
+  b.y_outboard = m.Double("y_outboard");
+  b.y_inboard = m.Double("y_inboard");
+  b.z_min = m.Double("z_min");
+  b.z_max = m.Double("z_max");
+  m.Finish();
+  try {
+    b.Validate();
+  } catch (const ConfigError& e) {
+    throw ConfigError(yaml_path + ": " + e.what());
+  }
+  return b;
+}
+
+const char* TranscriptionName(Transcription t) {
+  switch (t) {
+    case Transcription::kForwardEuler:
+      return "forward_euler";
+    case Transcription::kTrapezoidal:
+      return "trapezoidal";
+    case Transcription::kTrapezoidalFull:
+      return "trapezoidal_full";
+  }
+  return "?";
+}
+
+Transcription ParseTranscription(const std::string& name) {
+  for (Transcription t : {Transcription::kForwardEuler, Transcription::kTrapezoidal,
+                          Transcription::kTrapezoidalFull}) {
+    if (name == TranscriptionName(t)) return t;
+  }
+  throw ConfigError("transcription: unknown '" + name +
+                    "' (expected forward_euler, trapezoidal or trapezoidal_full)");
+}
+
+void LandingNlpOptions::Validate() const {
+  auto req = [](bool ok, const std::string& what) {
+    if (!ok) throw ConfigError("landing NLP options: " + what);
+  };
+  req(dt.size() >= 2, "dt needs at least 2 intervals");
+  for (double d : dt) req(std::isfinite(d) && d > 0 && d <= 1.0, "every dt must be in (0, 1] s");
+  auto pos = [&](double v, const char* name) {
+    req(std::isfinite(v) && v > 0, std::string(name) + " must be finite and > 0");
+  };
+  pos(complementarity_eps, "complementarity_eps");
+  pos(no_slip_eps, "no_slip_eps");
+  pos(mu, "mu");
+  pos(pyramid_factor, "pyramid_factor");
+  pos(l_max, "l_max");
+  pos(l_td, "l_td");
+  req(l_td <= l_max, "l_td must be <= l_max");
+  pos(fk_tolerance, "fk_tolerance");
+  pos(z_min, "z_min");
+  req(std::isfinite(pitch_max) && pitch_max > 0 && pitch_max < M_PI / 2,
+      "pitch_max must be in (0, pi/2)");
+  pos(terminal_z_min, "terminal_z_min");
+  pos(terminal_roll_pitch_max, "terminal_roll_pitch_max");
+  pos(terminal_omega_max, "terminal_omega_max");
+  pos(z_ref, "z_ref");
+  for (double w : {weight_z, weight_roll_pitch, weight_omega, weight_velocity})
+    req(std::isfinite(w) && w >= 0, "cost weights must be finite and >= 0");
+  req(crouch_q.allFinite(), "crouch_q must be finite");
+  box.Validate();
+}
+
+LandingNlpOptions LoadLandingNlpOptions(const std::string& yaml_path) {
+  StrictMap m(LoadYamlFile(yaml_path), yaml_path);
+  LandingNlpOptions o;
+  o.dt = m.DoubleList("dt");
+  o.transcription = ParseTranscription(m.String("transcription"));
+  o.kinematics = m.Bool("kinematics");
+  o.scale_forces = m.Bool("scale_forces");
+  o.complementarity_eps = m.Double("complementarity_eps");
+  o.no_slip_eps = m.Double("no_slip_eps");
+  o.mu = m.Double("mu");
+  o.pyramid_factor = m.Double("pyramid_factor");
+  o.l_max = m.Double("l_max");
+  o.l_td = m.Double("l_td");
+  o.fk_tolerance = m.Double("fk_tolerance");
+  o.z_min = m.Double("z_min");
+  o.pitch_max = m.Double("pitch_max");
+  o.terminal_z_min = m.Double("terminal_z_min");
+  o.terminal_roll_pitch_max = m.Double("terminal_roll_pitch_max");
+  o.terminal_omega_max = m.Double("terminal_omega_max");
+  o.z_ref = m.Double("z_ref");
+  o.weight_z = m.Double("weight_z");
+  o.weight_roll_pitch = m.Double("weight_roll_pitch");
+  o.weight_omega = m.Double("weight_omega");
+  o.weight_velocity = m.Double("weight_velocity");
+  const std::string gq = m.String("guess_joint_angles");
+  if (gq == "crouch") {
+    o.guess_joint_angles = GuessJointAngles::kCrouch;
+  } else if (gq == "ik") {
+    o.guess_joint_angles = GuessJointAngles::kInverseKinematics;
+  } else {
+    throw ConfigError(yaml_path, "guess_joint_angles", "expected crouch or ik, got '" + gq + "'");
+  }
+  const std::vector<double> cq = m.DoubleList("crouch_q");
+  if (cq.size() != 3) throw ConfigError(yaml_path, "crouch_q", "expected 3 numbers");
+  o.crouch_q = Eigen::Vector3d(cq[0], cq[1], cq[2]);
+  const std::string box = m.String("box");
+  m.Finish();
+  const std::filesystem::path box_path =
+      std::filesystem::path(box).is_absolute()
+          ? std::filesystem::path(box)
+          : std::filesystem::path(yaml_path).parent_path() / box;
+  o.box = LoadBoxParams(box_path.string());
+  try {
+    o.Validate();
+  } catch (const ConfigError& e) {
+    throw ConfigError(yaml_path + ": " + e.what());
+  }
+  return o;
+}
+
+InitialState MakeInitialState(const plant::SrbmParams& srbm, const LandingNlpOptions& options,
+                              const FallCondition& condition) {
+  const Eigen::Matrix3d r = plant::RotationFromEulerZYX<double>(condition.rpy);
+  double lowest = 0.0;
+  for (int l = 0; l < 4; ++l) lowest = std::min(lowest, (r * srbm.hip_in_body[l]).z());
+  const double z1 =
+      options.l_td + std::abs(lowest) + std::abs(condition.v_W.z() * options.dt.front());
+  InitialState s;
+  s.x0 << 0.0, 0.0, z1, condition.rpy, condition.omega_B, condition.v_W;
+  const Eigen::Vector3d p(0.0, 0.0, z1);
+  for (int l = 0; l < 4; ++l) {
+    s.c0.segment<3>(3 * l) = p + r * srbm.hip_in_body[l] - Eigen::Vector3d(0, 0, options.l_td);
+  }
+  s.box_widening = options.box.Widening(r.transpose() * condition.v_W);
+  return s;
+}
+
+const std::string& NlpFamilyName(int family) {
+  static const std::string kNames[kNumFamilies + 1] = {
+      "dynamics",     "complementarity", "no_slip",  "friction",       "kinematic_box",
+      "leg_length",   "foot_fk",         "torque",   "initial",        "state_bounds",
+      "terminal",     "contact_bounds",  "joint_limits", "unknown"};
+  if (family < 0 || family >= kNumFamilies) return kNames[kNumFamilies];
+  return kNames[family];
+}
+
+// ---------------------------------------------------------------------------------------------
+// Structure and evaluation.
+
+struct LandingNlp::Impl {
+  KernelConstants kc;
+  std::array<std::vector<Element>, kNumKinds> elements;
+  std::vector<LinearTerm> linear;
+  std::vector<double> g_const;
+  std::vector<JacEntry> jac_entries;
+  std::vector<HessEntry> hess_entries;
+  std::vector<int> jac_rows, jac_cols, hess_rows, hess_cols;
+  std::vector<int> obj_slot;  // Hessian slot of each weighted terminal state entry
+  std::vector<int> obj_var;
+  std::vector<double> obj_weight, obj_ref;
+  int m = 0;
+
+  // Build-time helpers.
+  int NewRow(std::vector<int>& row_family, int family) {
+    row_family.push_back(family);
+    g_const.push_back(0.0);
+    return m++;
+  }
+  void Lin(int row, int var, double coef) { linear.push_back({row, var, coef, 0}); }
+  static Local L(int var) {
+    Local l;
+    l.t[0] = {var, 1.0};
+    l.n = 1;
+    return l;
+  }
+  static Local Diff(int a, int b) {  // x[a] - x[b]
+    Local l;
+    l.t[0] = {a, 1.0};
+    l.t[1] = {b, -1.0};
+    l.n = 2;
+    return l;
+  }
+
+  void Finalize(int n);
+
+  // Evaluation: values of the nonlinear parts into g.
+  template <typename K>
+  void AddValues(int kind, std::span<const double> x, std::span<double> g) const {
+    double in[9], out[4];
+    for (const Element& e : elements[kind]) {
+      for (int a = 0; a < K::kIn; ++a) {
+        const Local& l = e.loc[a];
+        in[a] = l.t[0].coef * x[l.t[0].var] + (l.n == 2 ? l.t[1].coef * x[l.t[1].var] : 0.0);
+      }
+      K::Eval(kc, e, in, out);
+      for (int r = 0; r < K::kOut; ++r) g[e.rows[r]] += out[r];
+    }
+  }
+  template <typename K>
+  void AddJacobian(int kind, std::span<const double> x, std::span<double> values) const {
+    using D = Dual1<K::kIn>;
+    D in[K::kIn], out[K::kOut];
+    for (const Element& e : elements[kind]) {
+      for (int a = 0; a < K::kIn; ++a) {
+        const Local& l = e.loc[a];
+        in[a] = D::Variable(
+            l.t[0].coef * x[l.t[0].var] + (l.n == 2 ? l.t[1].coef * x[l.t[1].var] : 0.0), a);
+      }
+      K::Eval(kc, e, in, out);
+      const JacEntry* je = jac_entries.data() + e.jac_begin;
+      for (int r = 0; r < K::kOut; ++r) {
+        for (int a = 0; a < K::kIn; ++a) {
+          for (int t = 0; t < e.loc[a].n; ++t, ++je) values[je->slot] += je->coef * out[r].g[a];
+        }
+      }
+    }
+  }
+  template <typename K>
+  void AddHessian(int kind, std::span<const double> x, std::span<const double> lambda,
+                  std::span<double> values) const {
+    using D = Dual2<K::kIn>;
+    D in[K::kIn], out[K::kOut];
+    double h[D::kPacked];
+    for (const Element& e : elements[kind]) {
+      bool any = false;
+      for (int r = 0; r < K::kOut; ++r) any = any || lambda[e.rows[r]] != 0.0;
+      if (!any) continue;
+      for (int a = 0; a < K::kIn; ++a) {
+        const Local& l = e.loc[a];
+        in[a] = D::Variable(
+            l.t[0].coef * x[l.t[0].var] + (l.n == 2 ? l.t[1].coef * x[l.t[1].var] : 0.0), a);
+      }
+      K::Eval(kc, e, in, out);
+      for (int p = 0; p < D::kPacked; ++p) h[p] = 0.0;
+      for (int r = 0; r < K::kOut; ++r) {
+        const double lr = lambda[e.rows[r]];
+        for (int p = 0; p < D::kPacked; ++p) h[p] += lr * out[r].h[p];
+      }
+      for (int i = e.hess_begin; i < e.hess_end; ++i) {
+        const HessEntry& he = hess_entries[i];
+        values[he.slot] += he.coef * h[he.packed];
+      }
+    }
+  }
+};
+
+void LandingNlp::Impl::Finalize(int n) {
+  (void)n;
+  // Jacobian pattern: linear terms + element (row, var) pairs, deduplicated and sorted.
+  std::vector<std::int64_t> jkeys;
+  for (const LinearTerm& t : linear) jkeys.push_back(Key(t.row, t.var));
+  std::vector<std::int64_t> hkeys;
+  for (int kind = 0; kind < kNumKinds; ++kind) {
+    for (const Element& e : elements[kind]) {
+      const int nin = KindInputs(kind);
+      for (int r = 0; r < e.num_out; ++r)
+        for (int a = 0; a < nin; ++a)
+          for (int t = 0; t < e.loc[a].n; ++t) jkeys.push_back(Key(e.rows[r], e.loc[a].t[t].var));
+      for (int a = 0; a < nin; ++a)
+        for (int b = 0; b < nin; ++b)
+          for (int ta = 0; ta < e.loc[a].n; ++ta)
+            for (int tb = 0; tb < e.loc[b].n; ++tb) {
+              const int i = e.loc[a].t[ta].var, j = e.loc[b].t[tb].var;
+              if (i >= j) hkeys.push_back(Key(i, j));
+            }
+    }
+  }
+  for (int v : obj_var) hkeys.push_back(Key(v, v));
+  std::sort(jkeys.begin(), jkeys.end());
+  jkeys.erase(std::unique(jkeys.begin(), jkeys.end()), jkeys.end());
+  std::sort(hkeys.begin(), hkeys.end());
+  hkeys.erase(std::unique(hkeys.begin(), hkeys.end()), hkeys.end());
+  auto jslot = [&](int r, int c) {
+    return static_cast<int>(std::lower_bound(jkeys.begin(), jkeys.end(), Key(r, c)) - jkeys.begin());
+  };
+  auto hslot = [&](int r, int c) {
+    return static_cast<int>(std::lower_bound(hkeys.begin(), hkeys.end(), Key(r, c)) - hkeys.begin());
+  };
+  for (LinearTerm& t : linear) t.slot = jslot(t.row, t.var);
+  for (int kind = 0; kind < kNumKinds; ++kind) {
+    const int nin = KindInputs(kind);
+    for (Element& e : elements[kind]) {
+      e.jac_begin = static_cast<int>(jac_entries.size());
+      for (int r = 0; r < e.num_out; ++r)
+        for (int a = 0; a < nin; ++a)
+          for (int t = 0; t < e.loc[a].n; ++t)
+            jac_entries.push_back({jslot(e.rows[r], e.loc[a].t[t].var), e.loc[a].t[t].coef});
+      e.hess_begin = static_cast<int>(hess_entries.size());
+      // Full local matrix (both triangles) mapped to the global lower triangle only: exact for
+      // locals that share a variable (e.g. r = c - p and p elsewhere).
+      for (int a = 0; a < nin; ++a)
+        for (int b = 0; b < nin; ++b)
+          for (int ta = 0; ta < e.loc[a].n; ++ta)
+            for (int tb = 0; tb < e.loc[b].n; ++tb) {
+              const int i = e.loc[a].t[ta].var, j = e.loc[b].t[tb].var;
+              if (i < j) continue;
+              const int packed = a >= b ? a * (a + 1) / 2 + b : b * (b + 1) / 2 + a;
+              hess_entries.push_back(
+                  {hslot(i, j), packed, e.loc[a].t[ta].coef * e.loc[b].t[tb].coef});
+            }
+      e.hess_end = static_cast<int>(hess_entries.size());
+    }
+  }
+  obj_slot.clear();
+  for (int v : obj_var) obj_slot.push_back(hslot(v, v));
+  jac_rows.resize(jkeys.size());
+  jac_cols.resize(jkeys.size());
+  for (size_t i = 0; i < jkeys.size(); ++i) {
+    jac_rows[i] = static_cast<int>(jkeys[i] >> 32);
+    jac_cols[i] = static_cast<int>(jkeys[i] & 0xffffffff);
+  }
+  hess_rows.resize(hkeys.size());
+  hess_cols.resize(hkeys.size());
+  for (size_t i = 0; i < hkeys.size(); ++i) {
+    hess_rows[i] = static_cast<int>(hkeys[i] >> 32);
+    hess_cols[i] = static_cast<int>(hkeys[i] & 0xffffffff);
+  }
+}
+
+LandingNlp::~LandingNlp() = default;
+
+LandingNlp::LandingNlp(const plant::RobotModel& model, const plant::SrbmParams& srbm,
+                       const LandingNlpOptions& options)
+    : model_(model), srbm_(srbm), options_(options), impl_(std::make_unique<Impl>()) {
+  options_.Validate();
+  if (!(srbm_.mass > 0) || !std::isfinite(srbm_.mass))
+    throw ConfigError("landing NLP: SRBM mass must be > 0");
+  const int num_knots = options_.NumKnots();
+  layout_ = NlpLayout(num_knots, options_.kinematics);
+  force_scale_ = options_.scale_forces ? srbm_.mass * srbm_.gravity / 4.0 : 1.0;
+  Impl& im = *impl_;
+  im.kc.inertia = srbm_.inertia_B;
+  im.kc.inertia_inv = srbm_.inertia_B_inv;
+  im.kc.hip = srbm_.hip_in_body;
+  im.kc.legs = model_.legs;
+  im.kc.force_scale = force_scale_;
+
+  const NlpLayout& L = layout_;
+  const int ni = L.NumIntervals();
+  const Transcription tr = options_.transcription;
+  const double a_fr = options_.pyramid_factor * options_.mu;
+  using Im = Impl;
+
+  for (int k = 0; k < ni; ++k) {
+    const double dt = options_.dt[k];
+    // --- dynamics (12 rows).
+    int dyn[12];
+    for (int i = 0; i < 12; ++i) dyn[i] = im.NewRow(row_family_, kFamDynamics);
+    for (int i = 0; i < 12; ++i) {
+      im.Lin(dyn[i], L.State(k + 1) + i, 1.0);
+      im.Lin(dyn[i], L.State(k) + i, -1.0);
+    }
+    const bool trap_p = tr != Transcription::kForwardEuler;
+    const bool trap_w = tr == Transcription::kTrapezoidalFull;
+    for (int a = 0; a < 3; ++a) {
+      if (trap_p) {
+        im.Lin(dyn[a], L.Velocity(k) + a, -0.5 * dt);
+        im.Lin(dyn[a], L.Velocity(k + 1) + a, -0.5 * dt);
+      } else {
+        im.Lin(dyn[a], L.Velocity(k) + a, -dt);
+      }
+      for (int l = 0; l < 4; ++l) im.Lin(dyn[9 + a], L.Force(k, l) + a, -dt * force_scale_ / srbm_.mass);
+    }
+    im.g_const[dyn[11]] = dt * srbm_.gravity;
+    auto euler_rate = [&](int knot, double w) {
+      Element e;
+      e.w = w;
+      e.num_out = 3;
+      for (int i = 0; i < 3; ++i) e.rows[i] = dyn[3 + i];
+      e.loc[0] = Im::L(L.Euler(knot));
+      e.loc[1] = Im::L(L.Euler(knot) + 1);
+      for (int i = 0; i < 3; ++i) e.loc[2 + i] = Im::L(L.Omega(knot) + i);
+      im.elements[kKindEulerRate].push_back(e);
+    };
+    auto moment = [&](int knot, double w) {
+      Element g;
+      g.w = w;
+      g.num_out = 3;
+      for (int i = 0; i < 3; ++i) g.rows[i] = dyn[6 + i];
+      for (int i = 0; i < 3; ++i) g.loc[i] = Im::L(L.Omega(knot) + i);
+      im.elements[kKindGyro].push_back(g);
+      for (int l = 0; l < 4; ++l) {
+        Element e;
+        e.leg = l;
+        e.w = w;
+        e.num_out = 3;
+        for (int i = 0; i < 3; ++i) e.rows[i] = dyn[6 + i];
+        for (int i = 0; i < 3; ++i) {
+          e.loc[i] = Im::L(L.Euler(knot) + i);
+          e.loc[3 + i] = Im::Diff(L.Foot(k, l) + i, L.Position(knot) + i);
+          e.loc[6 + i] = Im::L(L.Force(k, l) + i);
+        }
+        im.elements[kKindLegMoment].push_back(e);
+      }
+    };
+    if (trap_p) {
+      euler_rate(k, 0.5 * dt);
+      euler_rate(k + 1, 0.5 * dt);
+    } else {
+      euler_rate(k, dt);
+    }
+    if (trap_w) {
+      moment(k, 0.5 * dt);
+      moment(k + 1, 0.5 * dt);
+    } else {
+      moment(k, dt);
+    }
+
+    for (int l = 0; l < 4; ++l) {
+      const int fz = L.Force(k, l) + 2, cz = L.Foot(k, l) + 2;
+      {  // complementarity
+        Element e;
+        e.num_out = 1;
+        e.rows[0] = im.NewRow(row_family_, kFamComplementarity);
+        e.loc[0] = Im::L(fz);
+        e.loc[1] = Im::L(cz);
+        im.elements[kKindComplementarity].push_back(e);
+      }
+      if (k + 1 < ni) {  // no-slip
+        Element e;
+        e.num_out = 3;
+        for (int i = 0; i < 3; ++i) e.rows[i] = im.NewRow(row_family_, kFamNoSlip);
+        e.loc[0] = Im::L(fz);
+        for (int i = 0; i < 3; ++i) e.loc[1 + i] = Im::Diff(L.Foot(k + 1, l) + i, L.Foot(k, l) + i);
+        im.elements[kKindNoSlip].push_back(e);
+      }
+      for (int a = 0; a < 2; ++a) {  // friction pyramid: f_a - a f_z <= 0, f_a + a f_z >= 0
+        const int r1 = im.NewRow(row_family_, kFamFriction);
+        im.Lin(r1, L.Force(k, l) + a, 1.0);
+        im.Lin(r1, fz, -a_fr);
+        const int r2 = im.NewRow(row_family_, kFamFriction);
+        im.Lin(r2, L.Force(k, l) + a, 1.0);
+        im.Lin(r2, fz, a_fr);
+      }
+      if (k >= 1) {  // kinematic box + leg length (all-fixed at k = 0: skipped)
+        Element e;
+        e.leg = l;
+        e.num_out = 3;
+        for (int i = 0; i < 3; ++i) {
+          e.rows[i] = im.NewRow(row_family_, kFamKinematicBox);
+          im.Lin(e.rows[i], L.Foot(k, l) + i, 1.0);
+          im.Lin(e.rows[i], L.Position(k) + i, -1.0);
+          e.loc[i] = Im::L(L.Euler(k) + i);
+        }
+        im.elements[kKindHipBox].push_back(e);
+        Element len;
+        len.leg = l;
+        len.num_out = 1;
+        len.rows[0] = im.NewRow(row_family_, kFamLegLength);
+        for (int i = 0; i < 3; ++i) {
+          len.loc[i] = Im::Diff(L.Foot(k, l) + i, L.Position(k) + i);
+          len.loc[3 + i] = Im::L(L.Euler(k) + i);
+        }
+        im.elements[kKindLegLength].push_back(len);
+      }
+      if (options_.kinematics) {
+        Element e;
+        e.leg = l;
+        e.num_out = 3;
+        for (int i = 0; i < 3; ++i) {
+          e.rows[i] = im.NewRow(row_family_, kFamFootFk);
+          im.Lin(e.rows[i], L.Foot(k, l) + i, 1.0);
+          im.Lin(e.rows[i], L.Position(k) + i, -1.0);
+          e.loc[i] = Im::L(L.Euler(k) + i);
+          e.loc[3 + i] = Im::L(L.Joint(k, l) + i);
+        }
+        im.elements[kKindFootFk].push_back(e);
+        Element t;
+        t.leg = l;
+        t.num_out = 3;
+        for (int i = 0; i < 3; ++i) {
+          t.rows[i] = im.NewRow(row_family_, kFamTorque);
+          t.loc[i] = Im::L(L.Euler(k) + i);
+          t.loc[3 + i] = Im::L(L.Joint(k, l) + i);
+          t.loc[6 + i] = Im::L(L.Force(k, l) + i);
+        }
+        im.elements[kKindTorque].push_back(t);
+      }
+    }
+  }
+  // Terminal cost.
+  const int last = L.State(num_knots - 1);
+  const double wts[12] = {0,
+                          0,
+                          options_.weight_z,
+                          options_.weight_roll_pitch,
+                          options_.weight_roll_pitch,
+                          0,
+                          options_.weight_omega,
+                          options_.weight_omega,
+                          options_.weight_omega,
+                          options_.weight_velocity,
+                          options_.weight_velocity,
+                          options_.weight_velocity};
+  for (int i = 0; i < 12; ++i) {
+    if (wts[i] == 0.0) continue;
+    im.obj_var.push_back(last + i);
+    im.obj_weight.push_back(wts[i]);
+    im.obj_ref.push_back(i == 2 ? options_.z_ref : 0.0);
+  }
+  im.Finalize(L.NumVariables());
+
+  const int n = L.NumVariables();
+  x_l_.assign(n, -kInf);
+  x_u_.assign(n, kInf);
+  g_l_.assign(im.m, -kInf);
+  g_u_.assign(im.m, kInf);
+  x_init_.assign(n, 0.0);
+  var_family_.assign(n, -1);
+  SetCondition(FallCondition{});
+}
+
+void LandingNlp::SetCondition(const FallCondition& condition) {
+  ValidateCondition(condition);
+  condition_ = condition;
+  initial_ = MakeInitialState(srbm_, options_, condition_);
+  UpdateBounds();
+  x_init_ = PhysicalGuess();
+}
+
+void LandingNlp::UpdateBounds() {
+  const NlpLayout& L = layout_;
+  const int ni = L.NumIntervals();
+  const int n = L.NumVariables();
+  std::fill(x_l_.begin(), x_l_.end(), -kInf);
+  std::fill(x_u_.begin(), x_u_.end(), kInf);
+  std::fill(var_family_.begin(), var_family_.end(), -1);
+  auto set = [&](int v, double lo, double hi, int fam) {
+    x_l_[v] = lo;
+    x_u_[v] = hi;
+    var_family_[v] = fam;
+  };
+  for (int i = 0; i < 12; ++i) set(L.State(0) + i, initial_.x0(i), initial_.x0(i), kFamInitial);
+  for (int i = 0; i < 12; ++i) set(L.Foot(0) + i, initial_.c0(i), initial_.c0(i), kFamInitial);
+  for (int k = 1; k < L.NumKnots(); ++k) {
+    set(L.Position(k) + 2, options_.z_min, kInf, kFamStateBounds);
+    set(L.Euler(k) + 1, -options_.pitch_max, options_.pitch_max, kFamStateBounds);
+  }
+  const int kl = L.NumKnots() - 1;
+  const double trp = options_.terminal_roll_pitch_max, tw = options_.terminal_omega_max;
+  set(L.Position(kl) + 2, std::max(options_.terminal_z_min, options_.z_min), kInf, kFamTerminal);
+  set(L.Euler(kl), -trp, trp, kFamTerminal);
+  set(L.Euler(kl) + 1, -std::min(trp, options_.pitch_max), std::min(trp, options_.pitch_max),
+      kFamTerminal);
+  for (int i = 0; i < 3; ++i) set(L.Omega(kl) + i, -tw, tw, kFamTerminal);
+  for (int k = 0; k < ni; ++k) {
+    for (int l = 0; l < 4; ++l) {
+      if (k > 0) set(L.Foot(k, l) + 2, 0.0, kInf, kFamContactBounds);
+      set(L.Force(k, l) + 2, 0.0, kInf, kFamContactBounds);
+      if (options_.kinematics) {
+        for (int j = 0; j < 3; ++j)
+          set(L.Joint(k, l) + j, model_.nlp_q_min[j], model_.nlp_q_max[j], kFamJointLimits);
+      }
+    }
+  }
+  (void)n;
+  // Row bounds, walking rows in construction order (row_family_ records it).
+  const Eigen::Vector2d b = initial_.box_widening;
+  const BoxParams& box = options_.box;
+  int row = 0;
+  auto next = [&](double lo, double hi) {
+    g_l_[row] = lo;
+    g_u_[row] = hi;
+    ++row;
+  };
+  for (int k = 0; k < ni; ++k) {
+    for (int i = 0; i < 12; ++i) next(0.0, 0.0);
+    for (int l = 0; l < 4; ++l) {
+      const double side = plant::SideSign(l);
+      next(-kInf, options_.complementarity_eps);
+      if (k + 1 < ni)
+        for (int i = 0; i < 3; ++i) next(-options_.no_slip_eps, options_.no_slip_eps);
+      for (int a = 0; a < 2; ++a) {
+        next(-kInf, 0.0);
+        next(0.0, kInf);
+      }
+      if (k >= 1) {
+        next(-(box.x_half + b.x()), box.x_half + b.x());
+        if (side > 0) {
+          next(-box.y_inboard, box.y_outboard + b.y());
+        } else {
+          next(-(box.y_outboard + b.y()), box.y_inboard);
+        }
+        next(box.z_min, box.z_max);
+        next(-kInf, options_.l_max * options_.l_max);
+      }
+      if (options_.kinematics) {
+        for (int i = 0; i < 3; ++i) next(-options_.fk_tolerance, options_.fk_tolerance);
+        for (int j = 0; j < 3; ++j) {
+          const double tmax = model_.Joint(j).torque_limit;
+          next(-tmax, tmax);
+        }
+      }
+    }
+  }
+}
+
+void LandingNlp::SetInitialPoint(std::span<const double> x) {
+  if (static_cast<int>(x.size()) != layout_.NumVariables())
+    throw ConfigError("LandingNlp::SetInitialPoint: wrong size " + std::to_string(x.size()));
+  x_init_.assign(x.begin(), x.end());
+  for (int i = 0; i < layout_.NumVariables(); ++i)
+    if (var_family_[i] == kFamInitial) x_init_[i] = x_l_[i];
+}
+
+std::vector<double> LandingNlp::PhysicalGuess() const {
+  return Pack(MakePhysicalGuess(model_, srbm_, options_, condition_));
+}
+
+LandingPlan LandingNlp::Unpack(std::span<const double> x) const {
+  const NlpLayout& L = layout_;
+  const int nk = L.NumKnots(), ni = L.NumIntervals();
+  LandingPlan p;
+  p.t.assign(nk, 0.0);
+  for (int k = 1; k < nk; ++k) p.t[k] = p.t[k - 1] + options_.dt[k - 1];
+  p.x.resize(12, nk);
+  p.c.resize(12, ni);
+  p.f.resize(12, ni);
+  p.q = Eigen::Matrix<double, 12, Eigen::Dynamic>::Zero(12, ni);
+  p.tau = Eigen::Matrix<double, 12, Eigen::Dynamic>::Zero(12, ni);
+  for (int k = 0; k < nk; ++k)
+    for (int i = 0; i < 12; ++i) p.x(i, k) = x[L.State(k) + i];
+  for (int k = 0; k < ni; ++k) {
+    for (int i = 0; i < 12; ++i) {
+      p.c(i, k) = x[L.Foot(k) + i];
+      p.f(i, k) = force_scale_ * x[L.Force(k) + i];
+      if (L.Kinematics()) p.q(i, k) = x[L.Joint(k) + i];
+    }
+  }
+  if (L.Kinematics()) ComputeJointTorques(model_, p);
+  return p;
+}
+
+std::vector<double> LandingNlp::Pack(const LandingPlan& p) const {
+  const NlpLayout& L = layout_;
+  const int nk = L.NumKnots(), ni = L.NumIntervals();
+  if (p.x.cols() != nk || p.c.cols() != ni || p.f.cols() != ni ||
+      (L.Kinematics() && p.q.cols() != ni))
+    throw ConfigError("LandingNlp::Pack: plan sizes do not match the layout");
+  std::vector<double> x(L.NumVariables(), 0.0);
+  for (int k = 0; k < nk; ++k)
+    for (int i = 0; i < 12; ++i) x[L.State(k) + i] = p.x(i, k);
+  for (int k = 0; k < ni; ++k) {
+    for (int i = 0; i < 12; ++i) {
+      x[L.Foot(k) + i] = p.c(i, k);
+      x[L.Force(k) + i] = p.f(i, k) / force_scale_;
+      if (L.Kinematics()) x[L.Joint(k) + i] = p.q(i, k);
+    }
+  }
+  return x;
+}
+
+NlpSizes LandingNlp::Sizes() const {
+  return {layout_.NumVariables(), impl_->m, static_cast<int>(impl_->jac_rows.size()),
+          static_cast<int>(impl_->hess_rows.size())};
+}
+
+void LandingNlp::Bounds(std::span<double> x_l, std::span<double> x_u, std::span<double> g_l,
+                        std::span<double> g_u) const {
+  std::copy(x_l_.begin(), x_l_.end(), x_l.begin());
+  std::copy(x_u_.begin(), x_u_.end(), x_u.begin());
+  std::copy(g_l_.begin(), g_l_.end(), g_l.begin());
+  std::copy(g_u_.begin(), g_u_.end(), g_u.begin());
+}
+
+void LandingNlp::InitialPoint(std::span<double> x) const {
+  std::copy(x_init_.begin(), x_init_.end(), x.begin());
+}
+
+double LandingNlp::Objective(std::span<const double> x) {
+  const Impl& im = *impl_;
+  double f = 0.0;
+  for (size_t i = 0; i < im.obj_var.size(); ++i) {
+    const double e = x[im.obj_var[i]] - im.obj_ref[i];
+    f += im.obj_weight[i] * e * e;
+  }
+  return f;
+}
+
+void LandingNlp::ObjectiveGradient(std::span<const double> x, std::span<double> grad) {
+  const Impl& im = *impl_;
+  std::fill(grad.begin(), grad.end(), 0.0);
+  for (size_t i = 0; i < im.obj_var.size(); ++i)
+    grad[im.obj_var[i]] = 2.0 * im.obj_weight[i] * (x[im.obj_var[i]] - im.obj_ref[i]);
+}
+
+void LandingNlp::Constraints(std::span<const double> x, std::span<double> g) {
+  const Impl& im = *impl_;
+  std::copy(im.g_const.begin(), im.g_const.end(), g.begin());
+  for (const LinearTerm& t : im.linear) g[t.row] += t.coef * x[t.var];
+  im.AddValues<EulerRateKernel>(kKindEulerRate, x, g);
+  im.AddValues<LegMomentKernel>(kKindLegMoment, x, g);
+  im.AddValues<GyroKernel>(kKindGyro, x, g);
+  im.AddValues<ComplementarityKernel>(kKindComplementarity, x, g);
+  im.AddValues<NoSlipKernel>(kKindNoSlip, x, g);
+  im.AddValues<HipBoxKernel>(kKindHipBox, x, g);
+  im.AddValues<LegLengthKernel>(kKindLegLength, x, g);
+  im.AddValues<FootFkKernel>(kKindFootFk, x, g);
+  im.AddValues<TorqueKernel>(kKindTorque, x, g);
+}
+
+void LandingNlp::JacobianStructure(std::span<int> rows, std::span<int> cols) const {
+  std::copy(impl_->jac_rows.begin(), impl_->jac_rows.end(), rows.begin());
+  std::copy(impl_->jac_cols.begin(), impl_->jac_cols.end(), cols.begin());
+}
+
+void LandingNlp::JacobianValues(std::span<const double> x, std::span<double> values) {
+  const Impl& im = *impl_;
+  std::fill(values.begin(), values.end(), 0.0);
+  for (const LinearTerm& t : im.linear) values[t.slot] += t.coef;
+  im.AddJacobian<EulerRateKernel>(kKindEulerRate, x, values);
+  im.AddJacobian<LegMomentKernel>(kKindLegMoment, x, values);
+  im.AddJacobian<GyroKernel>(kKindGyro, x, values);
+  im.AddJacobian<ComplementarityKernel>(kKindComplementarity, x, values);
+  im.AddJacobian<NoSlipKernel>(kKindNoSlip, x, values);
+  im.AddJacobian<HipBoxKernel>(kKindHipBox, x, values);
+  im.AddJacobian<LegLengthKernel>(kKindLegLength, x, values);
+  im.AddJacobian<FootFkKernel>(kKindFootFk, x, values);
+  im.AddJacobian<TorqueKernel>(kKindTorque, x, values);
+}
+
+void LandingNlp::HessianStructure(std::span<int> rows, std::span<int> cols) const {
+  std::copy(impl_->hess_rows.begin(), impl_->hess_rows.end(), rows.begin());
+  std::copy(impl_->hess_cols.begin(), impl_->hess_cols.end(), cols.begin());
+}
+
+void LandingNlp::HessianValues(std::span<const double> x, double sigma,
+                               std::span<const double> lambda, std::span<double> values) {
+  const Impl& im = *impl_;
+  std::fill(values.begin(), values.end(), 0.0);
+  for (size_t i = 0; i < im.obj_var.size(); ++i) values[im.obj_slot[i]] += 2.0 * sigma * im.obj_weight[i];
+  im.AddHessian<EulerRateKernel>(kKindEulerRate, x, lambda, values);
+  im.AddHessian<LegMomentKernel>(kKindLegMoment, x, lambda, values);
+  im.AddHessian<GyroKernel>(kKindGyro, x, lambda, values);
+  im.AddHessian<ComplementarityKernel>(kKindComplementarity, x, lambda, values);
+  im.AddHessian<NoSlipKernel>(kKindNoSlip, x, lambda, values);
+  im.AddHessian<HipBoxKernel>(kKindHipBox, x, lambda, values);
+  im.AddHessian<LegLengthKernel>(kKindLegLength, x, lambda, values);
+  im.AddHessian<FootFkKernel>(kKindFootFk, x, lambda, values);
+  im.AddHessian<TorqueKernel>(kKindTorque, x, lambda, values);
+}
+
+}  // namespace landkit::solvers

@@ -1,0 +1,27 @@
+# Landing NLP options (solvers/landing_nlp.h LandingNlpOptions). Strict: every key required.
+# Values: the author's final formulation (DESIGN.md §4) unless noted.
+dt: [0.05, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02,
+     0.02, 0.05, 0.05, 0.1, 0.2]     # s, N - 1 = 20 intervals, 0.75 s horizon
+transcription: forward_euler        # forward_euler | trapezoidal | trapezoidal_full
+kinematics: true                    # false = stage 1 (no joint angles, FK, torque, joint limits)
+scale_forces: true                  # optimize f / (m g / 4) (measured to remove restorations)
+complementarity_eps: 1.0e-3         # N m, f_z c_z <= eps
+no_slip_eps: 1.0e-3                 # N m, |f_z (c_{k+1} - c_k)| <= eps per axis
+mu: 0.75
+pyramid_factor: 0.71                # |f_x|, |f_y| <= pyramid_factor * mu * f_z
+l_max: 0.4                          # m, hip-to-foot length limit
+l_td: 0.35                          # m, nominal leg length at the expected touchdown
+fk_tolerance: 0.01                  # m, foot vs forward kinematics per axis
+z_min: 0.075                        # m, COM height at knots 2..N
+pitch_max: 1.45                     # rad, |pitch| at knots 2..N (ZYX singularity at pi/2)
+terminal_z_min: 0.15                # m
+terminal_roll_pitch_max: 0.1        # rad
+terminal_omega_max: 0.5             # rad/s per component
+z_ref: 0.25                         # m, terminal height reference
+weight_z: 100.0
+weight_roll_pitch: 10.0
+weight_omega: 10.0
+weight_velocity: 10.0
+guess_joint_angles: crouch          # crouch | ik (crouch measured better single-stage)
+crouch_q: [0.0, -0.8, 1.6]          # rad, ab/ad, hip, knee
+box: box_hand_tuned.yaml            # relative to this file
