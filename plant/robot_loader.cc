@@ -1,13 +1,16 @@
 #include "plant/robot_loader.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <set>
+#include <vector>
 #include <sstream>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include "toolkit/common/error.h"
@@ -51,6 +54,56 @@ std::string ReadFile(const std::string& path) {
   std::ostringstream os;
   os << in.rdbuf();
   return os.str();
+}
+
+// urdfdom reports bad XML and unparsable numbers only on the console and returns null. This
+// pre-pass (TinyXML, which urdfdom itself uses) turns them into one ConfigError with the line
+// and the enclosing link or joint: XML syntax errors, and numeric attributes that are not
+// finite numbers (urdfdom would reject "nan" as text, but we say where it is).
+void PrecheckUrdfXml(const std::string& file, const std::string& xml) {
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  if (doc.Error()) {
+    throw ConfigError(file + ":" + std::to_string(doc.ErrorRow()) + ": malformed XML: " +
+                      doc.ErrorDesc());
+  }
+  const TiXmlElement* robot = doc.RootElement();
+  if (robot == nullptr || std::string(robot->Value()) != "robot") {
+    throw ConfigError(file + ": not a URDF (the root element must be <robot>)");
+  }
+  static const std::set<std::string> kNumeric = {
+      "value", "ixx", "ixy", "ixz", "iyy", "iyz", "izz", "xyz", "rpy", "lower", "upper",
+      "effort", "velocity", "radius", "size", "length", "damping", "friction"};
+  for (const TiXmlElement* top = robot->FirstChildElement(); top != nullptr;
+       top = top->NextSiblingElement()) {
+    const char* name = top->Attribute("name");
+    const std::string where = std::string(top->Value()) + " " + (name ? name : "<unnamed>");
+    // Depth-first over the element's descendants (and itself).
+    std::vector<const TiXmlElement*> stack = {top};
+    while (!stack.empty()) {
+      const TiXmlElement* e = stack.back();
+      stack.pop_back();
+      for (const TiXmlAttribute* a = e->FirstAttribute(); a != nullptr; a = a->Next()) {
+        if (!kNumeric.count(a->Name()) || std::string(e->Value()) == "material") continue;
+        std::istringstream tokens(a->Value());
+        std::string tok;
+        while (tokens >> tok) {
+          char* end = nullptr;
+          const double v = std::strtod(tok.c_str(), &end);
+          if (end == tok.c_str() || *end != '\0' || !std::isfinite(v)) {
+            throw ConfigError(file, where,
+                              "<" + std::string(e->Value()) + "> attribute " + a->Name() +
+                                  " must be finite numbers, got '" + a->Value() + "' (line " +
+                                  std::to_string(e->Row()) + ")");
+          }
+        }
+      }
+      for (const TiXmlElement* c = e->FirstChildElement(); c != nullptr;
+           c = c->NextSiblingElement()) {
+        stack.push_back(c);
+      }
+    }
+  }
 }
 
 // Expected names in model order: link i (1..12) is moved by joint i-1.
@@ -143,6 +196,7 @@ RobotModel LoadRobotModel(const std::string& urdf_path, const std::string& yaml_
 
   // ---- URDF --------------------------------------------------------------------------------
   const std::string xml = ReadFile(urdf_path);
+  PrecheckUrdfXml(uf, xml);
   const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(xml);
   if (!urdf) {
     throw ConfigError(uf + ": not a valid URDF (malformed XML or broken link/joint tree; "
