@@ -1,5 +1,6 @@
 #include "toolkit/common/yaml_config.h"
 
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -174,13 +175,20 @@ double YamlReader::PositiveDouble(const std::string& key) {
 
 int YamlReader::Int(const std::string& key) {
   const YAML::Node n = Require(key);
-  long long v = 0;
-  if (!n.IsScalar() || n.Tag() == "!" || !YAML::convert<long long>::decode(n, v) ||
-      v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max()) {
+  // Decimal only: yaml-cpp's own conversion reads "010" as octal 8.
+  int v = 0;
+  bool ok = n.IsScalar() && n.Tag() != "!" && !n.Scalar().empty();
+  if (ok) {
+    const std::string& s = n.Scalar();
+    const char* first = s.data() + (s[0] == '+' ? 1 : 0);
+    const auto [end, ec] = std::from_chars(first, s.data() + s.size(), v);
+    ok = ec == std::errc() && end == s.data() + s.size();
+  }
+  if (!ok) {
     throw ConfigError(state_->file, FullKey(key),
                       "expected an integer, got " + Describe(n) + LineSuffix(n));
   }
-  return static_cast<int>(v);
+  return v;
 }
 
 int YamlReader::IntInRange(const std::string& key, int lo, int hi) {

@@ -108,7 +108,13 @@ TEST(YamlConfig, WrongTypesAreErrors) {
       "big: 1e12\n"
       "yes_word: yes\n"
       "null_value:\n"
-      "num: 2\n");
+      "num: 2\n"
+      "octal_looking: 010\n"
+      "plus: +4\n"
+      "huge: 99999999999\n");
+  EXPECT_EQ(r.Int("octal_looking"), 10);
+  EXPECT_EQ(r.Int("plus"), 4);
+  EXPECT_NE(ErrorOf([&] { r.Int("huge"); }).find("huge: expected an integer"), std::string::npos);
   EXPECT_NE(ErrorOf([&] { r.Double("map"); }).find("map: expected a finite number, got a mapping"),
             std::string::npos);
   EXPECT_NE(ErrorOf([&] { r.Double("seq"); }).find("got a sequence"), std::string::npos);
