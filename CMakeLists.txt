@@ -36,6 +36,7 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 add_subdirectory(toolkit/common)
 add_subdirectory(toolkit/report)
 add_subdirectory(plant)
+add_subdirectory(toolkit/sim)
 add_subdirectory(solvers)
 add_subdirectory(analyses)
 

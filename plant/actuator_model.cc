@@ -23,7 +23,10 @@ double ActuatorTorque(const JointTypeParams& joint, const MotorParams& motor, do
   const double tau_motor_out =
       std::clamp(kCurrentFactor * motor.kt * (voltage - bemf) / motor.resistance,
                  -motor.max_torque, motor.max_torque);
-  return tau_motor_out * gr;
+  // The board clamp also bounds the output. It only binds beyond the no-load speed, where the
+  // back-EMF exceeds the battery voltage and the MIT formula brakes with up to the motor limit
+  // whatever the command; landkit keeps the applied torque within the published clamp.
+  return std::clamp(tau_motor_out * gr, -joint.torque_limit, joint.torque_limit);
 }
 
 JointVector ActuatorTorques(const RobotModel& model, const JointVector& tau_des,

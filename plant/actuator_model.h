@@ -6,7 +6,10 @@
 //   2. motor torque:  tau_m = tau / gr;  current i = tau_m / (1.5 K_t)
 //   3. voltage:       V = i R + bemf,  bemf = qd gr K_t * 2;  V = clamp(V, +-V_battery)
 //   4. back:          tau_m = 1.5 K_t (V - bemf) / R, clamped to +-max motor torque
-//   5. joint torque:  tau_applied = tau_m * gr
+//   5. joint torque:  tau_applied = clamp(tau_m * gr, +-torque_limit)
+// Step 5's clamp departs from the MIT model only beyond the no-load speed (|bemf| > V_battery,
+// knee ~25.7 rad/s, ab/ad and hip 40 rad/s), where that model brakes with the full motor limit
+// (28 N m at the knee) regardless of the command.
 // The result is what the gearbox delivers; it does not include damping and dry friction.
 // Damping and dry friction are separate (JointFrictionTorque) because a simulator may model them
 // better than explicitly: OdeWorld applies the viscous part explicitly and the dry friction as

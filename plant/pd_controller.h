@@ -25,11 +25,13 @@ struct PdHoldOptions {
   // Target angles per joint type (ab/ad, hip, knee), applied to all four legs. Default: the
   // crouch the landing NLP's initial guess uses (DESIGN.md §4).
   std::array<double, kJointsPerLeg> q_target{0.0, -0.8, 1.6};
-  // Gains per joint type. Defaults: the MIT "recovery stand" stiffness (Kp 80, DESIGN.md §5)
-  // with more damping than its Kd 1, so a 0.5 m drop lands without bouncing; see
-  // tests/toolkit/sim for the drops these gains were checked on.
-  std::array<double, kJointsPerLeg> kp{80.0, 80.0, 80.0};  // N m / rad
-  std::array<double, kJointsPerLeg> kd{2.0, 2.0, 2.0};     // N m s / rad
+  // Gains per joint type. Defaults chosen on ODE drops of the PD crouch (feet 0.5 m above the
+  // ground, 1 kHz, tests/toolkit/sim): Kp 25-80 with Kd 1-2 bounced and pitched (up to 38 deg,
+  // slips > 3 cm at Kp 80 / Kd 1-2, the MIT recovery gains); Kd 4 damped the touchdown
+  // (tilt < 1 deg at 0.5 and 1.0 m for Kp 40). Kp 40 sits between the MIT landing (25) and
+  // recovery (80) stiffness.
+  std::array<double, kJointsPerLeg> kp{40.0, 40.0, 40.0};  // N m / rad
+  std::array<double, kJointsPerLeg> kd{4.0, 4.0, 4.0};     // N m s / rad
   // Throws common::ConfigError naming the field if a value is non-finite or a gain negative.
   void Validate() const;
 };

@@ -16,5 +16,6 @@ endfunction()
 
 add_subdirectory(toolkit/common)
 add_subdirectory(plant)
+add_subdirectory(toolkit/sim)
 add_subdirectory(solvers)
 add_subdirectory(analyses)

@@ -1,0 +1,66 @@
+// Drops of the whole robot in ODE under the PD-hold baseline, classified by ClassifyRun:
+// a level 0.5 m drop lands (`success`); with 0.6 rad of roll the baseline tips over, as
+// DESIGN.md §6 records for plain joint PD (it flipped on every roll >= 0.3 rad).
+#include <cmath>
+#include <cstdio>
+
+#include <gtest/gtest.h>
+
+#include "plant/leg_kinematics.h"
+#include "plant/pd_controller.h"
+#include "plant/robot_loader.h"
+#include "tests/toolkit/sim/closed_loop.h"
+#include "toolkit/sim/ode_world.h"
+#include "toolkit/sim/outcome.h"
+
+namespace landkit::sim {
+namespace {
+
+using Eigen::Vector3d;
+
+const plant::RobotModel& Model() {
+  static const plant::RobotModel model =
+      plant::LoadRobotModel(LANDKIT_SOURCE_DIR "/data/robots/mini_cheetah");
+  return model;
+}
+
+// Drop with the lowest foot sphere `height` above the ground, at rest, legs in the PD crouch.
+Outcome PdDrop(double height, const Vector3d& rpy, double duration) {
+  const plant::RobotModel& m = Model();
+  OdeWorld world(m);
+  InitialState s;
+  for (int leg = 0; leg < kNumLegs; ++leg) s.q.segment<3>(3 * leg) << 0.0, -0.8, 1.6;
+  s.rpy = rpy;
+  const Eigen::Matrix3d R = plant::RotationFromEulerZYX<double>(rpy);
+  double lowest = 0.0;
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    const Vector3d q_leg = s.q.segment<3>(3 * leg);
+    lowest = std::min(lowest, (R * plant::FootPositionInBody<double>(m.legs, leg, q_leg)).z());
+  }
+  s.p_W = Vector3d(0.0, 0.0, -lowest + m.contact.foot_radius + height);
+  world.Reset(s);
+  plant::PdHoldController pd;
+  const RunRecord r = testing::RunClosedLoop(world, pd, duration);
+  const Outcome o = ClassifyRun(m, r);
+  std::printf("[ drop %.2f m, rpy (%.2f, %.2f, %.2f) ] %s\n", height, rpy.x(), rpy.y(), rpy.z(),
+              o.message.c_str());
+  return o;
+}
+
+TEST(OdeDrop, PdCrouchLevelDropFromHalfMetreLands) {
+  const Outcome o = PdDrop(0.5, Vector3d::Zero(), 2.0);
+  EXPECT_EQ(o.outcome, OutcomeClass::kSuccess) << o.message;
+  // Touchdown of a 0.5 m free fall: t = sqrt(2 h / g) = 0.319 s, all four feet together.
+  for (int leg = 0; leg < kNumLegs; ++leg)
+    EXPECT_NEAR(o.metrics.touchdown_time[leg], std::sqrt(2.0 * 0.5 / 9.81), 0.005);
+  EXPECT_LT(o.metrics.max_penetration, 2e-3);
+  EXPECT_GT(o.metrics.peak_total_grf_z, Model().TotalMass() * 9.81);
+}
+
+TEST(OdeDrop, PdCrouchDropWithRollTips) {
+  const Outcome o = PdDrop(0.5, Vector3d(0.6, 0.0, 0.0), 2.0);
+  EXPECT_EQ(o.outcome, OutcomeClass::kTipped) << o.message;
+}
+
+}  // namespace
+}  // namespace landkit::sim
