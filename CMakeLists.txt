@@ -35,6 +35,7 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 # Layering (DESIGN.md §1): common <- plant <- solvers; toolkit/* beside; analyses on top.
 add_subdirectory(toolkit/common)
 add_subdirectory(toolkit/report)
+add_subdirectory(toolkit/integrate)
 add_subdirectory(plant)
 add_subdirectory(toolkit/sim)
 add_subdirectory(solvers)

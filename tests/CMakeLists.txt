@@ -15,6 +15,7 @@ function(landkit_add_test name)
 endfunction()
 
 add_subdirectory(toolkit/common)
+add_subdirectory(toolkit/integrate)
 add_subdirectory(plant)
 add_subdirectory(toolkit/sim)
 add_subdirectory(solvers)

@@ -1,0 +1,6 @@
+# tests of toolkit/integrate: closed-form problems, failure statuses, fixed-step orders, SRBM.
+# The SRBM test uses only the header-only plant/srbm.h, so it does not link landkit_plant.
+landkit_add_test(integrate_test
+  SOURCES integrator_test.cc srbm_integration_test.cc
+  LIBS landkit_integrate
+  LABELS unit)

@@ -1,0 +1,226 @@
+// The integrators on the single-rigid-body model (plant/srbm.h), the dynamics the Euler-error
+// analysis integrates: CVODE (BDF, Adams) against ARKODE ERK and a fine fixed-step RK4 under
+// constant and piecewise-constant inputs, and conservation laws of torque-free flight.
+//
+// SRBM parameters are built by hand from MIT's convex-MPC values (m = 9 kg,
+// I = diag(0.07, 0.26, 0.242) kg m^2, DESIGN.md §3) so that this test depends only on the
+// header-only SRBM, not on the robot loader.
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "plant/rotation.h"
+#include "plant/srbm.h"
+#include "toolkit/integrate/integrator.h"
+
+namespace landkit::integrate {
+namespace {
+
+using plant::SrbmLegVector;
+using plant::SrbmParams;
+using plant::SrbmState;
+
+SrbmParams HandParams() {
+  SrbmParams p;
+  p.mass = 9.0;
+  p.inertia_B = Eigen::Vector3d(0.07, 0.26, 0.242).asDiagonal();
+  p.inertia_B_inv = p.inertia_B.inverse();
+  p.gravity = 9.81;
+  p.hip_in_body = {Eigen::Vector3d(0.19, -0.1, 0.0), Eigen::Vector3d(0.19, 0.1, 0.0),
+                   Eigen::Vector3d(-0.19, -0.1, 0.0), Eigen::Vector3d(-0.19, 0.1, 0.0)};
+  return p;
+}
+
+SrbmState<double> FallingStart() {
+  SrbmState<double> x;
+  x << 0.0, 0.0, 0.45,   // p_W
+      0.2, -0.3, 0.1,    // roll, pitch, yaw
+      0.5, -0.8, 0.3,    // omega_B
+      0.05, -0.05, -0.5; // pdot_W: a slow step-down
+  return x;
+}
+
+// The author's knot spacing: dt = [0.05, 0.02 x 15, 0.05, 0.05, 0.1, 0.2] s (21 knots, 0.75 s).
+std::vector<double> PlanKnots() {
+  std::vector<double> dt = {0.05};
+  for (int i = 0; i < 15; ++i) dt.push_back(0.02);
+  for (double d : {0.05, 0.05, 0.1, 0.2}) dt.push_back(d);
+  std::vector<double> t = {0.0};
+  for (double d : dt) t.push_back(t.back() + d);
+  return t;
+}
+
+struct PlanInputs {
+  std::vector<SrbmLegVector<double>> c, f;  // per segment, world frame
+};
+
+// Seeded stance-like inputs: feet at the hips' ground projections at the start pose (jittered),
+// forces within 5 % of m g / 4 per leg with lateral parts of 2 % of the normal force; segment 0
+// is flight (zero force), as in a plan. With the feet pinned, the body still rolls up to
+// ~16 rad/s by 0.75 s (an inverted-pendulum instability): a nonlinear test, not a gentle one.
+PlanInputs MakeInputs(const SrbmParams& prm, int segments, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const SrbmState<double> x0 = FallingStart();
+  const Eigen::Matrix3d r = plant::RotationFromEulerZYX<double>(x0.segment<3>(3));
+  PlanInputs in;
+  for (int k = 0; k < segments; ++k) {
+    SrbmLegVector<double> c, f;
+    for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+      Eigen::Vector3d foot = x0.head<3>() + r * prm.hip_in_body[leg];
+      foot.x() += 0.02 * unit(rng);
+      foot.y() += 0.02 * unit(rng);
+      foot.z() = 0.0;
+      const double fz = k == 0 ? 0.0 : prm.mass * prm.gravity / 4.0 * (1.0 + 0.05 * unit(rng));
+      c.segment<3>(3 * leg) = foot;
+      f.segment<3>(3 * leg) = Eigen::Vector3d(0.02 * fz * unit(rng), 0.02 * fz * unit(rng), fz);
+    }
+    in.c.push_back(c);
+    in.f.push_back(f);
+  }
+  return in;
+}
+
+SegmentRhsFunction SrbmSegmentRhs(const SrbmParams& prm, const PlanInputs& in) {
+  return [&prm, &in](int k, double, const ConstVectorRef& x, VectorRef xdot) {
+    const SrbmState<double> xs = x;
+    xdot = plant::SrbmDynamics<double>(prm, xs, in.c[k], in.f[k]);
+  };
+}
+
+IntegratorOptions Options(Method m, double rtol) {
+  IntegratorOptions o;
+  o.method = m;
+  o.rtol = rtol;
+  o.atol = rtol * 1e-2;
+  return o;
+}
+
+// Global error of a tolerance-controlled method over this 0.75 s horizon, relative to the
+// largest state entry: measured (Release, this machine) about 12 rtol for CVODE BDF, 2 rtol for
+// Adams and below 1 rtol for ERK Dormand-Prince at rtol 1e-6 .. 1e-10; the bound leaves ~8x
+// margin. kReferenceFloor covers the reference's own error (RK4, h = 1e-5 s).
+constexpr double kGlobalErrorFactor = 100.0;
+constexpr double kReferenceFloor = 1e-9;
+
+double MaxAbs(const std::vector<Eigen::VectorXd>& a) {
+  double m = 0.0;
+  for (const auto& x : a) m = std::max(m, x.cwiseAbs().maxCoeff());
+  return m;
+}
+
+double MaxAbsDiff(const std::vector<Eigen::VectorXd>& a, const std::vector<Eigen::VectorXd>& b) {
+  double d = 0.0;
+  for (size_t i = 0; i < a.size(); ++i) d = std::max(d, (a[i] - b[i]).cwiseAbs().maxCoeff());
+  return d;
+}
+
+// Reference: classical RK4 restarted at each knot, h = 1e-5 s (independent of SUNDIALS).
+std::vector<Eigen::VectorXd> Rk4Reference(const SrbmParams& prm, const PlanInputs& in,
+                                          const std::vector<double>& knots) {
+  const SegmentRhsFunction f = SrbmSegmentRhs(prm, in);
+  std::vector<Eigen::VectorXd> xs = {FallingStart()};
+  for (size_t k = 0; k + 1 < knots.size(); ++k) {
+    const RhsFunction fk = [&f, k](double t, const ConstVectorRef& x, VectorRef xdot) {
+      f(static_cast<int>(k), t, x, xdot);
+    };
+    const int steps = static_cast<int>(std::lround((knots[k + 1] - knots[k]) / 1e-5));
+    const FixedStepResult r =
+        IntegrateFixedStep(fk, FixedStepMethod::kRk4, knots[k], xs.back(), knots[k + 1], steps);
+    EXPECT_EQ(r.status, IntegrationStatus::kOk) << r.message;
+    xs.push_back(r.x_final);
+  }
+  return xs;
+}
+
+TEST(SrbmIntegration, PiecewiseConstantPlanCvodeArkodeAndRk4Agree) {
+  const SrbmParams prm = HandParams();
+  const std::vector<double> knots = PlanKnots();
+  ASSERT_EQ(knots.size(), 21u);
+  ASSERT_NEAR(knots.back(), 0.75, 1e-15);
+  const PlanInputs in = MakeInputs(prm, 20, 7);
+  const std::vector<Eigen::VectorXd> ref = Rk4Reference(prm, in, knots);
+  // Precondition: the trajectory stays far from the Euler-angle singularity and moves a lot.
+  double max_pitch = 0.0;
+  for (const auto& x : ref) max_pitch = std::max(max_pitch, std::abs(x(4)));
+  ASSERT_LT(max_pitch, 1.2);
+  ASSERT_GT((ref.back() - ref.front()).norm(), 1.0);
+
+  const double scale = MaxAbs(ref);
+  for (double rtol : {1e-6, 1e-10}) {
+    const double bound = kGlobalErrorFactor * rtol * scale + kReferenceFloor;
+    std::vector<std::vector<Eigen::VectorXd>> knot_states;
+    for (Method m : {Method::kCvodeBdf, Method::kCvodeAdams, Method::kArkodeErk}) {
+      Integrator integrator(12, Options(m, rtol));
+      const IntegrationResult r = IntegrateSegments(integrator, SrbmSegmentRhs(prm, in), knots, FallingStart());
+      ASSERT_EQ(r.status, IntegrationStatus::kOk) << r.message;
+      ASSERT_EQ(r.x.size(), knots.size());
+      knot_states.push_back(r.x);
+      EXPECT_LE(MaxAbsDiff(r.x, ref), bound) << ToString(m) << " rtol " << rtol;
+    }
+    EXPECT_LE(MaxAbsDiff(knot_states[0], knot_states[2]), 2.0 * bound) << "BDF vs ERK, rtol " << rtol;
+    EXPECT_LE(MaxAbsDiff(knot_states[1], knot_states[2]), 2.0 * bound) << "Adams vs ERK, rtol " << rtol;
+  }
+}
+
+TEST(SrbmIntegration, ConstantInputCvodeMatchesArkode) {
+  const SrbmParams prm = HandParams();
+  PlanInputs in = MakeInputs(prm, 2, 11);
+  in.c.erase(in.c.begin());  // keep the stance segment only: one constant input
+  in.f.erase(in.f.begin());
+  const RhsFunction f = [&](double, const ConstVectorRef& x, VectorRef xdot) {
+    xdot = plant::SrbmDynamics<double>(prm, SrbmState<double>(x), in.c[0], in.f[0]);
+  };
+  std::vector<double> times;
+  for (int i = 1; i <= 30; ++i) times.push_back(0.025 * i);
+  const double rtol = 1e-10;
+  const IntegrationResult bdf = Integrate(f, 0.0, FallingStart(), times, Options(Method::kCvodeBdf, rtol));
+  const IntegrationResult erk = Integrate(f, 0.0, FallingStart(), times, Options(Method::kArkodeErk, rtol));
+  ASSERT_EQ(bdf.status, IntegrationStatus::kOk) << bdf.message;
+  ASSERT_EQ(erk.status, IntegrationStatus::kOk) << erk.message;
+  EXPECT_LE(MaxAbsDiff(bdf.x, erk.x), 2.0 * kGlobalErrorFactor * rtol * MaxAbs(erk.x));
+  // The comparison is not vacuous: a loose CVODE run is measurably different.
+  const IntegrationResult loose = Integrate(f, 0.0, FallingStart(), times, Options(Method::kCvodeBdf, 1e-4));
+  ASSERT_EQ(loose.status, IntegrationStatus::kOk) << loose.message;
+  EXPECT_GT(MaxAbsDiff(loose.x, erk.x), 100.0 * MaxAbsDiff(bdf.x, erk.x));
+}
+
+TEST(SrbmIntegration, TorqueFreeTumbleConservesEnergyAndAngularMomentum) {
+  const SrbmParams prm = HandParams();
+  const SrbmLegVector<double> zero = SrbmLegVector<double>::Zero();
+  const RhsFunction f = [&](double, const ConstVectorRef& x, VectorRef xdot) {
+    xdot = plant::SrbmDynamics<double>(prm, SrbmState<double>(x), zero, zero);
+  };
+  SrbmState<double> x0 = FallingStart();
+  x0.segment<3>(6) = Eigen::Vector3d(0.3, 2.0, 0.4);  // near the intermediate (unstable) axis
+  auto energy = [&](const Eigen::VectorXd& x) {
+    const Eigen::Vector3d w = x.segment<3>(6);
+    return 0.5 * w.dot(prm.inertia_B * w);
+  };
+  auto momentum_W = [&](const Eigen::VectorXd& x) {
+    const Eigen::Vector3d w = x.segment<3>(6);
+    return Eigen::Vector3d(plant::RotationFromEulerZYX<double>(x.segment<3>(3)) * prm.inertia_B * w);
+  };
+  // Stop before pitch reaches the ZYX singularity (a terminal event at |pitch| = 1.3).
+  const Event near_singular{"pitch_limit",
+                            [](double, const ConstVectorRef& x) { return 1.3 - std::abs(x(4)); },
+                            EventDirection::kFalling, true};
+  for (Method m : {Method::kCvodeBdf, Method::kArkodeErk}) {
+    const IntegrationResult r =
+        Integrate(f, 0.0, x0, {0.25, 0.5, 0.75}, Options(m, 1e-11), {near_singular});
+    ASSERT_TRUE(r.Succeeded()) << r.message;
+    ASSERT_FALSE(r.x.empty());
+    for (const auto& x : r.x) {
+      EXPECT_NEAR(energy(x), energy(x0), 1e-8 * energy(x0)) << ToString(m);
+      EXPECT_LE((momentum_W(x) - momentum_W(x0)).norm(), 1e-8 * momentum_W(x0).norm()) << ToString(m);
+      // Free fall of the COM is exact parabola.
+      const double t = r.t[&x - &r.x[0]];
+      EXPECT_NEAR(x(11), x0(11) - prm.gravity * t, 1e-9);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace landkit::integrate
