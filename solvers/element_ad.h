@@ -198,6 +198,65 @@ double ValueOf(const Dual1<N>& x) { return x.v; }
 template <int N>
 double ValueOf(const Dual2<N>& x) { return x.v; }
 
+// Sub-expressions that depend on only M of an element's N inputs (e.g. R(Theta) on 3 of 9) are
+// evaluated on the smaller type AdTraits<T>::Sub<M> and lifted into T. Lifting assumes the
+// element's inputs are the identity seeds (input a has gradient e_a), which is how the NLP
+// seeds them; sub-variable j is mapped to input offset + j. For T = double everything is the
+// identity. Why: forward-mode Hessian cost grows with N^2 per operation; the rotation and the
+// leg kinematics dominate and depend on 3 inputs each.
+template <typename T>
+struct AdTraits;
+
+template <>
+struct AdTraits<double> {
+  template <int M>
+  using Sub = double;
+  static double Variable(double v, int) { return v; }
+  static double Lift(double s, int) { return s; }
+};
+
+template <int N>
+struct AdTraits<Dual1<N>> {
+  template <int M>
+  using Sub = Dual1<M>;
+  template <int M>
+  static Dual1<N> Lift(const Dual1<M>& s, int offset) {
+    Dual1<N> r(s.v);
+    for (int j = 0; j < M; ++j) r.g[offset + j] = s.g[j];
+    return r;
+  }
+};
+
+template <int N>
+struct AdTraits<Dual2<N>> {
+  template <int M>
+  using Sub = Dual2<M>;
+  template <int M>
+  static Dual2<N> Lift(const Dual2<M>& s, int offset) {
+    Dual2<N> r(s.v);
+    for (int j = 0; j < M; ++j) r.g[offset + j] = s.g[j];
+    int p = 0;
+    for (int i = 0; i < M; ++i)
+      for (int j = 0; j <= i; ++j, ++p) r.h[Dual2<N>::Packed(offset + i, offset + j)] = s.h[p];
+    return r;
+  }
+};
+
+// A sub-variable of type S (double, Dual1<M> or Dual2<M>) with seed index i.
+inline double SubVariable(double v, int, double*) { return v; }
+template <int M>
+Dual1<M> SubVariable(double v, int i, Dual1<M>*) {
+  return Dual1<M>::Variable(v, i);
+}
+template <int M>
+Dual2<M> SubVariable(double v, int i, Dual2<M>*) {
+  return Dual2<M>::Variable(v, i);
+}
+template <typename S>
+S MakeSubVariable(double v, int i) {
+  return SubVariable(v, i, static_cast<S*>(nullptr));
+}
+
 }  // namespace landkit::solvers
 
 namespace Eigen {

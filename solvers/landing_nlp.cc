@@ -139,6 +139,44 @@ M3<T> CastM(const Eigen::Matrix3d& m) {
   return m.template cast<T>();
 }
 
+// Sub-expressions on 3 inputs, evaluated on the small AD type and lifted (element_ad.h).
+template <typename T>
+using Sub3 = typename AdTraits<T>::template Sub<3>;
+template <typename T>
+using Sub6 = typename AdTraits<T>::template Sub<6>;
+
+template <typename S>
+V3<S> SubInputs(const double v0, const double v1, const double v2) {
+  return V3<S>(MakeSubVariable<S>(v0, 0), MakeSubVariable<S>(v1, 1), MakeSubVariable<S>(v2, 2));
+}
+template <typename T, typename S>
+V3<T> LiftV(const V3<S>& v, int offset) {
+  return V3<T>(AdTraits<T>::Lift(v(0), offset), AdTraits<T>::Lift(v(1), offset),
+               AdTraits<T>::Lift(v(2), offset));
+}
+template <typename T, typename S>
+M3<T> LiftM(const M3<S>& m, int offset) {
+  M3<T> r;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r(i, j) = AdTraits<T>::Lift(m(i, j), offset);
+  return r;
+}
+// R_WB(Theta) as a 3-input sub-expression of inputs in[off..off+2] (not lifted).
+template <typename T>
+M3<Sub3<T>> SubRotation(const T* in, int off) {
+  return plant::RotationFromEulerZYX(
+      SubInputs<Sub3<T>>(ValueOf(in[off]), ValueOf(in[off + 1]), ValueOf(in[off + 2])));
+}
+
+template <typename K, typename T>
+T WeightedSum(const KernelConstants& kc, const Element& e, const T* in, const double* lam) {
+  T out[K::kOut];
+  K::Eval(kc, e, in, out);
+  T s = out[0] * lam[0];
+  for (int r = 1; r < K::kOut; ++r) s += out[r] * lam[r];
+  return s;
+}
+
 // -w * T(Theta) omega. Inputs: roll, pitch, wx, wy, wz.
 struct EulerRateKernel {
   static constexpr int kIn = 5, kOut = 3;
@@ -154,24 +192,40 @@ struct EulerRateKernel {
     out[1] = -e.w * (cr * in[3] - sr * in[4]);
     out[2] = -e.w * (a * inv_cp);
   }
+  template <typename T>
+  static T Weighted(const KernelConstants& kc, const Element& e, const T* in, const double* lam) {
+    return WeightedSum<EulerRateKernel>(kc, e, in, lam);
+  }
 };
 
-// -w * I^-1 R^T (r x s ft). Inputs: Theta (3), r = c - p (3), ft (3).
+// K R^T (r x ft), K = -w s I^-1. Inputs: Theta (3), r = c - p (3), ft (3).
 struct LegMomentKernel {
   static constexpr int kIn = 9, kOut = 3;
   template <typename T>
   static void Eval(const KernelConstants& kc, const Element& e, const T* in, T* out) {
-    const V3<T> rpy(in[0], in[1], in[2]);
+    const M3<T> rot = LiftM<T>(SubRotation(in, 0), 0);
     const V3<T> r(in[3], in[4], in[5]);
     const V3<T> f(in[6], in[7], in[8]);
-    const M3<T> rot = plant::RotationFromEulerZYX(rpy);
-    const V3<T> m_W = r.cross(f);
-    const V3<T> m_B = rot.transpose() * m_W;
+    const V3<T> m_B = rot.transpose() * r.cross(f);
     const double s = -e.w * kc.force_scale;
     for (int i = 0; i < 3; ++i) {
-      out[i] = (kc.inertia_inv(i, 0) * s) * m_B(0) + (kc.inertia_inv(i, 1) * s) * m_B(1) +
-               (kc.inertia_inv(i, 2) * s) * m_B(2);
+      out[i] = m_B(0) * (kc.inertia_inv(i, 0) * s) + m_B(1) * (kc.inertia_inv(i, 1) * s) +
+               m_B(2) * (kc.inertia_inv(i, 2) * s);
     }
+  }
+  // lambda^T K R^T m = (R K^T lambda) . m: the rotation part stays on 3 inputs.
+  template <typename T>
+  static T Weighted(const KernelConstants& kc, const Element& e, const T* in, const double* lam) {
+    using S = Sub3<T>;
+    const Eigen::Vector3d mu =
+        (-e.w * kc.force_scale) * kc.inertia_inv.transpose() * Eigen::Vector3d(lam[0], lam[1], lam[2]);
+    const M3<S> rs = SubRotation(in, 0);
+    V3<S> cs;
+    for (int i = 0; i < 3; ++i) cs(i) = rs(i, 0) * mu(0) + rs(i, 1) * mu(1) + rs(i, 2) * mu(2);
+    const V3<T> c = LiftV<T>(cs, 0);
+    const V3<T> r(in[3], in[4], in[5]);
+    const V3<T> f(in[6], in[7], in[8]);
+    return c.dot(r.cross(f));
   }
 };
 
@@ -181,12 +235,18 @@ struct GyroKernel {
   template <typename T>
   static void Eval(const KernelConstants& kc, const Element& e, const T* in, T* out) {
     const V3<T> w(in[0], in[1], in[2]);
-    const V3<T> iw = CastM<T>(kc.inertia) * w;
+    V3<T> iw;
+    for (int i = 0; i < 3; ++i)
+      iw(i) = w(0) * kc.inertia(i, 0) + w(1) * kc.inertia(i, 1) + w(2) * kc.inertia(i, 2);
     const V3<T> g = w.cross(iw);
     for (int i = 0; i < 3; ++i) {
-      out[i] = (kc.inertia_inv(i, 0) * e.w) * g(0) + (kc.inertia_inv(i, 1) * e.w) * g(1) +
-               (kc.inertia_inv(i, 2) * e.w) * g(2);
+      out[i] = g(0) * (kc.inertia_inv(i, 0) * e.w) + g(1) * (kc.inertia_inv(i, 1) * e.w) +
+               g(2) * (kc.inertia_inv(i, 2) * e.w);
     }
+  }
+  template <typename T>
+  static T Weighted(const KernelConstants& kc, const Element& e, const T* in, const double* lam) {
+    return WeightedSum<GyroKernel>(kc, e, in, lam);
   }
 };
 
@@ -195,7 +255,11 @@ struct ComplementarityKernel {
   static constexpr int kIn = 2, kOut = 1;
   template <typename T>
   static void Eval(const KernelConstants& kc, const Element&, const T* in, T* out) {
-    out[0] = kc.force_scale * (in[0] * in[1]);
+    out[0] = (in[0] * in[1]) * kc.force_scale;
+  }
+  template <typename T>
+  static T Weighted(const KernelConstants& kc, const Element& e, const T* in, const double* lam) {
+    return WeightedSum<ComplementarityKernel>(kc, e, in, lam);
   }
 };
 
@@ -204,8 +268,12 @@ struct NoSlipKernel {
   static constexpr int kIn = 4, kOut = 3;
   template <typename T>
   static void Eval(const KernelConstants& kc, const Element&, const T* in, T* out) {
-    const T sf = kc.force_scale * in[0];
+    const T sf = in[0] * kc.force_scale;
     for (int i = 0; i < 3; ++i) out[i] = sf * in[1 + i];
+  }
+  template <typename T>
+  static T Weighted(const KernelConstants& kc, const Element& e, const T* in, const double* lam) {
+    return WeightedSum<NoSlipKernel>(kc, e, in, lam);
   }
 };
 
@@ -214,9 +282,13 @@ struct HipBoxKernel {
   static constexpr int kIn = 3, kOut = 3;
   template <typename T>
   static void Eval(const KernelConstants& kc, const Element& e, const T* in, T* out) {
-    const V3<T> rpy(in[0], in[1], in[2]);
-    const V3<T> h = plant::RotationFromEulerZYX(rpy) * kc.hip[e.leg].template cast<T>();
-    for (int i = 0; i < 3; ++i) out[i] = -h(i);
+    const M3<T> rot = LiftM<T>(SubRotation(in, 0), 0);
+    const Eigen::Vector3d& h = kc.hip[e.leg];
+    for (int i = 0; i < 3; ++i) out[i] = -(rot(i, 0) * h(0) + rot(i, 1) * h(1) + rot(i, 2) * h(2));
+  }
+  template <typename T>
+  static T Weighted(const KernelConstants& kc, const Element& e, const T* in, const double* lam) {
+    return WeightedSum<HipBoxKernel>(kc, e, in, lam);
   }
 };
 
@@ -225,10 +297,18 @@ struct LegLengthKernel {
   static constexpr int kIn = 6, kOut = 1;
   template <typename T>
   static void Eval(const KernelConstants& kc, const Element& e, const T* in, T* out) {
-    const V3<T> rpy(in[3], in[4], in[5]);
-    const V3<T> h = plant::RotationFromEulerZYX(rpy) * kc.hip[e.leg].template cast<T>();
-    const V3<T> d(in[0] - h(0), in[1] - h(1), in[2] - h(2));
+    using S = Sub3<T>;
+    const M3<S> rs = SubRotation(in, 3);
+    const Eigen::Vector3d& h = kc.hip[e.leg];
+    V3<S> hs;
+    for (int i = 0; i < 3; ++i) hs(i) = rs(i, 0) * h(0) + rs(i, 1) * h(1) + rs(i, 2) * h(2);
+    const V3<T> hw = LiftV<T>(hs, 3);
+    const V3<T> d(in[0] - hw(0), in[1] - hw(1), in[2] - hw(2));
     out[0] = d.dot(d);
+  }
+  template <typename T>
+  static T Weighted(const KernelConstants& kc, const Element& e, const T* in, const double* lam) {
+    return WeightedSum<LegLengthKernel>(kc, e, in, lam);
   }
 };
 
@@ -236,11 +316,25 @@ struct LegLengthKernel {
 struct FootFkKernel {
   static constexpr int kIn = 6, kOut = 3;
   template <typename T>
+  static V3<T> Foot(const KernelConstants& kc, const Element& e, const T* in) {
+    using S = Sub3<T>;
+    const V3<S> q = SubInputs<S>(ValueOf(in[3]), ValueOf(in[4]), ValueOf(in[5]));
+    return LiftV<T>(plant::FootPositionInBody(kc.legs, e.leg, q), 3);
+  }
+  template <typename T>
   static void Eval(const KernelConstants& kc, const Element& e, const T* in, T* out) {
-    const V3<T> rpy(in[0], in[1], in[2]);
-    const V3<T> q(in[3], in[4], in[5]);
-    const V3<T> foot = plant::RotationFromEulerZYX(rpy) * plant::FootPositionInBody(kc.legs, e.leg, q);
+    const M3<T> rot = LiftM<T>(SubRotation(in, 0), 0);
+    const V3<T> foot = rot * Foot(kc, e, in);
     for (int i = 0; i < 3; ++i) out[i] = -foot(i);
+  }
+  // -lambda^T R FK(q) = -(R^T lambda) . FK(q).
+  template <typename T>
+  static T Weighted(const KernelConstants& kc, const Element& e, const T* in, const double* lam) {
+    using S = Sub3<T>;
+    const M3<S> rs = SubRotation(in, 0);
+    V3<S> us;
+    for (int i = 0; i < 3; ++i) us(i) = rs(0, i) * lam[0] + rs(1, i) * lam[1] + rs(2, i) * lam[2];
+    return -LiftV<T>(us, 0).dot(Foot(kc, e, in));
   }
 };
 
@@ -249,14 +343,28 @@ struct TorqueKernel {
   static constexpr int kIn = 9, kOut = 3;
   template <typename T>
   static void Eval(const KernelConstants& kc, const Element& e, const T* in, T* out) {
-    const V3<T> rpy(in[0], in[1], in[2]);
-    const V3<T> q(in[3], in[4], in[5]);
+    using S = Sub3<T>;
+    const M3<T> rot = LiftM<T>(SubRotation(in, 0), 0);
+    const V3<S> qs = SubInputs<S>(ValueOf(in[3]), ValueOf(in[4]), ValueOf(in[5]));
+    const M3<T> jac = LiftM<T>(plant::FootJacobianInBody(kc.legs, e.leg, qs), 3);
     const V3<T> f(in[6], in[7], in[8]);
-    const M3<T> rot = plant::RotationFromEulerZYX(rpy);
-    const V3<T> f_B = rot.transpose() * f;
-    const M3<T> jac = plant::FootJacobianInBody(kc.legs, e.leg, q);
-    const V3<T> tau = jac.transpose() * f_B;
-    for (int i = 0; i < 3; ++i) out[i] = -kc.force_scale * tau(i);
+    const V3<T> tau = jac.transpose() * (rot.transpose() * f);
+    for (int i = 0; i < 3; ++i) out[i] = tau(i) * (-kc.force_scale);
+  }
+  // lambda^T (-s J^T R^T f) = -s (R J lambda) . f; R J lambda lives on the 6 inputs (Theta, q).
+  template <typename T>
+  static T Weighted(const KernelConstants& kc, const Element& e, const T* in, const double* lam) {
+    using S = Sub3<T>;
+    using S6 = Sub6<T>;
+    const M3<S6> rot = LiftM<S6>(SubRotation(in, 0), 0);
+    const V3<S> qs = SubInputs<S>(ValueOf(in[3]), ValueOf(in[4]), ValueOf(in[5]));
+    const M3<S> js = plant::FootJacobianInBody(kc.legs, e.leg, qs);
+    V3<S> a;
+    for (int i = 0; i < 3; ++i) a(i) = js(i, 0) * lam[0] + js(i, 1) * lam[1] + js(i, 2) * lam[2];
+    const V3<S6> ra = rot * LiftV<S6>(a, 3);
+    const V3<T> w = LiftV<T>(ra, 0);
+    const V3<T> f(in[6], in[7], in[8]);
+    return w.dot(f) * (-kc.force_scale);
   }
 };
 
@@ -556,8 +664,7 @@ struct LandingNlp::Impl {
   void AddHessian(int kind, std::span<const double> x, std::span<const double> lambda,
                   std::span<double> values) const {
     using D = Dual2<K::kIn>;
-    D in[K::kIn], out[K::kOut];
-    double h[D::kPacked];
+    D in[K::kIn];
     for (const Element& e : elements[kind]) {
       bool any = false;
       for (int r = 0; r < K::kOut; ++r) any = any || lambda[e.rows[r]] != 0.0;
@@ -567,12 +674,10 @@ struct LandingNlp::Impl {
         in[a] = D::Variable(
             l.t[0].coef * x[l.t[0].var] + (l.n == 2 ? l.t[1].coef * x[l.t[1].var] : 0.0), a);
       }
-      K::Eval(kc, e, in, out);
-      for (int p = 0; p < D::kPacked; ++p) h[p] = 0.0;
-      for (int r = 0; r < K::kOut; ++r) {
-        const double lr = lambda[e.rows[r]];
-        for (int p = 0; p < D::kPacked; ++p) h[p] += lr * out[r].h[p];
-      }
+      double lam[4];
+      for (int r = 0; r < K::kOut; ++r) lam[r] = lambda[e.rows[r]];
+      const D s = K::Weighted(kc, e, in, lam);
+      const double* h = s.h;
       for (int i = e.hess_begin; i < e.hess_end; ++i) {
         const HessEntry& he = hess_entries[i];
         values[he.slot] += he.coef * h[he.packed];
