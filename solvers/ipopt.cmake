@@ -1,1 +1,2 @@
-target_sources(landkit_solvers PRIVATE ipopt_solver.cc)
+# Ipopt adapter (the only file with Ipopt headers) and the landing solve driver.
+target_sources(landkit_solvers PRIVATE ipopt_solver.cc landing_solver.cc)

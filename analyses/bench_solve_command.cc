@@ -1,0 +1,338 @@
+#include "analyses/bench_solve_command.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <random>
+#include <sstream>
+
+#include "analyses/commands.h"
+#include "analyses/solve_command.h"
+#include "plant/robot_loader.h"
+#include "plant/srbm_params.h"
+#include "solvers/landing_solver.h"
+#include "toolkit/common/csv_writer.h"
+#include "toolkit/common/progress.h"
+#include "toolkit/report/gnuplot.h"
+
+namespace landkit::analyses {
+namespace {
+
+constexpr const char* kDefaultRobotDir = "data/robots/mini_cheetah";
+
+std::vector<std::string> SplitList(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+// Linear-interpolated percentile (p in [0, 100]) of a copy of v; NaN for an empty vector.
+double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const double pos = p / 100.0 * static_cast<double>(v.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(pos));
+  const size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+struct Row {
+  std::string sample, transcription, start;
+  int index = 0;
+  solvers::FallCondition condition;
+  solvers::LandingSolveResult result;
+};
+
+struct Group {
+  int n = 0;
+  std::map<std::string, int> by_status;
+  int checker_ok = 0, ok = 0;
+  std::vector<double> time, iters, time_per_iter, linear_share, eval_share, orient, pos;
+  double linear = 0.0, evals = 0.0, total = 0.0;
+};
+
+}  // namespace
+
+ConditionRanges Table1Ranges() {
+  ConditionRanges r;
+  r.rpy_max = Eigen::Vector3d(M_PI / 4, M_PI / 3, M_PI / 2);
+  return r;
+}
+
+ConditionRanges BeyondRanges() {
+  ConditionRanges r = Table1Ranges();
+  r.rpy_max.x() = 1.0;
+  r.rpy_max.y() = 1.3;
+  r.v_z_min = -8.0;
+  r.v_z_max = -0.5;
+  return r;
+}
+
+std::vector<solvers::FallCondition> SampleConditions(const ConditionRanges& ranges, int n,
+                                                     std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), uz(ranges.v_z_min, ranges.v_z_max);
+  std::vector<solvers::FallCondition> out(n);
+  for (solvers::FallCondition& c : out) {
+    for (int i = 0; i < 3; ++i) c.rpy(i) = ranges.rpy_max(i) * u(rng);
+    for (int i = 0; i < 3; ++i) c.omega_B(i) = ranges.omega_max * u(rng);
+    c.v_W.x() = ranges.v_xy_max * u(rng);
+    c.v_W.y() = ranges.v_xy_max * u(rng);
+    c.v_W.z() = uz(rng);
+  }
+  return out;
+}
+
+int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session) {
+  if (opt.sample < 1) throw common::ConfigError("--sample", std::to_string(opt.sample), "must be >= 1");
+  common::RunContext ctx = MakeRunContext("bench-solve", opt.common, session);
+
+  std::vector<solvers::StartKind> starts;
+  for (const std::string& s : SplitList(opt.starts)) {
+    const solvers::StartKind k = solvers::ParseStartKind(s);
+    if (k == solvers::StartKind::kWarm) {
+      throw common::ConfigError("--starts", s, "warm needs a plan per condition; use cold, two-stage");
+    }
+    starts.push_back(k);
+  }
+  if (starts.empty()) throw common::ConfigError("--starts", opt.starts, "empty list");
+
+  std::string nlp_source;
+  const solvers::LandingNlpOptions base =
+      ResolveNlpOptions(opt.common.config_path, "", "", &nlp_source);
+  std::vector<solvers::Transcription> transcriptions;
+  for (const std::string& t : SplitList(opt.transcriptions))
+    transcriptions.push_back(solvers::ParseTranscription(t));
+  if (transcriptions.empty()) transcriptions.push_back(base.transcription);
+
+  solvers::IpoptOptions ipopt = solvers::LandingIpoptDefaults();
+  ipopt.wall_time_budget = opt.budget;
+  ipopt.Validate();
+
+  const std::filesystem::path robot_dir =
+      opt.robot_dir.empty() ? ResolveDefaultDataPath(kDefaultRobotDir) : std::filesystem::path(opt.robot_dir);
+  const plant::RobotModel model = plant::LoadRobotModel(robot_dir.string());
+  const plant::SrbmParams srbm = plant::MakeSrbmParams(model);
+
+  // Samples: one independent seeded stream each, so --beyond does not change Table 1's draws.
+  std::vector<std::pair<std::string, std::vector<solvers::FallCondition>>> samples;
+  samples.emplace_back("table1",
+                       SampleConditions(Table1Ranges(), opt.sample, ctx.MakeRng(0)()));
+  if (opt.beyond) {
+    samples.emplace_back("beyond",
+                         SampleConditions(BeyondRanges(), opt.sample, ctx.MakeRng(1)()));
+  }
+
+  ctx.EnsureOutDir();
+  const std::filesystem::path csv_path = ctx.OutputPath("solves.csv");
+  common::CsvWriter csv(
+      csv_path,
+      {"sample", "index", "group", "transcription", "start", "roll", "pitch", "yaw", "wx", "wy",
+       "wz", "vx", "vy", "vz", "status", "ok", "checker_ok", "checker_message", "iterations",
+       "stage1_iterations", "solve_time", "wall_time", "time_per_iteration",
+       "time_linear_solver", "time_function_evals", "time_jacobian", "time_hessian",
+       "hessian_evals", "max_violation", "max_interval_position_error",
+       "max_interval_orientation_error", "open_loop_position_error",
+       "open_loop_orientation_error", "peak_total_normal_force", "peak_omega", "restep",
+       "below_ground", "first_contact_fr", "first_contact_fl", "first_contact_hr",
+       "first_contact_hl"});
+
+  const size_t total = samples.size() * static_cast<size_t>(opt.sample) * starts.size() *
+                       transcriptions.size();
+  common::Progress progress("bench-solve", total);
+  std::map<std::string, Group> groups;
+  std::vector<std::string> group_order;
+  // best-start convergence: (sample/transcription) -> per condition ok by any start
+  std::map<std::string, std::vector<int>> best;
+
+  for (const solvers::Transcription tr : transcriptions) {
+    solvers::LandingNlpOptions o = base;
+    o.transcription = tr;
+    solvers::LandingSolver solver(model, srbm, o, ipopt);
+    const std::string tr_name = solvers::TranscriptionName(tr);
+    for (const auto& [sample_name, conditions] : samples) {
+      const std::string best_key = sample_name + "/" + tr_name;
+      best[best_key].assign(conditions.size(), 0);
+      for (size_t i = 0; i < conditions.size(); ++i) {
+        for (const solvers::StartKind st : starts) {
+          const solvers::FallCondition& c = conditions[i];
+          const solvers::LandingSolveResult r = solver.Solve(c, st);
+          const std::string group = sample_name + "/" + tr_name + "/" + solvers::StartKindName(st);
+          if (!groups.count(group)) group_order.push_back(group);
+          Group& g = groups[group];
+          const bool ok = r.Ok();
+          ++g.n;
+          ++g.by_status[solvers::SolveStatusName(r.status)];
+          g.checker_ok += r.check.ok ? 1 : 0;
+          g.ok += ok ? 1 : 0;
+          if (ok) best[best_key][i] = 1;
+          const double tpi = r.iterations > 0 ? r.solve_time / r.iterations : std::nan("");
+          g.time.push_back(r.solve_time);
+          g.iters.push_back(r.iterations);
+          if (r.iterations > 0) g.time_per_iter.push_back(tpi);
+          if (r.solve_time > 0) {
+            g.linear_share.push_back(r.time_linear_solver / r.solve_time);
+            g.eval_share.push_back(r.time_function_evals / r.solve_time);
+          }
+          g.linear += r.time_linear_solver;
+          g.evals += r.time_function_evals;
+          g.total += r.solve_time;
+          if (ok) {
+            g.orient.push_back(r.check.max_interval_orientation_error);
+            g.pos.push_back(r.check.max_interval_position_error);
+          }
+          double t_jac = 0.0, t_hess = 0.0;
+          int n_hess = 0;
+          for (const solvers::SolveResult& s : r.stages) {
+            t_jac += s.time_jacobian;
+            t_hess += s.time_hessian;
+            n_hess += s.num_hessian_evals;
+          }
+          const int stage1_iters = r.stages.size() > 1 ? r.stages.front().iterations : 0;
+          const auto& k = r.check.first_contact_knot;
+          csv.WriteRow(std::vector<common::CsvCell>{
+              sample_name, std::int64_t(i), group, tr_name, solvers::StartKindName(st),
+              c.rpy.x(), c.rpy.y(), c.rpy.z(), c.omega_B.x(), c.omega_B.y(), c.omega_B.z(),
+              c.v_W.x(), c.v_W.y(), c.v_W.z(), solvers::SolveStatusName(r.status),
+              std::int64_t(ok), std::int64_t(r.check.ok), r.check.message,
+              std::int64_t(r.iterations), std::int64_t(stage1_iters), r.solve_time, r.wall_time,
+              tpi, r.time_linear_solver, r.time_function_evals, t_jac, t_hess,
+              std::int64_t(n_hess), r.check.max_violation, r.check.max_interval_position_error,
+              r.check.max_interval_orientation_error, r.check.open_loop_position_error,
+              r.check.open_loop_orientation_error, r.check.peak_total_normal_force,
+              r.check.peak_omega, std::int64_t(r.check.restep), std::int64_t(r.check.below_ground),
+              std::int64_t(k[0]), std::int64_t(k[1]), std::int64_t(k[2]), std::int64_t(k[3])});
+          progress.Increment();
+        }
+      }
+    }
+  }
+  progress.Finish();
+  csv.Close();
+
+  // Summary table (stdout + summary.csv).
+  const std::filesystem::path sum_path = ctx.OutputPath("summary.csv");
+  common::CsvWriter sum(sum_path,
+                        {"group", "n", "ok_rate", "converged", "acceptable", "budget_exceeded",
+                         "infeasible", "failed", "checker_ok", "time_median", "time_p95",
+                         "time_max", "iterations_median", "iterations_p95",
+                         "time_per_iteration_median", "linear_solver_share", "evals_share",
+                         "orientation_error_median", "orientation_error_max",
+                         "position_error_median"});
+  nlohmann::json results = nlohmann::json::object();
+  std::printf("%-36s %5s %7s %5s %5s %5s %5s %5s %8s %8s %8s %6s %6s %8s %6s %6s %8s\n", "group",
+              "n", "ok%", "conv", "acc", "budg", "inf", "fail", "t_med", "t_p95", "t_max",
+              "it_med", "it_p95", "ms/iter", "mumps", "evals", "orient");
+  for (const std::string& name : group_order) {
+    const Group& g = groups[name];
+    auto st = [&](const char* s) {
+      auto it = g.by_status.find(s);
+      return it == g.by_status.end() ? 0 : it->second;
+    };
+    const double ok_rate = static_cast<double>(g.ok) / g.n;
+    const double lin_share = g.total > 0 ? g.linear / g.total : 0.0;
+    const double ev_share = g.total > 0 ? g.evals / g.total : 0.0;
+    const double orient_med = Percentile(g.orient, 50);
+    const double orient_max = g.orient.empty() ? std::nan("") : *std::max_element(g.orient.begin(), g.orient.end());
+    std::printf(
+        "%-36s %5d %6.1f%% %5d %5d %5d %5d %5d %8.3f %8.3f %8.3f %6.0f %6.0f %8.2f %5.0f%% "
+        "%5.0f%% %8.4f\n",
+        name.c_str(), g.n, 100.0 * ok_rate, st("converged"), st("acceptable"),
+        st("budget_exceeded"), st("infeasible"), st("failed"), Percentile(g.time, 50),
+        Percentile(g.time, 95), Percentile(g.time, 100), Percentile(g.iters, 50),
+        Percentile(g.iters, 95), 1e3 * Percentile(g.time_per_iter, 50), 100.0 * lin_share,
+        100.0 * ev_share, orient_med);
+    sum.WriteRow(std::vector<common::CsvCell>{
+        name, std::int64_t(g.n), ok_rate, std::int64_t(st("converged")),
+        std::int64_t(st("acceptable")), std::int64_t(st("budget_exceeded")),
+        std::int64_t(st("infeasible")), std::int64_t(st("failed")), std::int64_t(g.checker_ok),
+        Percentile(g.time, 50), Percentile(g.time, 95), Percentile(g.time, 100),
+        Percentile(g.iters, 50), Percentile(g.iters, 95), Percentile(g.time_per_iter, 50),
+        lin_share, ev_share, orient_med, orient_max, Percentile(g.pos, 50)});
+    results[name] = {{"n", g.n},
+                     {"ok_rate", ok_rate},
+                     {"time_median_s", Percentile(g.time, 50)},
+                     {"time_p95_s", Percentile(g.time, 95)},
+                     {"iterations_median", Percentile(g.iters, 50)},
+                     {"time_per_iteration_median_s", Percentile(g.time_per_iter, 50)},
+                     {"linear_solver_share", lin_share},
+                     {"orientation_error_median", orient_med}};
+  }
+  sum.Close();
+  for (const auto& [key, v] : best) {
+    int n_ok = 0;
+    for (int b : v) n_ok += b;
+    const double rate = v.empty() ? 0.0 : static_cast<double>(n_ok) / v.size();
+    std::printf("best start per condition  %-24s %d/%zu = %.1f%% converged + checker clean\n",
+                key.c_str(), n_ok, v.size(), 100.0 * rate);
+    results["best_start/" + key] = rate;
+  }
+
+  // Box plot of solve times per group.
+  {
+    std::ostringstream gp;
+    gp << "set datafile separator ','\nset datafile columnheaders\n"
+       << "set style fill solid 0.3\nset style data boxplot\nset boxwidth 0.5\n"
+       << "set ylabel 'solve time [s]'\nset title 'landkit bench-solve: solve time per group'\n"
+       << "set xtics rotate by -30 nomirror\nunset key\nset grid y\n";
+    gp << "set xtics (";
+    for (size_t i = 0; i < group_order.size(); ++i) {
+      gp << (i ? ", " : "") << report::GnuplotQuote(group_order[i]) << " " << i + 1;
+    }
+    gp << ")\nplot \\\n";
+    for (size_t i = 0; i < group_order.size(); ++i) {
+      gp << "  'solves.csv' using (" << i + 1 << "):(strcol('group') eq "
+         << report::GnuplotQuote(group_order[i])
+         << " ? column('solve_time') : NaN) notitle" << (i + 1 < group_order.size() ? ", \\\n" : "\n");
+    }
+    report::GnuplotRenderer renderer;
+    const report::PlotResult pr = renderer.RenderPng(ctx.OutputPath("solve_times.png"), gp.str());
+    if (pr.status == report::PlotStatus::kFailed) {
+      std::cerr << "landkit bench-solve: warning: box plot failed: " << pr.message << "\n";
+    } else if (pr.status == report::PlotStatus::kRendered) {
+      ctx.manifest().outputs.push_back("solve_times.gp");
+    }
+  }
+
+  nlohmann::json tr_names = nlohmann::json::array();
+  for (auto t : transcriptions) tr_names.push_back(solvers::TranscriptionName(t));
+  nlohmann::json st_names = nlohmann::json::array();
+  for (auto s : starts) st_names.push_back(solvers::StartKindName(s));
+  ctx.manifest().results = results;
+  ctx.WriteManifestFile({{"sample", opt.sample},
+                         {"beyond", opt.beyond},
+                         {"starts", st_names},
+                         {"transcriptions", tr_names},
+                         {"robot_dir", robot_dir.string()},
+                         {"nlp_source", nlp_source},
+                         {"nlp", NlpOptionsToJson(base)},
+                         {"ipopt", IpoptOptionsToJson(ipopt)},
+                         {"omp_num_threads", std::getenv("OMP_NUM_THREADS")
+                                                 ? std::getenv("OMP_NUM_THREADS")
+                                                 : "unset"}});
+  std::cout << "wrote " << ctx.out_dir().string() << "\n";
+  return common::kExitOk;
+}
+
+void RegisterBenchSolveCommand(CLI::App& app, CliSession& session) {
+  auto opt = std::make_shared<BenchSolveOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "bench-solve", "Benchmark the landing solve over a seeded sample of falling conditions.");
+  AddCommonOptions(*sub, opt->common);
+  sub->add_option("--sample", opt->sample, "conditions per sample")->capture_default_str();
+  sub->add_flag("--beyond", opt->beyond, "also the sample beyond Table 1 (reported separately)");
+  sub->add_option("--starts", opt->starts, "comma list of cold, two-stage")->capture_default_str();
+  sub->add_option("--transcriptions", opt->transcriptions,
+                  "comma list (forward_euler, trapezoidal, ...); default: the config's");
+  sub->add_option("--budget", opt->budget, "wall-clock budget per solve, s")->capture_default_str();
+  sub->add_option("--robot", opt->robot_dir, "robot directory (URDF + robot.yaml)");
+  sub->callback([opt, &session]() { session.exit_code = RunBenchSolveCommand(*opt, session); });
+}
+
+}  // namespace landkit::analyses

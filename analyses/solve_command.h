@@ -1,0 +1,71 @@
+// `landkit solve`: one landing trajectory optimization for one falling condition.
+//
+//   landkit solve --roll R --pitch P --yaw Y --wx .. --wy .. --wz .. --vx .. --vy .. --vz ..
+//                 [--start cold|two-stage|warm] [--warm-from knots.csv] [--config NLP.yaml]
+//                 [--scenario S.yaml] [--box-params BOX.yaml] [--transcription NAME]
+//                 [--budget S] [--robot DIR] [--out DIR]
+//
+// The condition comes from the scenario file (if given) and the flags override single values.
+// Writes to --out (default out/solve/): knots.csv (one row per knot: t, state, and the
+// interval's feet, forces, joint angles, torques — nan on the last knot, which has no
+// interval), summary.json, plots (grf, body_height, pitch_roll, foot_heights, joint_torques;
+// PNG + gnuplot script each) and manifest.json. Exit 0 if the solve converged and the plan
+// checker is clean, 1 otherwise (files are written either way), 2 on bad input.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "analyses/cli_common.h"
+#include "solvers/ipopt_solver.h"
+#include "solvers/landing_nlp.h"
+#include "solvers/landing_solver.h"
+
+namespace landkit::analyses {
+
+struct SolveCommandOptions {
+  CommonOptions common;
+  std::string scenario_path;   // --scenario
+  std::string box_params_path; // --box-params
+  std::string robot_dir;       // --robot (empty: data/robots/mini_cheetah)
+  std::string start = "two-stage";
+  std::string warm_from;       // --warm-from: knots.csv of an earlier solve (start = warm)
+  std::string transcription;   // empty: the config's
+  double budget = 2.0;         // s, whole solve
+  int print_level = 0;         // Ipopt console output
+  // Condition flags; NaN = not given (scenario value or 0; v_z default -3).
+  double roll, pitch, yaw, wx, wy, wz, vx, vy, vz;
+  SolveCommandOptions();
+};
+
+// Scenario file (data/scenarios/*.yaml), strict: `description` (string), `condition` with
+// `rpy`, `omega_B`, `v_W` (3 numbers each), optional `start`. Throws common::ConfigError.
+struct Scenario {
+  std::string description;
+  solvers::FallCondition condition;
+  std::string start;  // empty if absent
+};
+Scenario LoadScenario(const std::string& path);
+
+// The NLP options: --config if given, else data/nlp/default.yaml if present, else the
+// built-in defaults; then --box-params and --transcription overrides. `source` says which.
+solvers::LandingNlpOptions ResolveNlpOptions(const std::string& config_path,
+                                             const std::string& box_params_path,
+                                             const std::string& transcription,
+                                             std::string* source);
+
+nlohmann::json ConditionToJson(const solvers::FallCondition& c);
+nlohmann::json NlpOptionsToJson(const solvers::LandingNlpOptions& o);
+nlohmann::json IpoptOptionsToJson(const solvers::IpoptOptions& o);
+nlohmann::json SolveResultToJson(const solvers::LandingSolveResult& r);
+
+// knots.csv as described above. Throws common::ConfigError on I/O error.
+void WriteKnotsCsv(const std::filesystem::path& path, const solvers::LandingPlan& plan);
+// Reads a knots.csv written by WriteKnotsCsv back into a plan (the warm start of the CLI).
+solvers::LandingPlan ReadKnotsCsv(const std::filesystem::path& path);
+
+int RunSolveCommand(const SolveCommandOptions& options, const CliSession& session);
+
+}  // namespace landkit::analyses

@@ -1,0 +1,105 @@
+// The landing solve driver: builds the landing NLP(s), picks the start, runs Ipopt and checks
+// the returned plan with the independent plan checker.
+//
+// Starts (DESIGN.md §4, issue 3):
+// - cold:      the full problem from the physical guess (MakePhysicalGuess).
+// - two-stage: stage 1 = the problem without joint angles, FK, torque and joint limits
+//              (options.kinematics = false) from the physical guess; joint angles by IK of
+//              stage 1's feet (FillJointAnglesByIk); stage 2 = the full problem from that
+//              primal point. The paper's baseline and the measured reliable recipe
+//              (30/30 + 70/70 with mu_strategy adaptive and force scaling).
+// - warm:      the full problem from a given plan (and, if given, its multipliers).
+// With options.kinematics = false there is no stage 2: two-stage is the same as cold.
+//
+// The wall-clock budget of IpoptOptions is the budget of the whole call: stage 2 gets what
+// stage 1 left. Solves are serialized process-wide (MUMPS, ipopt_solver.h).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "plant/robot_model.h"
+#include "plant/srbm.h"
+#include "solvers/ipopt_solver.h"
+#include "solvers/landing_nlp.h"
+#include "solvers/plan_checker.h"
+
+namespace landkit::solvers {
+
+enum class StartKind { kCold, kTwoStage, kWarm };
+const char* StartKindName(StartKind start);  // "cold", "two-stage", "warm"
+// Throws common::ConfigError for anything but "cold", "two-stage" (or "two_stage"), "warm".
+StartKind ParseStartKind(const std::string& name);
+
+// The Ipopt options of the measured recipe (DESIGN.md §4): tol 1e-4, constr_viol_tol 1e-4
+// (below the plan checker's 1e-3), mu_strategy adaptive, Ipopt's gradient-based scaling
+// (force scaling is inside the NLP), 2 s wall-clock budget.
+IpoptOptions LandingIpoptDefaults();
+
+// A warm start in physical units. Multipliers (sizes of the full NLP) are optional; with a
+// terminal-only cost they are ~0 and carrying them gained nothing (DESIGN.md §4).
+struct LandingWarmStart {
+  LandingPlan plan;
+  std::vector<double> lambda, z_l, z_u;
+};
+
+struct LandingSolveResult {
+  SolveStatus status = SolveStatus::kFailed;  // of the final stage
+  std::string message;
+  StartKind start = StartKind::kCold;
+  LandingPlan plan;                        // the final stage's iterate, physical units
+  std::vector<SolveResult> stages;         // one per Ipopt solve (two for two-stage)
+  std::vector<double> x, lambda, z_l, z_u; // final primal-dual point of the full NLP
+  int iterations = 0;                      // summed over stages
+  double solve_time = 0.0;                 // s, summed IpoptSolver::Solve wall times
+  double wall_time = 0.0;                  // s, the whole call (guess, IK, check included)
+  double time_linear_solver = 0.0;         // s, summed over stages (ipopt_solver.h)
+  double time_function_evals = 0.0;        // s, summed over stages
+  int ik_out_of_reach = 0;                 // two-stage lifting: targets out of reach
+  // Max violation per NlpFamily as the NLP itself sees it (rows and variable bounds), in
+  // the family's units; the checker's independent figures are in check.families.
+  std::vector<double> nlp_family_violation;
+  PlanCheck check;
+  // Converged (not merely acceptable) and the plan checker is clean.
+  bool Ok() const { return status == SolveStatus::kConverged && check.ok; }
+};
+
+// Reusable driver: keeps the NLPs and Ipopt applications across solves so that a re-solve
+// of a new condition reuses the structure (ReOptimizeTNLP). Setup allocates and may throw
+// common::ConfigError (invalid options); Solve() reports numerical outcomes as values and
+// throws ConfigError only for an invalid condition or a missing / mis-sized warm start.
+class LandingSolver {
+ public:
+  LandingSolver(const plant::RobotModel& model, const plant::SrbmParams& srbm,
+                const LandingNlpOptions& nlp_options, const IpoptOptions& ipopt_options,
+                const PlanCheckOptions& check_options = {});
+  ~LandingSolver();
+
+  LandingSolveResult Solve(const FallCondition& condition, StartKind start,
+                           const LandingWarmStart* warm = nullptr);
+
+  const LandingNlp& FullNlp() const { return *full_; }
+  const LandingNlpOptions& NlpOptions() const { return nlp_options_; }
+
+ private:
+  LandingNlp& Stage1();  // built on first use
+
+  plant::RobotModel model_;
+  plant::SrbmParams srbm_;
+  LandingNlpOptions nlp_options_;
+  IpoptOptions ipopt_options_;
+  PlanCheckOptions check_options_;
+  std::unique_ptr<LandingNlp> full_, stage1_;
+  std::unique_ptr<IpoptSolver> full_solver_, stage1_solver_;
+};
+
+// One-shot convenience wrapper around LandingSolver.
+LandingSolveResult SolveLanding(const plant::RobotModel& model, const plant::SrbmParams& srbm,
+                                const LandingNlpOptions& nlp_options,
+                                const FallCondition& condition, StartKind start,
+                                const IpoptOptions& ipopt_options,
+                                const LandingWarmStart* warm = nullptr,
+                                const PlanCheckOptions& check_options = {});
+
+}  // namespace landkit::solvers
