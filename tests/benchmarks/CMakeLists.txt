@@ -16,3 +16,4 @@ find_package(ALGLIB REQUIRED)  # bench_qp compares against ALGLIB's dense QP sol
 landkit_add_benchmark(bench_qp SOURCES bench_qp.cc LIBS landkit_solvers ${ALGLIB_LIB})
 target_include_directories(bench_qp PRIVATE ${ALGLIB_INCLUDE_DIRS})
 landkit_add_benchmark(bench_world SOURCES bench_world.cc LIBS landkit_sim)
+landkit_add_benchmark(bench_integrate SOURCES bench_integrate.cc LIBS landkit_integrate)
