@@ -1,1 +1,2 @@
 # target_sources(landkit PRIVATE <command>.cc) — one line per subcommand
+target_sources(landkit PRIVATE model_command.cc)

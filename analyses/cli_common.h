@@ -1,0 +1,52 @@
+// Pieces every `landkit` subcommand shares: the common options of DESIGN.md §2 (--config,
+// --out, --seed), the session that carries the command line and the exit code back to main(),
+// and how default data paths are found.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "toolkit/common/error.h"
+#include "toolkit/common/run_context.h"
+
+namespace landkit::analyses {
+
+// Filled by CLI11 while parsing; one instance per subcommand.
+struct CommonOptions {
+  std::string config_path;                      // --config FILE (empty: the command's default)
+  std::string out_dir;                          // --out DIR (empty: out/<cmd>/)
+  std::uint64_t seed = common::kDefaultSeed;    // --seed N
+};
+
+// State shared by main() and the subcommand callbacks. A callback stores its exit code
+// (common::kExitOk / kExitCheckFailed) here; setup errors are thrown as common::ConfigError and
+// turned into exit code 2 by main().
+struct CliSession {
+  std::vector<std::string> command_line;  // argv as given
+  int exit_code = common::kExitOk;
+};
+
+// Adds --config, --out and --seed to `sub`, bound to `options` (which must outlive parsing).
+void AddCommonOptions(CLI::App& sub, CommonOptions& options);
+
+// The run context of one command run: output dir, seed, manifest pre-filled with the command
+// line and the versions of the libraries the binary links (landkit, Eigen, Ipopt, CLI11 ...).
+common::RunContext MakeRunContext(const std::string& command, const CommonOptions& options,
+                                  const CliSession& session);
+
+// Source directory compiled into the binary (fallback for default data files).
+std::filesystem::path SourceDir();
+
+// Resolves a default data path (e.g. "data/robots/mini_cheetah"): relative to the current
+// directory if it exists there, else relative to the source directory compiled in. Returns
+// the current-directory form if neither exists (so the error message names what was tried).
+std::filesystem::path ResolveDefaultDataPath(const std::string& relative);
+
+// Throws ConfigError("--config", ...) if a config file was given to a command that has none.
+void RejectConfigFile(const std::string& command, const CommonOptions& options);
+
+}  // namespace landkit::analyses
