@@ -113,6 +113,7 @@ void OdeWorldOptions::Validate() const {
   positive(stop_erp, "stop_erp");
   if (stop_erp > 1.0) throw common::ConfigError(f, "stop_erp", "must be in (0, 1]");
   nonneg(stop_cfm, "stop_cfm");
+  positive(dry_friction_rate, "dry_friction_rate");
   nonneg(sensors.q_std, "sensors.q_std");
   nonneg(sensors.qd_std, "sensors.qd_std");
   nonneg(sensors.position_std, "sensors.position_std");
@@ -211,7 +212,7 @@ struct OdeWorld::Impl {
         dJointSetHingeParam(h, dParamStopCFM, options.stop_cfm);
         dJointSetHingeParam(h, dParamBounce, 0.0);
       }
-      if (options.joint_friction && jt.dry_friction > 0.0) {
+      if (options.joint_friction && options.implicit_dry_friction && jt.dry_friction > 0.0) {
         dJointSetHingeParam(h, dParamVel, 0.0);
         dJointSetHingeParam(h, dParamFMax, jt.dry_friction);
         dJointSetHingeParam(h, dParamCFM, 1e-9);
@@ -351,7 +352,11 @@ struct OdeWorld::Impl {
       applied(j) = options.actuator_limits ? plant::ActuatorTorque(jt, model.motor, tau_cmd, qd(j))
                                            : tau_cmd;
       double tau = applied(j);
-      if (options.joint_friction) tau -= jt.damping * qd(j);
+      if (options.joint_friction) {
+        tau -= jt.damping * qd(j);
+        if (!options.implicit_dry_friction)
+          tau -= jt.dry_friction * std::clamp(qd(j) / options.dry_friction_rate, -1.0, 1.0);
+      }
       dJointAddHingeTorque(hinges[j], tau);
       if (rotor_rows[j]) dJointSetAMotorParam(rotor_rows[j], dParamVel, qd(j));
     }

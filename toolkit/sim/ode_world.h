@@ -16,8 +16,13 @@
 // - Actuators: each step, the desired torque goes through plant::ActuatorTorque (board clamp
 //   17/17/26 N m, torque-speed limit at the current joint rate) and is applied as a hinge
 //   torque, together with the explicit viscous damping -b qd.
-// - Dry friction: the hinge's own motor row with target rate 0 and force bound dry_friction,
-//   i.e. an implicit Coulomb friction (no chatter, exact sticking).
+// - Dry friction, two modes. Default: explicit and regularised,
+//   -dry_friction * clamp(qd / dry_friction_rate, -1, 1), i.e. Coulomb friction above
+//   dry_friction_rate (0.1 rad/s) and a stiff viscous law below it (slope 2 N m s / rad, stable
+//   at 1 kHz with the rotor rows). Optional (implicit_dry_friction): the hinge's own motor row
+//   with target rate 0 and force bound dry_friction, exact sticking without chatter; its
+//   bounded rows make ODE's LCP pivot and cost ~4x per step when standing (bench_world:
+//   ~180 vs ~45 us CPU), too slow for the drop sweeps.
 // - Reflected rotor inertia gr^2 I_rotor: one extra implicit row per joint, a dAMotor about the
 //   joint axis whose velocity target is the current joint rate and whose CFM is h / I_refl.
 //   That row produces the torque -I_refl * (qd_new - qd_old) / h, i.e. the rotor's inertial
@@ -66,6 +71,8 @@ struct OdeWorldOptions {
   int max_contacts_per_pair = 4;    // contact points generated per geom pair, 1..16
   bool rotor_inertia = true;        // the implicit reflected-rotor-inertia rows
   bool joint_friction = true;       // viscous damping and dry friction
+  bool implicit_dry_friction = false;  // dry friction as a bounded hinge-motor row (see above)
+  double dry_friction_rate = 0.1;   // rad/s, regularisation of the explicit dry friction
   bool actuator_limits = true;      // false: apply desired torques unclamped (for tests only)
   bool joint_stops = true;          // URDF position limits as hinge stops
   double stop_erp = 0.2;            // joint-stop error reduction parameter

@@ -188,6 +188,37 @@ TEST(OdeWorld, RotorRowsSlowJointAcceleration) {
   EXPECT_GT(rate[0] / rate[1], 3.0) << rate[0] << " vs " << rate[1];
 }
 
+// Dry friction: a joint torque below the 0.2 N m friction (zero gravity) holds the joint
+// exactly with the implicit rows and lets it creep at the regularised rate otherwise
+// (0.1 N m balances the explicit law at 0.05 rad/s, minus the 0.01 N m s/rad damping).
+TEST(OdeWorld, DryFrictionModes) {
+  plant::RobotModel m = Model();
+  m.gravity = 0.0;
+  for (const bool implicit : {true, false}) {
+    OdeWorldOptions o;
+    o.implicit_dry_friction = implicit;
+    OdeWorld world(m, o);
+    InitialState s;
+    s.q = Crouch();
+    world.Reset(s);
+    JointVector tau = JointVector::Zero();
+    tau(2) = 0.1;
+    for (int i = 0; i < 300; ++i) ASSERT_EQ(world.Step(tau), StepStatus::kOk);
+    const double qd = world.State().qd(2);
+    if (implicit) {
+      EXPECT_LT(std::abs(qd), 1e-6);
+      EXPECT_LT(std::abs(world.State().q(2) - s.q(2)), 1e-5);
+    } else {
+      const double expected = 0.1 / (0.2 / o.dry_friction_rate + m.Joint(2).damping);
+      EXPECT_NEAR(qd, expected, 0.1 * expected);
+    }
+    // Above the friction level the joint accelerates in both modes.
+    tau(2) = 1.0;
+    for (int i = 0; i < 20; ++i) ASSERT_EQ(world.Step(tau), StepStatus::kOk);
+    EXPECT_GT(world.State().qd(2), 0.5) << (implicit ? "implicit" : "explicit");
+  }
+}
+
 // Standing under joint PD at the nominal crouch for 3 s: the body height stays steady, no drift.
 TEST(OdeWorld, StandsUnderPdCrouch) {
   const plant::RobotModel& m = Model();
