@@ -281,10 +281,7 @@ TEST(RobotLoader, StructureChecks) {
     TempRobot r;  // non-unit axis
     ReplaceOnce(r.urdf(), "<axis xyz=\"1 0 0\"/>", "<axis xyz=\"2 0 0\"/>");
     const std::string msg = r.LoadError();
-    // urdfdom normalizes axes itself; either way the axis must come out as +x.
-    if (!msg.empty()) {
-      EXPECT_TRUE(Contains(msg, "joint FR_abad_joint")) << msg;
-    }
+    EXPECT_TRUE(Contains(msg, "joint FR_abad_joint: axis must be a unit vector")) << msg;
   }
   {
     TempRobot r;  // unordered limits
