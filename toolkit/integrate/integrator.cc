@@ -89,6 +89,28 @@ class SolverMemory {
 
 bool IsCvode(Method m) { return m == Method::kCvodeBdf || m == Method::kCvodeAdams; }
 
+// ARKODE's built-in explicit tables by name. Looked up here rather than with
+// ARKodeButcherTable_LoadERKByName, which prints to stderr for an unknown name.
+#define LANDKIT_ERK_TABLE(id) {#id, id}
+constexpr std::pair<std::string_view, ARKODE_ERKTableID> kErkTables[] = {
+    LANDKIT_ERK_TABLE(ARKODE_HEUN_EULER_2_1_2),      LANDKIT_ERK_TABLE(ARKODE_BOGACKI_SHAMPINE_4_2_3),
+    LANDKIT_ERK_TABLE(ARKODE_ARK324L2SA_ERK_4_2_3),  LANDKIT_ERK_TABLE(ARKODE_ZONNEVELD_5_3_4),
+    LANDKIT_ERK_TABLE(ARKODE_ARK436L2SA_ERK_6_3_4),  LANDKIT_ERK_TABLE(ARKODE_SAYFY_ABURUB_6_3_4),
+    LANDKIT_ERK_TABLE(ARKODE_CASH_KARP_6_4_5),       LANDKIT_ERK_TABLE(ARKODE_FEHLBERG_6_4_5),
+    LANDKIT_ERK_TABLE(ARKODE_DORMAND_PRINCE_7_4_5),  LANDKIT_ERK_TABLE(ARKODE_ARK548L2SA_ERK_8_4_5),
+    LANDKIT_ERK_TABLE(ARKODE_VERNER_8_5_6),          LANDKIT_ERK_TABLE(ARKODE_FEHLBERG_13_7_8),
+    LANDKIT_ERK_TABLE(ARKODE_KNOTH_WOLKE_3_3),       LANDKIT_ERK_TABLE(ARKODE_ARK437L2SA_ERK_7_3_4),
+    LANDKIT_ERK_TABLE(ARKODE_ARK548L2SAb_ERK_8_4_5),
+};
+#undef LANDKIT_ERK_TABLE
+
+std::optional<ARKODE_ERKTableID> ErkTableFromName(std::string_view name) {
+  for (const auto& [table_name, id] : kErkTables) {
+    if (table_name == name) return id;
+  }
+  return std::nullopt;
+}
+
 // What the C callbacks see through user_data: the current call's functions and where to leave
 // failure messages (C callbacks must not throw).
 struct CallbackState {
@@ -195,10 +217,10 @@ std::string IntegratorOptions::Validate(int n) const {
   }
   if (method == Method::kArkodeErk) {
     if (!erk_table.empty()) {
-      // LoadERKByName is a pure table lookup (returns NULL for an unknown name).
-      ARKodeButcherTable table = ARKodeButcherTable_LoadERKByName(erk_table.c_str());
-      if (table == nullptr) return "erk_table '" + erk_table + "' is not a built-in ARKODE ERK table";
-      ARKodeButcherTable_Free(table);
+      if (!ErkTableFromName(erk_table)) {
+        return "erk_table '" + erk_table + "' is not a built-in ARKODE ERK table (e.g. " +
+               "ARKODE_DORMAND_PRINCE_7_4_5, ARKODE_VERNER_8_5_6, ARKODE_FEHLBERG_13_7_8)";
+      }
     } else if (!(erk_order == 0 || erk_order == 2 || erk_order == 3 || erk_order == 4 ||
                  erk_order == 5 || erk_order == 6 || erk_order == 8)) {
       return "erk_order must be 0 (default), 2, 3, 4, 5, 6 or 8 (got " + std::to_string(erk_order) + ")";
@@ -455,7 +477,7 @@ void Integrator::Impl::Setup() {
       Check(ERKStepSStolerances(m, options.rtol, options.atol), "ERKStepSStolerances");
     }
     if (!options.erk_table.empty()) {
-      Check(ERKStepSetTableName(m, options.erk_table.c_str()), "ERKStepSetTableName");
+      Check(ERKStepSetTableNum(m, *ErkTableFromName(options.erk_table)), "ERKStepSetTableNum");
     } else if (options.erk_order > 0) {
       Check(ERKStepSetOrder(m, options.erk_order), "ERKStepSetOrder");
     }

@@ -234,7 +234,9 @@ TEST(Integrator, InvalidInputIsReportedNotThrownByTheFreeFunction) {
   IntegratorOptions bad_table;
   bad_table.method = Method::kArkodeErk;
   bad_table.erk_table = "ARKODE_NO_SUCH_TABLE";
+  testing::internal::CaptureStderr();
   EXPECT_NE(bad_table.Validate(6).find("erk_table"), std::string::npos);
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
   IntegratorOptions bad_atol;
   bad_atol.atol_vector = Eigen::VectorXd::Ones(3);
   EXPECT_NE(bad_atol.Validate(6).find("atol_vector"), std::string::npos);
