@@ -109,6 +109,12 @@ struct KernelConstants {
   std::array<Eigen::Vector3d, 4> hip;  // SRBM hips in B
   plant::LegGeometry legs;
   double force_scale = 1.0;
+  // R_WB(Theta_k) per knot on the scalar types the kernels use, refilled at the start of every
+  // evaluation call (sized once at construction: no allocation while evaluating). Why: ~20
+  // elements per interval share the same rotation.
+  mutable std::vector<Eigen::Matrix3d> rot0;
+  mutable std::vector<plant::Mat3<Dual1<3>>> rot1;
+  mutable std::vector<plant::Mat3<Dual2<3>>> rot2;
 };
 
 struct Term {
@@ -122,6 +128,7 @@ struct Local {
 
 struct Element {
   int leg = 0;
+  int knot = 0;  // knot whose Theta the element's rotation uses
   double w = 0.0;  // time weight (dt or dt / 2)
   int num_out = 0;
   int rows[4] = {0, 0, 0, 0};
@@ -161,11 +168,34 @@ M3<T> LiftM(const M3<S>& m, int offset) {
     for (int j = 0; j < 3; ++j) r(i, j) = AdTraits<T>::Lift(m(i, j), offset);
   return r;
 }
-// R_WB(Theta) as a 3-input sub-expression of inputs in[off..off+2] (not lifted).
+// R_WB = Rz(yaw) Ry(pitch) Rx(roll) in closed form (same as plant::RotationFromEulerZYX, with
+// 16 products instead of two 3x3 matrix products).
+template <typename S>
+M3<S> RotationZyx(const S& roll, const S& pitch, const S& yaw) {
+  using std::cos;
+  using std::sin;
+  const S sr = sin(roll), cr = cos(roll), sp = sin(pitch), cp = cos(pitch), sy = sin(yaw),
+          cy = cos(yaw);
+  const S spsr = sp * sr, spcr = sp * cr;
+  M3<S> r;
+  r(0, 0) = cy * cp;
+  r(0, 1) = cy * spsr - sy * cr;
+  r(0, 2) = cy * spcr + sy * sr;
+  r(1, 0) = sy * cp;
+  r(1, 1) = sy * spsr + cy * cr;
+  r(1, 2) = sy * spcr - cy * sr;
+  r(2, 0) = -sp;
+  r(2, 1) = cp * sr;
+  r(2, 2) = cp * cr;
+  return r;
+}
+inline const Eigen::Matrix3d& Cached(const KernelConstants& kc, int knot, double*) { return kc.rot0[knot]; }
+inline const M3<Dual1<3>>& Cached(const KernelConstants& kc, int knot, Dual1<3>*) { return kc.rot1[knot]; }
+inline const M3<Dual2<3>>& Cached(const KernelConstants& kc, int knot, Dual2<3>*) { return kc.rot2[knot]; }
+// R_WB(Theta_knot) as a 3-input sub-expression (seeded on the element's Theta inputs).
 template <typename T>
-M3<Sub3<T>> SubRotation(const T* in, int off) {
-  return plant::RotationFromEulerZYX(
-      SubInputs<Sub3<T>>(ValueOf(in[off]), ValueOf(in[off + 1]), ValueOf(in[off + 2])));
+const M3<Sub3<T>>& SubRotation(const KernelConstants& kc, const Element& e) {
+  return Cached(kc, e.knot, static_cast<Sub3<T>*>(nullptr));
 }
 
 template <typename K, typename T>
@@ -203,7 +233,7 @@ struct LegMomentKernel {
   static constexpr int kIn = 9, kOut = 3;
   template <typename T>
   static void Eval(const KernelConstants& kc, const Element& e, const T* in, T* out) {
-    const M3<T> rot = LiftM<T>(SubRotation(in, 0), 0);
+    const M3<T> rot = LiftM<T>(SubRotation<T>(kc, e), 0);
     const V3<T> r(in[3], in[4], in[5]);
     const V3<T> f(in[6], in[7], in[8]);
     const V3<T> m_B = rot.transpose() * r.cross(f);
@@ -219,7 +249,7 @@ struct LegMomentKernel {
     using S = Sub3<T>;
     const Eigen::Vector3d mu =
         (-e.w * kc.force_scale) * kc.inertia_inv.transpose() * Eigen::Vector3d(lam[0], lam[1], lam[2]);
-    const M3<S> rs = SubRotation(in, 0);
+    const M3<S> rs = SubRotation<T>(kc, e);
     V3<S> cs;
     for (int i = 0; i < 3; ++i) cs(i) = rs(i, 0) * mu(0) + rs(i, 1) * mu(1) + rs(i, 2) * mu(2);
     const V3<T> c = LiftV<T>(cs, 0);
@@ -282,7 +312,7 @@ struct HipBoxKernel {
   static constexpr int kIn = 3, kOut = 3;
   template <typename T>
   static void Eval(const KernelConstants& kc, const Element& e, const T* in, T* out) {
-    const M3<T> rot = LiftM<T>(SubRotation(in, 0), 0);
+    const M3<T> rot = LiftM<T>(SubRotation<T>(kc, e), 0);
     const Eigen::Vector3d& h = kc.hip[e.leg];
     for (int i = 0; i < 3; ++i) out[i] = -(rot(i, 0) * h(0) + rot(i, 1) * h(1) + rot(i, 2) * h(2));
   }
@@ -298,7 +328,7 @@ struct LegLengthKernel {
   template <typename T>
   static void Eval(const KernelConstants& kc, const Element& e, const T* in, T* out) {
     using S = Sub3<T>;
-    const M3<S> rs = SubRotation(in, 3);
+    const M3<S> rs = SubRotation<T>(kc, e);
     const Eigen::Vector3d& h = kc.hip[e.leg];
     V3<S> hs;
     for (int i = 0; i < 3; ++i) hs(i) = rs(i, 0) * h(0) + rs(i, 1) * h(1) + rs(i, 2) * h(2);
@@ -323,7 +353,7 @@ struct FootFkKernel {
   }
   template <typename T>
   static void Eval(const KernelConstants& kc, const Element& e, const T* in, T* out) {
-    const M3<T> rot = LiftM<T>(SubRotation(in, 0), 0);
+    const M3<T> rot = LiftM<T>(SubRotation<T>(kc, e), 0);
     const V3<T> foot = rot * Foot(kc, e, in);
     for (int i = 0; i < 3; ++i) out[i] = -foot(i);
   }
@@ -331,7 +361,7 @@ struct FootFkKernel {
   template <typename T>
   static T Weighted(const KernelConstants& kc, const Element& e, const T* in, const double* lam) {
     using S = Sub3<T>;
-    const M3<S> rs = SubRotation(in, 0);
+    const M3<S> rs = SubRotation<T>(kc, e);
     V3<S> us;
     for (int i = 0; i < 3; ++i) us(i) = rs(0, i) * lam[0] + rs(1, i) * lam[1] + rs(2, i) * lam[2];
     return -LiftV<T>(us, 0).dot(Foot(kc, e, in));
@@ -344,7 +374,7 @@ struct TorqueKernel {
   template <typename T>
   static void Eval(const KernelConstants& kc, const Element& e, const T* in, T* out) {
     using S = Sub3<T>;
-    const M3<T> rot = LiftM<T>(SubRotation(in, 0), 0);
+    const M3<T> rot = LiftM<T>(SubRotation<T>(kc, e), 0);
     const V3<S> qs = SubInputs<S>(ValueOf(in[3]), ValueOf(in[4]), ValueOf(in[5]));
     const M3<T> jac = LiftM<T>(plant::FootJacobianInBody(kc.legs, e.leg, qs), 3);
     const V3<T> f(in[6], in[7], in[8]);
@@ -356,7 +386,7 @@ struct TorqueKernel {
   static T Weighted(const KernelConstants& kc, const Element& e, const T* in, const double* lam) {
     using S = Sub3<T>;
     using S6 = Sub6<T>;
-    const M3<S6> rot = LiftM<S6>(SubRotation(in, 0), 0);
+    const M3<S6> rot = LiftM<S6>(SubRotation<T>(kc, e), 0);
     const V3<S> qs = SubInputs<S>(ValueOf(in[3]), ValueOf(in[4]), ValueOf(in[5]));
     const M3<S> js = plant::FootJacobianInBody(kc.legs, e.leg, qs);
     V3<S> a;
@@ -628,6 +658,18 @@ struct LandingNlp::Impl {
 
   void Finalize(int n);
 
+  // Refill the per-knot rotation cache of the scalar type S from x (S = double, Dual1<3>,
+  // Dual2<3>; the Euler angles seeded as sub-variables 0..2).
+  template <typename S>
+  void FillRotations(std::span<const double> x, std::vector<M3<S>>& cache) const {
+    for (int k = 0; k < static_cast<int>(cache.size()); ++k) {
+      const int i = euler_index[k];
+      cache[k] = RotationZyx(MakeSubVariable<S>(x[i], 0), MakeSubVariable<S>(x[i + 1], 1),
+                             MakeSubVariable<S>(x[i + 2], 2));
+    }
+  }
+  std::vector<int> euler_index;  // variable index of Theta_k per knot
+
   // Evaluation: values of the nonlinear parts into g.
   template <typename K>
   void AddValues(int kind, std::span<const double> x, std::span<double> g) const {
@@ -776,6 +818,10 @@ LandingNlp::LandingNlp(const plant::RobotModel& model, const plant::SrbmParams& 
   im.kc.hip = srbm_.hip_in_body;
   im.kc.legs = model_.legs;
   im.kc.force_scale = force_scale_;
+  im.kc.rot0.resize(num_knots);
+  im.kc.rot1.resize(num_knots);
+  im.kc.rot2.resize(num_knots);
+  for (int k = 0; k < num_knots; ++k) im.euler_index.push_back(layout_.Euler(k));
 
   const NlpLayout& L = layout_;
   const int ni = L.NumIntervals();
@@ -824,6 +870,7 @@ LandingNlp::LandingNlp(const plant::RobotModel& model, const plant::SrbmParams& 
       for (int l = 0; l < 4; ++l) {
         Element e;
         e.leg = l;
+        e.knot = knot;
         e.w = w;
         e.num_out = 3;
         for (int i = 0; i < 3; ++i) e.rows[i] = dyn[6 + i];
@@ -877,6 +924,7 @@ LandingNlp::LandingNlp(const plant::RobotModel& model, const plant::SrbmParams& 
       if (k >= 1) {  // kinematic box + leg length (all-fixed at k = 0: skipped)
         Element e;
         e.leg = l;
+        e.knot = k;
         e.num_out = 3;
         for (int i = 0; i < 3; ++i) {
           e.rows[i] = im.NewRow(row_family_, kFamKinematicBox);
@@ -887,6 +935,7 @@ LandingNlp::LandingNlp(const plant::RobotModel& model, const plant::SrbmParams& 
         im.elements[kKindHipBox].push_back(e);
         Element len;
         len.leg = l;
+        len.knot = k;
         len.num_out = 1;
         len.rows[0] = im.NewRow(row_family_, kFamLegLength);
         for (int i = 0; i < 3; ++i) {
@@ -898,6 +947,7 @@ LandingNlp::LandingNlp(const plant::RobotModel& model, const plant::SrbmParams& 
       if (options_.kinematics) {
         Element e;
         e.leg = l;
+        e.knot = k;
         e.num_out = 3;
         for (int i = 0; i < 3; ++i) {
           e.rows[i] = im.NewRow(row_family_, kFamFootFk);
@@ -909,6 +959,7 @@ LandingNlp::LandingNlp(const plant::RobotModel& model, const plant::SrbmParams& 
         im.elements[kKindFootFk].push_back(e);
         Element t;
         t.leg = l;
+        t.knot = k;
         t.num_out = 3;
         for (int i = 0; i < 3; ++i) {
           t.rows[i] = im.NewRow(row_family_, kFamTorque);
@@ -1128,6 +1179,7 @@ void LandingNlp::ObjectiveGradient(std::span<const double> x, std::span<double> 
 
 void LandingNlp::Constraints(std::span<const double> x, std::span<double> g) {
   const Impl& im = *impl_;
+  im.FillRotations<double>(x, im.kc.rot0);
   std::copy(im.g_const.begin(), im.g_const.end(), g.begin());
   for (const LinearTerm& t : im.linear) g[t.row] += t.coef * x[t.var];
   im.AddValues<EulerRateKernel>(kKindEulerRate, x, g);
@@ -1148,6 +1200,7 @@ void LandingNlp::JacobianStructure(std::span<int> rows, std::span<int> cols) con
 
 void LandingNlp::JacobianValues(std::span<const double> x, std::span<double> values) {
   const Impl& im = *impl_;
+  im.FillRotations<Dual1<3>>(x, im.kc.rot1);
   std::fill(values.begin(), values.end(), 0.0);
   for (const LinearTerm& t : im.linear) values[t.slot] += t.coef;
   im.AddJacobian<EulerRateKernel>(kKindEulerRate, x, values);
@@ -1169,6 +1222,7 @@ void LandingNlp::HessianStructure(std::span<int> rows, std::span<int> cols) cons
 void LandingNlp::HessianValues(std::span<const double> x, double sigma,
                                std::span<const double> lambda, std::span<double> values) {
   const Impl& im = *impl_;
+  im.FillRotations<Dual2<3>>(x, im.kc.rot2);
   std::fill(values.begin(), values.end(), 0.0);
   for (size_t i = 0; i < im.obj_var.size(); ++i) values[im.obj_slot[i]] += 2.0 * sigma * im.obj_weight[i];
   im.AddHessian<EulerRateKernel>(kKindEulerRate, x, lambda, values);
