@@ -190,7 +190,8 @@ class GoldfarbIdnani {
     auto d = ws_.d_.head(n_);
     auto z = ws_.z_.head(n_);
     d.noalias() = Jn.transpose() * g_;
-    z.noalias() = -(Jn * d);
+    z.setZero();
+    z.noalias() -= Jn * d;  // −(Jn d) written this way: negating a product makes a temporary
     q_ = 0;
   }
 
