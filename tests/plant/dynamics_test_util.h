@@ -6,10 +6,7 @@
 #include <string>
 
 #include "plant/multibody.h"
-#if __has_include("plant/robot_loader.h")
 #include "plant/robot_loader.h"
-#define LANDKIT_HAVE_LOADER 1
-#endif
 #include "plant/robot_model.h"
 #include "plant/rotation.h"
 
@@ -18,9 +15,7 @@ namespace landkit::plant::testing {
 inline std::string RobotDir() { return LANDKIT_SOURCE_DIR "/data/robots/mini_cheetah"; }
 
 // The repository's Mini Cheetah (URDF + YAML), loaded once per call.
-#ifdef LANDKIT_HAVE_LOADER
 inline RobotModel TestModel() { return LoadRobotModel(RobotDir()); }
-#endif
 
 // A Mini Cheetah built by hand from the numbers of DESIGN.md section 3 (independent of the URDF
 // loader; hip and knee turn about -y as in robot_model.h; the hip-link inertia's z moment is raised to 1.0e-3 kg m^2 so that it satisfies the

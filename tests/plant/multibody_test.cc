@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <random>
+#include <string>
 
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
@@ -21,15 +22,20 @@ namespace {
 using testing::RandomState;
 using testing::Retract;
 
-class MultibodyTest : public ::testing::Test {
+// Every test runs on the repository URDF (via the loader) and on the hand-built model.
+RobotModel ModelByName(const std::string& name) {
+  return name == "urdf" ? testing::TestModel() : testing::HandBuiltModel();
+}
+
+class MultibodyTest : public ::testing::TestWithParam<std::string> {
  protected:
-  MultibodyTest() : model_(testing::HandBuiltModel()), data_(model_) {}
+  MultibodyTest() : model_(ModelByName(GetParam())), data_(model_) {}
   RobotModel model_;
   RobotData data_;
 };
 
 // Contact positions vs the templated leg kinematics (independent code path).
-TEST_F(MultibodyTest, ContactPositionsMatchLegKinematics) {
+TEST_P(MultibodyTest, ContactPositionsMatchLegKinematics) {
   std::mt19937_64 rng(1);
   for (int trial = 0; trial < 50; ++trial) {
     const MultibodyState s = RandomState(model_, rng);
@@ -48,7 +54,7 @@ TEST_F(MultibodyTest, ContactPositionsMatchLegKinematics) {
 }
 
 // J = d p_c / d delta with the configuration retracted along delta (R Exp(delta_omega)).
-TEST_F(MultibodyTest, ContactJacobianMatchesFiniteDifferences) {
+TEST_P(MultibodyTest, ContactJacobianMatchesFiniteDifferences) {
   std::mt19937_64 rng(2);
   double worst = 0.0;
   for (int trial = 0; trial < 20; ++trial) {
@@ -77,7 +83,7 @@ TEST_F(MultibodyTest, ContactJacobianMatchesFiniteDifferences) {
 }
 
 // Jdot v = d/dt (J(q(t)) v) along the motion q(t) = q retracted by t v.
-TEST_F(MultibodyTest, JdotVMatchesFiniteDifferenceAlongMotion) {
+TEST_P(MultibodyTest, JdotVMatchesFiniteDifferenceAlongMotion) {
   std::mt19937_64 rng(3);
   double worst = 0.0;
   for (int trial = 0; trial < 20; ++trial) {
@@ -97,7 +103,7 @@ TEST_F(MultibodyTest, JdotVMatchesFiniteDifferenceAlongMotion) {
   EXPECT_LT(worst, 1e-6);
 }
 
-TEST_F(MultibodyTest, MassMatrixSymmetricPositiveDefinite) {
+TEST_P(MultibodyTest, MassMatrixSymmetricPositiveDefinite) {
   std::mt19937_64 rng(4);
   for (int trial = 0; trial < 200; ++trial) {
     const MultibodyState s = RandomState(model_, rng);
@@ -111,7 +117,7 @@ TEST_F(MultibodyTest, MassMatrixSymmetricPositiveDefinite) {
 
 // Kinetic energy from M equals the sum over links of 1/2 m |v_com|^2 + 1/2 w^T I w computed from
 // the contact-Jacobian-style world kinematics of each link COM (finite differences of positions).
-TEST_F(MultibodyTest, KineticEnergyMatchesPerLinkSum) {
+TEST_P(MultibodyTest, KineticEnergyMatchesPerLinkSum) {
   std::mt19937_64 rng(5);
   for (int trial = 0; trial < 20; ++trial) {
     MultibodyState s = RandomState(model_, rng);
@@ -146,7 +152,7 @@ TEST_F(MultibodyTest, KineticEnergyMatchesPerLinkSum) {
 // Passivity identity (full 18 DoF, quasi-velocities): with gravity off,
 //   d/dt (1/2 v^T M v) = v^T tau  <=>  v^T Mdot v = 2 v^T b(q, v),
 // Mdot by central differences of M along the motion.
-TEST_F(MultibodyTest, PassivityIdentityFullBody) {
+TEST_P(MultibodyTest, PassivityIdentityFullBody) {
   RobotModel model = model_;
   model.gravity = 0.0;
   RobotData data(model);
@@ -168,7 +174,7 @@ TEST_F(MultibodyTest, PassivityIdentityFullBody) {
 // the joint angles are true coordinates): C from the Christoffel symbols of the first kind of the
 // joint block of M, its partial derivatives by central differences. Also checks C qdot equals the
 // RNEA bias (gravity off, trunk at rest).
-TEST_F(MultibodyTest, MdotMinusTwoCSkewJointBlock) {
+TEST_P(MultibodyTest, MdotMinusTwoCSkewJointBlock) {
   RobotModel model = model_;
   model.gravity = 0.0;
   RobotData data(model);
@@ -202,7 +208,7 @@ TEST_F(MultibodyTest, MdotMinusTwoCSkewJointBlock) {
 }
 
 // Generalized gravity equals the gradient of the potential energy along the retraction.
-TEST_F(MultibodyTest, GravityIsPotentialGradient) {
+TEST_P(MultibodyTest, GravityIsPotentialGradient) {
   std::mt19937_64 rng(8);
   for (int trial = 0; trial < 20; ++trial) {
     MultibodyState s = RandomState(model_, rng);
@@ -225,7 +231,7 @@ TEST_F(MultibodyTest, GravityIsPotentialGradient) {
   }
 }
 
-TEST_F(MultibodyTest, ForwardDynamicsSatisfiesEquationsOfMotion) {
+TEST_P(MultibodyTest, ForwardDynamicsSatisfiesEquationsOfMotion) {
   std::mt19937_64 rng(9);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int trial = 0; trial < 50; ++trial) {
@@ -246,7 +252,7 @@ TEST_F(MultibodyTest, ForwardDynamicsSatisfiesEquationsOfMotion) {
 
 // Free fall: with no torque and no contact the whole-robot COM accelerates at g whatever the
 // joints do (rate of the total linear momentum, by central differences along the motion).
-TEST_F(MultibodyTest, CenterOfMassFallsAtGravity) {
+TEST_P(MultibodyTest, CenterOfMassFallsAtGravity) {
   std::mt19937_64 rng(10);
   for (int trial = 0; trial < 20; ++trial) {
     const MultibodyState s = RandomState(model_, rng);
@@ -274,7 +280,7 @@ TEST_F(MultibodyTest, CenterOfMassFallsAtGravity) {
 
 // Energy of the free-floating plant (no gravity, no damping, no torque) under RK4 with a
 // quaternion integrated in R^4 and renormalized each step.
-TEST_F(MultibodyTest, FreeFloatingEnergyConservedUnderRk4) {
+TEST_P(MultibodyTest, FreeFloatingEnergyConservedUnderRk4) {
   RobotModel model = model_;
   model.gravity = 0.0;
   RobotData data(model);
@@ -331,7 +337,7 @@ TEST_F(MultibodyTest, FreeFloatingEnergyConservedUnderRk4) {
 }
 
 // CompositeInertia vs a direct sum over the links' world (here B, base at identity) inertias.
-TEST_F(MultibodyTest, CompositeInertiaMatchesDirectSum) {
+TEST_P(MultibodyTest, CompositeInertiaMatchesDirectSum) {
   std::mt19937_64 rng(12);
   for (int trial = 0; trial < 20; ++trial) {
     const MultibodyState s = RandomState(model_, rng);
@@ -357,6 +363,8 @@ TEST_F(MultibodyTest, CompositeInertiaMatchesDirectSum) {
     EXPECT_LT((ci.inertia_com_B - inertia).cwiseAbs().maxCoeff(), 1e-14);
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Models, MultibodyTest, ::testing::Values("urdf", "hand_built"));
 
 TEST(RobotDataTest, RejectsUnorderedTree) {
   RobotModel model = testing::HandBuiltModel();

@@ -35,7 +35,7 @@ SrbmState<double> RandomSrbmState(std::mt19937_64& rng) {
 
 // Autodiff Jacobian of f w.r.t. [x, c, f] (12 + 12 + 12) vs central differences.
 TEST(SrbmDynamicsTest, AutodiffJacobianMatchesFiniteDifferences) {
-  const RobotModel model = testing::HandBuiltModel();
+  const RobotModel model = testing::TestModel();
   const SrbmParams prm = MakeSrbmParams(model);
   std::mt19937_64 rng(21);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -61,7 +61,7 @@ TEST(SrbmDynamicsTest, AutodiffJacobianMatchesFiniteDifferences) {
 // The SRBM is the full plant with the legs locked (qddot = 0) and massless: the base rows of the
 // full dynamics M_bb a_b + b_b = J_b^T f give the same angular and linear accelerations.
 TEST(SrbmDynamicsTest, EqualsFullPlantWithLockedMasslessLegs) {
-  RobotModel model = testing::HandBuiltModel();
+  RobotModel model = testing::TestModel();
   for (int i = 1; i < kNumLinks; ++i) model.links[i].inertia = LinkInertia{};
   const SrbmParams prm = MakeSrbmParams(model);
   EXPECT_NEAR(prm.mass, model.links[0].inertia.mass, 1e-15);
@@ -104,7 +104,7 @@ TEST(SrbmDynamicsTest, EqualsFullPlantWithLockedMasslessLegs) {
 // The parameters are the composite inertia at the nominal pose; the neglected COM offset is the
 // composite COM.
 TEST(SrbmParamsTest, FromCompositeInertiaAtNominalPose) {
-  const RobotModel model = testing::HandBuiltModel();
+  const RobotModel model = testing::TestModel();
   const SrbmParams prm = MakeSrbmParams(model);
   RobotData data(model);
   const CompositeInertiaResult ci = CompositeInertia(model, data, model.nominal_q);
