@@ -132,6 +132,23 @@ Outcome ClassifyRun(const plant::RobotModel& model, const RunRecord& record,
   for (int leg = 0; leg < kNumLegs; ++leg)
     if (m.max_slip[leg] > options.max_slip) fl.slipped = true;
 
+  // Windowed total vertical force: mean of sum f_z over the samples within the last 10 ms
+  // (a time window, so it does not depend on the step size).
+  {
+    constexpr double kWindow = 0.010;
+    double sum = 0.0;
+    std::size_t begin = 0;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      for (int leg = 0; leg < kNumLegs; ++leg) sum += s[i].foot_force_W[leg].z();
+      while (s[i].t - s[begin].t >= kWindow - 1e-12) {
+        for (int leg = 0; leg < kNumLegs; ++leg) sum -= s[begin].foot_force_W[leg].z();
+        ++begin;
+      }
+      const double n = static_cast<double>(i + 1 - begin);
+      m.peak_total_grf_z_10ms = std::max(m.peak_total_grf_z_10ms, sum / n);
+    }
+  }
+
   // Tipping, from the first touchdown + grace on.
   if (!std::isnan(first_touchdown)) {
     for (const RunSample& x : s) {

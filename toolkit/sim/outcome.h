@@ -92,7 +92,12 @@ struct OutcomeMetrics {
   double duration = 0.0;                                   // s, last sample time
   JointVector peak_torque_ratio = JointVector::Zero();     // max |tau_applied| / torque_limit
   std::array<double, kNumLegs> peak_grf{};                 // N, max |f| per foot
-  double peak_total_grf_z = 0.0;                           // N, max sum of f_z
+  // N, max sum of f_z over single steps: at touchdown this is the contact impulse divided by
+  // the step (rigid contact), so it grows as the step shrinks (1 m PD drop: ~7 kN at 1 ms,
+  // ~12.6 kN at 0.5 ms). Compare runs with the windowed value below.
+  double peak_total_grf_z = 0.0;
+  // N, max of the 10 ms moving average of the summed f_z: step-size independent.
+  double peak_total_grf_z_10ms = 0.0;
   double min_body_height = 0.0;                            // m, B origin
   double min_trunk_clearance = 0.0;                        // m
   double max_penetration = 0.0;                            // m

@@ -1,6 +1,7 @@
 // Drops of the whole robot in ODE under the PD-hold baseline, classified by ClassifyRun:
 // a level 0.5 m drop lands (`success`); with 0.6 rad of roll the baseline tips over, as
 // DESIGN.md §6 records for plain joint PD (it flipped on every roll >= 0.3 rad).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -25,9 +26,11 @@ const plant::RobotModel& Model() {
 }
 
 // Drop with the lowest foot sphere `height` above the ground, at rest, legs in the PD crouch.
-Outcome PdDrop(double height, const Vector3d& rpy, double duration) {
+// The controller ticks at 500 Hz whatever the physics step.
+Outcome PdDrop(double height, const Vector3d& rpy, double duration,
+               const OdeWorldOptions& options = OdeWorldOptions{}) {
   const plant::RobotModel& m = Model();
-  OdeWorld world(m);
+  OdeWorld world(m, options);
   InitialState s;
   for (int leg = 0; leg < kNumLegs; ++leg) s.q.segment<3>(3 * leg) << 0.0, -0.8, 1.6;
   s.rpy = rpy;
@@ -40,7 +43,8 @@ Outcome PdDrop(double height, const Vector3d& rpy, double duration) {
   s.p_W = Vector3d(0.0, 0.0, -lowest + m.contact.foot_radius + height);
   world.Reset(s);
   plant::PdHoldController pd;
-  const RunRecord r = testing::RunClosedLoop(world, pd, duration);
+  const int divider = std::max(1, static_cast<int>(0.002 / options.time_step + 0.5));
+  const RunRecord r = testing::RunClosedLoop(world, pd, duration, divider);
   const Outcome o = ClassifyRun(m, r);
   std::printf("[ drop %.2f m, rpy (%.2f, %.2f, %.2f) ] %s\n", height, rpy.x(), rpy.y(), rpy.z(),
               o.message.c_str());
@@ -53,8 +57,26 @@ TEST(OdeDrop, PdCrouchLevelDropFromHalfMetreLands) {
   // Touchdown of a 0.5 m free fall: t = sqrt(2 h / g) = 0.319 s, all four feet together.
   for (int leg = 0; leg < kNumLegs; ++leg)
     EXPECT_NEAR(o.metrics.touchdown_time[leg], std::sqrt(2.0 * 0.5 / 9.81), 0.005);
-  EXPECT_LT(o.metrics.max_penetration, 2e-3);
+  // Contacts are found only once a foot is inside the ground, so the touchdown step can
+  // penetrate up to v_td * h (3.1 mm here) before the soft contact pushes the foot out.
+  EXPECT_LT(o.metrics.max_penetration, std::sqrt(2.0 * 9.81 * 0.5) * 1e-3 + 1e-3);
   EXPECT_GT(o.metrics.peak_total_grf_z, Model().TotalMass() * 9.81);
+}
+
+// The outcome of a 1 m level drop does not hinge on the step size or the contact softness
+// (DESIGN.md §6: unchanged at 0.5 ms steps and CFM 1e-4 / 1e-6).
+TEST(OdeDrop, OneMetreOutcomeRobustToStepAndContactSoftness) {
+  OdeWorldOptions fine;
+  fine.time_step = 5e-4;
+  OdeWorldOptions soft;
+  soft.contact_cfm = 1e-4;
+  OdeWorldOptions stiff;
+  stiff.contact_cfm = 1e-6;
+  for (const OdeWorldOptions& o : {OdeWorldOptions{}, fine, soft, stiff}) {
+    const Outcome out = PdDrop(1.0, Vector3d::Zero(), 2.0, o);
+    EXPECT_EQ(out.outcome, OutcomeClass::kSuccess)
+        << "h " << o.time_step << " cfm " << o.contact_cfm << ": " << out.message;
+  }
 }
 
 TEST(OdeDrop, PdCrouchDropWithRollTips) {

@@ -54,6 +54,7 @@ TEST(Outcome, CleanLandingIsSuccessWithMetrics) {
     EXPECT_EQ(o.metrics.max_slip[leg], 0.0);
   }
   EXPECT_NEAR(o.metrics.peak_total_grf_z, 88.0, 1e-9);
+  EXPECT_NEAR(o.metrics.peak_total_grf_z_10ms, 88.0, 1e-9);
   EXPECT_NEAR(o.metrics.peak_torque_ratio(1), 0.5, 1e-12);
   EXPECT_NEAR(o.metrics.peak_torque_ratio(2), 8.5 / 26.0, 1e-12);
   EXPECT_NEAR(o.metrics.settle_time, 0.1, 1e-9);
@@ -130,6 +131,15 @@ TEST(Outcome, SlipCountsPerContactPhase) {
   const Outcome o = ClassifyRun(TinyModel(), r);
   EXPECT_EQ(o.outcome, OutcomeClass::kSuccess) << o.message;
   EXPECT_LT(o.metrics.max_slip[0], 0.03);
+}
+
+TEST(Outcome, WindowedGrfAveragesAnImpulse) {
+  // A 1 ms spike of 5000 N on top of 88 N: the 10 ms mean sees 88 + 5000 / 10.
+  RunRecord r = CleanLanding();
+  r.samples[500].foot_force_W[0].z() += 5000.0;
+  const Outcome o = ClassifyRun(TinyModel(), r);
+  EXPECT_NEAR(o.metrics.peak_total_grf_z, 5088.0, 1e-9);
+  EXPECT_NEAR(o.metrics.peak_total_grf_z_10ms, 88.0 + 500.0, 1e-6);
 }
 
 TEST(Outcome, OptionsValidated) {
