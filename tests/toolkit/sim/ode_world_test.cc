@@ -188,6 +188,27 @@ TEST(OdeWorld, RotorRowsSlowJointAcceleration) {
   EXPECT_GT(rate[0] / rate[1], 3.0) << rate[0] << " vs " << rate[1];
 }
 
+// The URDF limits act as joint stops: a knee driven hard toward either limit (zero gravity)
+// ends at the limit, not beyond it.
+TEST(OdeWorld, JointStopsHoldTheUrdfLimits) {
+  plant::RobotModel m = Model();
+  m.gravity = 0.0;
+  OdeWorld world(m);
+  const plant::JointTypeParams& knee = m.Joint(2);
+  for (const double sign : {1.0, -1.0}) {
+    InitialState s;
+    s.q = Crouch();
+    world.Reset(s);
+    JointVector tau = JointVector::Zero();
+    tau(2) = 5.0 * sign;
+    for (int i = 0; i < 1500; ++i) ASSERT_EQ(world.Step(tau), StepStatus::kOk);
+    const double q = world.State().q(2);
+    const double limit = sign > 0 ? knee.q_max : knee.q_min;
+    EXPECT_NEAR(q, limit, 0.01) << "sign " << sign;
+    EXPECT_LE(sign * (q - limit), 0.005);
+  }
+}
+
 // Dry friction: a joint torque below the 0.2 N m friction (zero gravity) holds the joint
 // exactly with the implicit rows and lets it creep at the regularised rate otherwise
 // (0.1 N m balances the explicit law at 0.05 rad/s, minus the 0.01 N m s/rad damping).
