@@ -242,6 +242,39 @@ struct AdTraits<Dual2<N>> {
   }
 };
 
+// sum_i w_i * in[f_off + i] where w (3 entries) depends on the first M inputs only and the
+// in[f_off + i] are identity-seeded inputs: the Hessian of a term linear in those inputs, built
+// without any N-sized multiplication (the f-f block is zero, the f-w block is grad w).
+inline double DotLinear(const double* w, const double* in, int f_off) {
+  return w[0] * in[f_off] + w[1] * in[f_off + 1] + w[2] * in[f_off + 2];
+}
+template <int N, int M>
+Dual1<N> DotLinear(const Dual1<M>* w, const Dual1<N>* in, int f_off) {
+  Dual1<N> r;
+  for (int i = 0; i < 3; ++i) {
+    const double f = in[f_off + i].v;
+    r.v += w[i].v * f;
+    for (int j = 0; j < M; ++j) r.g[j] += f * w[i].g[j];
+    r.g[f_off + i] = w[i].v;
+  }
+  return r;
+}
+template <int N, int M>
+Dual2<N> DotLinear(const Dual2<M>* w, const Dual2<N>* in, int f_off) {
+  Dual2<N> r;
+  for (int i = 0; i < 3; ++i) {
+    const double f = in[f_off + i].v;
+    r.v += w[i].v * f;
+    for (int j = 0; j < M; ++j) r.g[j] += f * w[i].g[j];
+    r.g[f_off + i] = w[i].v;
+    int p = 0;
+    for (int a = 0; a < M; ++a)
+      for (int b = 0; b <= a; ++b, ++p) r.h[Dual2<N>::Packed(a, b)] += f * w[i].h[p];
+    for (int j = 0; j < M; ++j) r.h[Dual2<N>::Packed(f_off + i, j)] = w[i].g[j];
+  }
+  return r;
+}
+
 // A sub-variable of type S (double, Dual1<M> or Dual2<M>) with seed index i.
 inline double SubVariable(double v, int, double*) { return v; }
 template <int M>

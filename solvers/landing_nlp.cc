@@ -252,10 +252,14 @@ struct LegMomentKernel {
     const M3<S> rs = SubRotation<T>(kc, e);
     V3<S> cs;
     for (int i = 0; i < 3; ++i) cs(i) = rs(i, 0) * mu(0) + rs(i, 1) * mu(1) + rs(i, 2) * mu(2);
-    const V3<T> c = LiftV<T>(cs, 0);
-    const V3<T> r(in[3], in[4], in[5]);
-    const V3<T> f(in[6], in[7], in[8]);
-    return c.dot(r.cross(f));
+    // c . (r x f) = (c x r) . f with c x r on the 6 inputs (Theta, r): linear in f.
+    using S6 = Sub6<T>;
+    const V3<S6> c6 = LiftV<S6>(cs, 0);
+    const V3<S6> r6(MakeSubVariable<S6>(ValueOf(in[3]), 3), MakeSubVariable<S6>(ValueOf(in[4]), 4),
+                    MakeSubVariable<S6>(ValueOf(in[5]), 5));
+    const V3<S6> cr = c6.cross(r6);
+    const S6 w[3] = {cr(0), cr(1), cr(2)};
+    return DotLinear(w, in, 6);
   }
 };
 
@@ -392,9 +396,8 @@ struct TorqueKernel {
     V3<S> a;
     for (int i = 0; i < 3; ++i) a(i) = js(i, 0) * lam[0] + js(i, 1) * lam[1] + js(i, 2) * lam[2];
     const V3<S6> ra = rot * LiftV<S6>(a, 3);
-    const V3<T> w = LiftV<T>(ra, 0);
-    const V3<T> f(in[6], in[7], in[8]);
-    return w.dot(f) * (-kc.force_scale);
+    const S6 w[3] = {ra(0) * (-kc.force_scale), ra(1) * (-kc.force_scale), ra(2) * (-kc.force_scale)};
+    return DotLinear(w, in, 6);
   }
 };
 
