@@ -14,7 +14,8 @@
 //   (interpolated by the integrator, no step is forced onto an output time except the last,
 //   which is a hard stop time: the integrator never evaluates f beyond it).
 // - Time in s, state in whatever units the caller's f uses. Allocation happens in the
-//   constructor and for the result vectors; the per-call restart reuses all SUNDIALS memory.
+//   constructor and for the result vectors; the per-call restart reuses the SUNDIALS memory
+//   (root-finding memory is reallocated when the number of events changes).
 // - One Integrator is not thread-safe; use one per thread (each owns its own SUNContext).
 #pragma once
 
@@ -91,7 +92,9 @@ struct Event {
   std::string name;
   std::function<double(double t, const ConstVectorRef& x)> g;
   EventDirection direction = EventDirection::kBoth;
-  bool terminal = true;  // stop the integration at the first root (else record and continue)
+  // Stop the integration at the first root; else record it, restart the method at the root
+  // (fresh step history, see integrator.cc for why) and continue.
+  bool terminal = true;
 };
 
 struct RootHit {

@@ -7,6 +7,7 @@
 // header-only SRBM, not on the robot loader.
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -219,6 +220,44 @@ TEST(SrbmIntegration, TorqueFreeTumbleConservesEnergyAndAngularMomentum) {
       const double t = r.t[&x - &r.x[0]];
       EXPECT_NEAR(x(11), x0(11) - prm.gravity * t, 1e-9);
     }
+  }
+}
+
+TEST(SrbmIntegration, FootTouchdownEventAgreesAcrossMethods) {
+  // Torque-free tumbling fall; each leg's foot is held at hip + (0, 0, -0.3) in the body frame.
+  // The first foot to reach the ground ends the integration (touchdown), found by root finding.
+  const SrbmParams prm = HandParams();
+  const SrbmLegVector<double> zero = SrbmLegVector<double>::Zero();
+  const RhsFunction f = [&](double, const ConstVectorRef& x, VectorRef xdot) {
+    xdot = plant::SrbmDynamics<double>(prm, SrbmState<double>(x), zero, zero);
+  };
+  auto foot_height = [&prm](int leg, const ConstVectorRef& x) {
+    const Eigen::Matrix3d r = plant::RotationFromEulerZYX<double>(Eigen::Vector3d(x.segment<3>(3)));
+    return x(2) + (r * (prm.hip_in_body[leg] + Eigen::Vector3d(0.0, 0.0, -0.3)))(2);
+  };
+  std::vector<Event> events;
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+    events.push_back({"touchdown_" + std::to_string(leg),
+                      [leg, foot_height](double, const ConstVectorRef& x) { return foot_height(leg, x); },
+                      EventDirection::kFalling, true});
+  }
+  SrbmState<double> x0 = FallingStart();
+  x0.segment<3>(6) = Eigen::Vector3d(1.0, -1.5, 0.5);
+  std::vector<double> t_root;
+  std::vector<int> leg_root;
+  for (Method m : {Method::kCvodeBdf, Method::kCvodeAdams, Method::kArkodeErk}) {
+    const IntegrationResult r = Integrate(f, 0.0, x0, {1.0}, Options(m, 1e-12), events);
+    ASSERT_EQ(r.status, IntegrationStatus::kRootFound) << ToString(m) << ": " << r.message;
+    ASSERT_EQ(r.roots.size(), 1u);
+    EXPECT_NEAR(foot_height(r.roots[0].event, r.x_final), 0.0, 1e-10) << ToString(m);
+    for (int leg = 0; leg < plant::kNumLegs; ++leg) EXPECT_GE(foot_height(leg, r.x_final), -1e-10);
+    t_root.push_back(r.roots[0].t);
+    leg_root.push_back(r.roots[0].event);
+  }
+  EXPECT_GT(t_root[0], 0.05);
+  for (size_t i = 1; i < t_root.size(); ++i) {
+    EXPECT_EQ(leg_root[i], leg_root[0]);
+    EXPECT_NEAR(t_root[i], t_root[0], 1e-8);
   }
 }
 
