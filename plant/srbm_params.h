@@ -6,8 +6,10 @@
 // links about the whole-robot COM, in body axes. The SRBM however places that COM at the trunk
 // origin (p in plant/srbm.h is the trunk origin and the hips are given relative to it): the
 // offset of the whole-robot COM from the trunk origin at the nominal pose is neglected.
-// SrbmComOffset() returns it; for the Mini Cheetah URDF at the home pose it is reported in the
-// plant tests and in `landkit model` (a few millimetres, below the leg-placement tolerances).
+// SrbmComOffset() returns it. For data/robots/mini_cheetah at the home pose (0, -1.45, 2.65) it
+// is (-10.0, 0, -2.0) mm, |.| = 1.0 cm (printed by plant_srbm_test): the folded legs sit behind
+// and below the trunk origin. The composite inertia also has a small x-z product (2.1e-3
+// kg m^2 against diagonal moments 0.062 / 0.253 / 0.304) that the SRBM keeps.
 // Rotor spin inertia is not part of the composite inertia (multibody.h).
 #pragma once
 

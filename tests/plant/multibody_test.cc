@@ -4,6 +4,7 @@
 #include "plant/multibody.h"
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <string>
 
@@ -334,6 +335,8 @@ TEST_P(MultibodyTest, FreeFloatingEnergyConservedUnderRk4) {
   const double e1 = KineticEnergy(model, data, s.v);
   EXPECT_GT(e0, 1.0);
   EXPECT_LT(std::abs(e1 - e0) / e0, 1e-6) << "e0 " << e0 << " e1 " << e1;
+  std::printf("free-floating RK4 (dt 1 ms, 1 s): E0 %.6g J, relative drift %.3g\n", e0,
+              std::abs(e1 - e0) / e0);
 }
 
 // CompositeInertia vs a direct sum over the links' world (here B, base at identity) inertias.

@@ -5,6 +5,7 @@
 #include "plant/srbm_params.h"
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include <Eigen/Eigenvalues>
@@ -114,6 +115,14 @@ TEST(SrbmParamsTest, FromCompositeInertiaAtNominalPose) {
   EXPECT_LT((SrbmComOffset(model) - ci.com_B).norm(), 1e-15);
   for (int leg = 0; leg < kNumLegs; ++leg)
     EXPECT_EQ(prm.hip_in_body[leg], model.srbm_hip_in_body[leg]);
+  const Eigen::Vector3d off = SrbmComOffset(model);
+  std::printf("SRBM: mass %.6g kg, inertia_B diag (%.6g, %.6g, %.6g), off-diag max %.3g kg m^2,"
+              " neglected COM offset (%.4g, %.4g, %.4g) m, |.| = %.4g m\n",
+              prm.mass, prm.inertia_B(0, 0), prm.inertia_B(1, 1), prm.inertia_B(2, 2),
+              (prm.inertia_B - Eigen::Matrix3d(prm.inertia_B.diagonal().asDiagonal()))
+                  .cwiseAbs()
+                  .maxCoeff(),
+              off.x(), off.y(), off.z(), off.norm());
   // The legs at the home pose add inertia: the composite exceeds the trunk's own.
   EXPECT_GT(prm.inertia_B(0, 0), model.links[0].inertia.inertia_com(0, 0));
 }
