@@ -99,11 +99,17 @@ template <int N>
 struct Dual2 {
   static constexpr int kPacked = N * (N + 1) / 2;
   double v = 0.0;
-  double g[N] = {};
-  double h[kPacked] = {};
+  double g[N];
+  double h[kPacked];
 
-  Dual2() = default;
-  Dual2(double value) : v(value) {}  // NOLINT: implicit, constants in templated code
+  Dual2() : Dual2(0.0) {}
+  Dual2(double value) : v(value) {  // NOLINT: implicit, constants in templated code
+    for (int i = 0; i < N; ++i) g[i] = 0.0;
+    for (int p = 0; p < kPacked; ++p) h[p] = 0.0;
+  }
+  // Leaves g and h uninitialized: for results that overwrite every entry (hot paths).
+  struct NoInit {};
+  explicit Dual2(NoInit) {}
   static Dual2 Variable(double value, int i) {
     Dual2 d(value);
     d.g[i] = 1.0;
@@ -139,7 +145,7 @@ struct Dual2 {
   friend Dual2 operator*(double s, Dual2 a) { return a *= s; }
   friend Dual2 operator/(Dual2 a, double s) { return a *= (1.0 / s); }
   friend Dual2 operator*(const Dual2& a, const Dual2& b) {
-    Dual2 r;
+    Dual2 r{NoInit{}};
     r.v = a.v * b.v;
     for (int i = 0; i < N; ++i) r.g[i] = a.g[i] * b.v + a.v * b.g[i];
     int p = 0;
@@ -152,7 +158,7 @@ struct Dual2 {
   }
   // Unary function with first derivative d1 and second derivative d2.
   friend Dual2 Chain2(const Dual2& a, double f, double d1, double d2) {
-    Dual2 r;
+    Dual2 r{NoInit{}};
     r.v = f;
     for (int i = 0; i < N; ++i) r.g[i] = d1 * a.g[i];
     int p = 0;
