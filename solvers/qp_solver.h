@@ -29,7 +29,10 @@
 //   already have this problem's sizes (Eigen's resize to the current size is a no-op). A
 //   result reused for problems of the same size therefore never allocates; a change of
 //   (n, m_eq, m_in) reallocates only the result's three vectors. The workspace itself never
-//   allocates after construction for any size within its maxima.
+//   allocates after construction for any size within its maxima. Inputs are bound through
+//   Eigen::Ref: pass column-major Eigen::MatrixXd / VectorXd or blocks of them; any other
+//   expression (row-major, a product, a fixed-size row vector as a matrix) makes Eigen copy
+//   it into a temporary, which allocates.
 // - No exceptions from SolveQp; failures are statuses.
 // - The returned z, multipliers and objective are always finite (never NaN/Inf), whatever
 //   the status; see QpStatus for what z is on each failure.
