@@ -281,6 +281,26 @@ Dual2<N> DotLinear(const Dual2<M>* w, const Dual2<N>* in, int f_off) {
   return r;
 }
 
+// x * y lifted into N inputs, where x depends only on inputs ox..ox+M-1 and y only on
+// oy..oy+K-1 (disjoint ranges): the Hessian is x.h (xx block) * y + y.h * x + the outer
+// product of the gradients (xy block), without lifting either operand to N first.
+inline double MulDisjoint(double x, int, double y, int) { return x * y; }
+template <int N, int M, int K>
+Dual2<N> MulDisjointImpl(const Dual2<M>& x, int ox, const Dual2<K>& y, int oy) {
+  Dual2<N> r(x.v * y.v);
+  for (int i = 0; i < M; ++i) r.g[ox + i] = x.g[i] * y.v;
+  for (int j = 0; j < K; ++j) r.g[oy + j] = y.g[j] * x.v;
+  int p = 0;
+  for (int i = 0; i < M; ++i)
+    for (int j = 0; j <= i; ++j, ++p) r.h[Dual2<N>::Packed(ox + i, ox + j)] = x.h[p] * y.v;
+  p = 0;
+  for (int i = 0; i < K; ++i)
+    for (int j = 0; j <= i; ++j, ++p) r.h[Dual2<N>::Packed(oy + i, oy + j)] = y.h[p] * x.v;
+  for (int i = 0; i < M; ++i)
+    for (int j = 0; j < K; ++j) r.h[Dual2<N>::Packed(ox + i, oy + j)] = x.g[i] * y.g[j];
+  return r;
+}
+
 // A sub-variable of type S (double, Dual1<M> or Dual2<M>) with seed index i.
 inline double SubVariable(double v, int, double*) { return v; }
 template <int M>

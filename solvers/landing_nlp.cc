@@ -198,6 +198,10 @@ const M3<Sub3<T>>& SubRotation(const KernelConstants& kc, const Element& e) {
   return Cached(kc, e.knot, static_cast<Sub3<T>*>(nullptr));
 }
 
+// x(Theta) * y(q) as a 6-input expression (Theta inputs 0..2, q inputs 3..5).
+inline double Mul6(double x, double y) { return x * y; }
+inline Dual2<6> Mul6(const Dual2<3>& x, const Dual2<3>& y) { return MulDisjointImpl<6>(x, 0, y, 3); }
+
 template <typename K, typename T>
 T WeightedSum(const KernelConstants& kc, const Element& e, const T* in, const double* lam) {
   T out[K::kOut];
@@ -254,11 +258,13 @@ struct LegMomentKernel {
     for (int i = 0; i < 3; ++i) cs(i) = rs(i, 0) * mu(0) + rs(i, 1) * mu(1) + rs(i, 2) * mu(2);
     // c . (r x f) = (c x r) . f with c x r on the 6 inputs (Theta, r): linear in f.
     using S6 = Sub6<T>;
-    const V3<S6> c6 = LiftV<S6>(cs, 0);
-    const V3<S6> r6(MakeSubVariable<S6>(ValueOf(in[3]), 3), MakeSubVariable<S6>(ValueOf(in[4]), 4),
-                    MakeSubVariable<S6>(ValueOf(in[5]), 5));
-    const V3<S6> cr = c6.cross(r6);
-    const S6 w[3] = {cr(0), cr(1), cr(2)};
+    const V3<S> rv = SubInputs<S>(ValueOf(in[3]), ValueOf(in[4]), ValueOf(in[5]));
+    S6 w[3];
+    for (int i = 0; i < 3; ++i) {
+      const int j = (i + 1) % 3, k = (i + 2) % 3;
+      w[i] = Mul6(cs(j), rv(k));
+      w[i] -= Mul6(cs(k), rv(j));
+    }
     return DotLinear(w, in, 6);
   }
 };
@@ -390,13 +396,20 @@ struct TorqueKernel {
   static T Weighted(const KernelConstants& kc, const Element& e, const T* in, const double* lam) {
     using S = Sub3<T>;
     using S6 = Sub6<T>;
-    const M3<S6> rot = LiftM<S6>(SubRotation<T>(kc, e), 0);
+    const M3<S>& rs = SubRotation<T>(kc, e);
     const V3<S> qs = SubInputs<S>(ValueOf(in[3]), ValueOf(in[4]), ValueOf(in[5]));
     const M3<S> js = plant::FootJacobianInBody(kc.legs, e.leg, qs);
     V3<S> a;
     for (int i = 0; i < 3; ++i) a(i) = js(i, 0) * lam[0] + js(i, 1) * lam[1] + js(i, 2) * lam[2];
-    const V3<S6> ra = rot * LiftV<S6>(a, 3);
-    const S6 w[3] = {ra(0) * (-kc.force_scale), ra(1) * (-kc.force_scale), ra(2) * (-kc.force_scale)};
+    // w = -s R(Theta) a(q): products of a Theta-only and a q-only factor.
+    const double ns = -kc.force_scale;
+    S6 w[3];
+    for (int i = 0; i < 3; ++i) {
+      w[i] = Mul6(rs(i, 0), a(0));
+      w[i] += Mul6(rs(i, 1), a(1));
+      w[i] += Mul6(rs(i, 2), a(2));
+      w[i] *= ns;
+    }
     return DotLinear(w, in, 6);
   }
 };
