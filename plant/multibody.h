@@ -60,7 +60,9 @@ inline constexpr int kNumContactPoints = 2 * kNumLegs;  // foot and knee of ever
 
 // Contact point index c = 2 * leg + kind (kind 0 foot, 1 knee). The foot point is
 // LegGeometry::foot_in_knee in the shank (knee link) frame; the knee point is the knee joint
-// (origin of the shank frame). Both ride on the shank link.
+// (origin of the shank frame). Both ride on the shank link; the URDF's knee collision sphere
+// sits on the thigh at the same point, which has the same velocity on either link (it lies on
+// the knee axis), so the Jacobians agree.
 enum class ContactKind : int { kFoot = 0, kKnee = 1 };
 constexpr int ContactIndex(int leg, ContactKind kind) { return 2 * leg + static_cast<int>(kind); }
 

@@ -102,6 +102,53 @@ TEST(SrbmDynamicsTest, EqualsFullPlantWithLockedMasslessLegs) {
   }
 }
 
+// With massive legs locked at any pose the full plant is one rigid body: the SRBM built from
+// CompositeInertia at that pose, with p the whole-robot COM, reproduces it exactly. (The SRBM of
+// the NLP instead puts p at the trunk origin; SrbmComOffset reports what that neglects.)
+TEST(SrbmDynamicsTest, EqualsFullPlantWithLockedLegsAboutComposite) {
+  const RobotModel model = testing::TestModel();
+  RobotData data(model);
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 100; ++trial) {
+    MultibodyState s = testing::RandomState(model, rng);
+    s.v.tail<kNumJoints>().setZero();
+    const CompositeInertiaResult ci = CompositeInertia(model, data, s.q);
+    SrbmParams prm;
+    prm.mass = ci.mass;
+    prm.inertia_B = ci.inertia_com_B;
+    prm.inertia_B_inv = ci.inertia_com_B.inverse();
+    prm.gravity = model.gravity;
+    ContactForces f{};
+    SrbmLegVector<double> c_w, f_w;
+    ForwardKinematics(model, data, s);
+    const MassMatrixType& m = MassMatrix(model, data);
+    const VelocityVector& b = BiasForces(model, data);
+    Vector6d rhs = -b.head<6>();
+    for (int leg = 0; leg < kNumLegs; ++leg) {
+      const int c = ContactIndex(leg, ContactKind::kFoot);
+      f[c] = Eigen::Vector3d(20 * u(rng), 20 * u(rng), 40 * (1 + u(rng)));
+      rhs += ContactJacobian(model, data, c).leftCols<6>().transpose() * f[c];
+      c_w.segment<3>(3 * leg) = ContactPosition(data, c);
+      f_w.segment<3>(3 * leg) = f[c];
+    }
+    const Vector6d a_b = m.topLeftCorner<6, 6>().llt().solve(rhs);
+    const Eigen::Matrix3d r = RotationWB(s);
+    const Eigen::Vector3d v_b = s.v.head<3>(), w = s.v.segment<3>(3), c_b = ci.com_B;
+    SrbmState<double> x;
+    x.segment<3>(0) = s.p_W + r * c_b;
+    x.segment<3>(3) = EulerZYXFromRotation(r);
+    x.segment<3>(6) = w;
+    x.segment<3>(9) = r * (v_b + w.cross(c_b));
+    const SrbmState<double> xdot = SrbmDynamics<double>(prm, x, c_w, f_w);
+    const Eigen::Vector3d wdot = a_b.tail<3>();
+    const Eigen::Vector3d com_acc =
+        r * (a_b.head<3>() + wdot.cross(c_b) + w.cross(v_b + w.cross(c_b)));
+    EXPECT_LT((xdot.segment<3>(6) - wdot).norm(), 1e-9 * (1 + wdot.norm()));
+    EXPECT_LT((xdot.segment<3>(9) - com_acc).norm(), 1e-9 * (1 + com_acc.norm()));
+  }
+}
+
 // The parameters are the composite inertia at the nominal pose; the neglected COM offset is the
 // composite COM.
 TEST(SrbmParamsTest, FromCompositeInertiaAtNominalPose) {
