@@ -38,6 +38,13 @@ class LandingSolverTest : public ::testing::Test {
     EXPECT_LE(std::abs(plan.x(4, last)), o.terminal_roll_pitch_max + tol);
     for (int i = 6; i < 9; ++i) EXPECT_LE(std::abs(plan.x(i, last)), o.terminal_omega_max + tol);
   }
+  // Correctness tests must not depend on the machine's load: a generous budget (speed is
+  // measured by `landkit bench-solve`).
+  static IpoptOptions TestIpopt() {
+    IpoptOptions o = LandingIpoptDefaults();
+    o.wall_time_budget = 60.0;
+    return o;
+  }
   static plant::RobotModel* model_;
   static plant::SrbmParams* srbm_;
 };
@@ -75,7 +82,7 @@ TEST_F(LandingSolverTest, IpoptDerivativeCheckerIsCleanOnLandingNlp) {
 TEST_F(LandingSolverTest, LevelDropConvergesWithAllFeetAtFirstContactKnot) {
   LandingNlpOptions o;
   const LandingSolveResult r =
-      SolveLanding(*model_, *srbm_, o, Level(-3.0), StartKind::kTwoStage, LandingIpoptDefaults());
+      SolveLanding(*model_, *srbm_, o, Level(-3.0), StartKind::kTwoStage, TestIpopt());
   ASSERT_EQ(r.status, SolveStatus::kConverged) << r.message;
   ASSERT_EQ(r.stages.size(), 2u);
   EXPECT_TRUE(r.check.ok) << r.check.message;
@@ -93,7 +100,7 @@ TEST_F(LandingSolverTest, NoseDownDropLandsOnFrontLegsFirst) {
   FallCondition c = Level(-3.0);
   c.rpy = Eigen::Vector3d(0.0, 0.5, 0.0);  // +pitch = nose down (ZYX, y left)
   const LandingSolveResult r =
-      SolveLanding(*model_, *srbm_, o, c, StartKind::kTwoStage, LandingIpoptDefaults());
+      SolveLanding(*model_, *srbm_, o, c, StartKind::kTwoStage, TestIpopt());
   ASSERT_EQ(r.status, SolveStatus::kConverged) << r.message;
   EXPECT_TRUE(r.check.ok) << r.check.message;
   const auto& k = r.check.first_contact_knot;
@@ -107,7 +114,7 @@ TEST_F(LandingSolverTest, NoseDownDropLandsOnFrontLegsFirst) {
 
 TEST_F(LandingSolverTest, ConvergedSolutionsPassThePlanChecker) {
   LandingNlpOptions o;
-  LandingSolver solver(*model_, *srbm_, o, LandingIpoptDefaults());
+  LandingSolver solver(*model_, *srbm_, o, TestIpopt());
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   int converged = 0;
@@ -117,7 +124,10 @@ TEST_F(LandingSolverTest, ConvergedSolutionsPassThePlanChecker) {
     c.omega_B = Eigen::Vector3d(0.5 * u(rng), 0.5 * u(rng), 0.5 * u(rng));
     c.v_W = Eigen::Vector3d(0.8 * u(rng), 0.8 * u(rng), -4.0 + 1.5 * u(rng));
     const LandingSolveResult r = solver.Solve(c, StartKind::kTwoStage);
-    if (r.status != SolveStatus::kConverged) continue;
+    if (r.status != SolveStatus::kConverged) {
+      ADD_FAILURE() << "sample " << i << " did not converge: " << r.message;
+      continue;
+    }
     ++converged;
     EXPECT_TRUE(r.check.ok) << "sample " << i << ": " << r.check.message;
     for (size_t f = 0; f < r.nlp_family_violation.size(); ++f) {
@@ -129,7 +139,7 @@ TEST_F(LandingSolverTest, ConvergedSolutionsPassThePlanChecker) {
 
 TEST_F(LandingSolverTest, WarmStartFromNearbySolutionReusesStructureAndIsCheaper) {
   LandingNlpOptions o;
-  LandingSolver solver(*model_, *srbm_, o, LandingIpoptDefaults());
+  LandingSolver solver(*model_, *srbm_, o, TestIpopt());
   FallCondition c = Level(-3.0);
   c.rpy = Eigen::Vector3d(0.1, 0.2, 0.0);
   const LandingSolveResult base = solver.Solve(c, StartKind::kTwoStage);
@@ -148,7 +158,7 @@ TEST_F(LandingSolverTest, WarmStartFromNearbySolutionReusesStructureAndIsCheaper
 
 TEST_F(LandingSolverTest, BadInputsThrowConfigError) {
   LandingNlpOptions o;
-  LandingSolver solver(*model_, *srbm_, o, LandingIpoptDefaults());
+  LandingSolver solver(*model_, *srbm_, o, TestIpopt());
   FallCondition c = Level(-3.0);
   c.v_W.z() = std::nan("");
   EXPECT_THROW(solver.Solve(c, StartKind::kCold), common::ConfigError);
