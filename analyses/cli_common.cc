@@ -1,5 +1,6 @@
 #include "analyses/cli_common.h"
 
+#include <charconv>
 #include <system_error>
 
 namespace landkit::analyses {
@@ -9,9 +10,21 @@ void AddCommonOptions(CLI::App& sub, CommonOptions& options) {
       ->type_name("FILE");
   sub.add_option("--out", options.out_dir, "output directory (default: out/" + sub.get_name() + "/)")
       ->type_name("DIR");
-  sub.add_option("--seed", options.seed, "base seed of every random draw (recorded in the manifest)")
+  // Parsed here, not by CLI11: CLI11 2.1 turns "-1" into 2^64 - 1 and wraps values above
+  // 2^64 - 1 silently for an unsigned target. Anything but a plain decimal in range is an error.
+  sub.add_option_function<std::string>(
+         "--seed",
+         [&options](const std::string& text) {
+           std::uint64_t value = 0;
+           const char* end = text.data() + text.size();
+           const auto res = std::from_chars(text.data(), end, value);
+           if (text.empty() || res.ec != std::errc() || res.ptr != end)
+             throw CLI::ValidationError("--seed", "'" + text + "' is not an integer in [0, 2^64-1]");
+           options.seed = value;
+         },
+         "base seed of every random draw (recorded in the manifest)")
       ->type_name("N")
-      ->capture_default_str();
+      ->default_str(std::to_string(common::kDefaultSeed));
 }
 
 common::RunContext MakeRunContext(const std::string& command, const CommonOptions& options,

@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   const landkit::common::BuildInfo build = landkit::common::GetBuildInfo();
   app.set_version_flag("--version", "landkit " + build.landkit_version + " (" + build.git_revision + ")");
   app.footer("Exit codes: 0 ok, 1 a requested check failed, 2 usage/config/input error.\n"
-             "Run `landkit <command> --help` for the options of a command.");
+             "Run `landkit <command> --help` for the options of a command.\n");
 
   landkit::analyses::RegisterModelCommand(app, session);
   landkit::analyses::RegisterSolveCommand(app, session);

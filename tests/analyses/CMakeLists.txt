@@ -1,1 +1,7 @@
-# CLI end-to-end tests
+# CLI end-to-end tests: they run the built `landkit` binary.
+landkit_add_test(cli_test
+  SOURCES cli_test.cc
+  LIBS nlohmann_json::nlohmann_json
+  LABELS integration)
+target_compile_definitions(cli_test PRIVATE LANDKIT_BINARY="$<TARGET_FILE:landkit>")
+add_dependencies(cli_test landkit)
