@@ -201,6 +201,9 @@ const M3<Sub3<T>>& SubRotation(const KernelConstants& kc, const Element& e) {
 // x(Theta) * y(q) as a 6-input expression (Theta inputs 0..2, q inputs 3..5).
 inline double Mul6(double x, double y) { return x * y; }
 inline Dual2<6> Mul6(const Dual2<3>& x, const Dual2<3>& y) { return MulDisjointImpl<6>(x, 0, y, 3); }
+// x(r) * y(Theta) as a 6-input expression (r inputs 0..2, Theta inputs 3..5): LegLength order.
+inline double MulR(double x, double y) { return x * y; }
+inline Dual2<6> MulR(const Dual2<3>& x, const Dual2<3>& y) { return MulDisjointImpl<6>(x, 0, y, 3); }
 
 template <typename K, typename T>
 T WeightedSum(const KernelConstants& kc, const Element& e, const T* in, const double* lam) {
@@ -346,9 +349,22 @@ struct LegLengthKernel {
     const V3<T> d(in[0] - hw(0), in[1] - hw(1), in[2] - hw(2));
     out[0] = d.dot(d);
   }
+  // |r - R h|^2 = r.r - 2 r.(R h) + h.h exactly (R orthonormal for every Theta); r.(R h) is a
+  // sum of products of an r-only and a Theta-only factor.
   template <typename T>
   static T Weighted(const KernelConstants& kc, const Element& e, const T* in, const double* lam) {
-    return WeightedSum<LegLengthKernel>(kc, e, in, lam);
+    using S = Sub3<T>;
+    using S6 = Sub6<T>;
+    const M3<S>& rs = SubRotation<T>(kc, e);
+    const Eigen::Vector3d& h = kc.hip[e.leg];
+    const V3<S> rv = SubInputs<S>(ValueOf(in[0]), ValueOf(in[1]), ValueOf(in[2]));
+    S6 rh(0.0);
+    for (int i = 0; i < 3; ++i) {
+      const S hi = rs(i, 0) * h(0) + rs(i, 1) * h(1) + rs(i, 2) * h(2);
+      rh += MulR(rv(i), hi);
+    }
+    const T rr = in[0] * in[0] + in[1] * in[1] + in[2] * in[2];
+    return (rr - AdTraits<T>::Lift(rh, 0) * 2.0 + h.squaredNorm()) * lam[0];
   }
 };
 
@@ -374,7 +390,13 @@ struct FootFkKernel {
     const M3<S> rs = SubRotation<T>(kc, e);
     V3<S> us;
     for (int i = 0; i < 3; ++i) us(i) = rs(0, i) * lam[0] + rs(1, i) * lam[1] + rs(2, i) * lam[2];
-    return -LiftV<T>(us, 0).dot(Foot(kc, e, in));
+    using S6 = Sub6<T>;
+    const V3<S> q = SubInputs<S>(ValueOf(in[3]), ValueOf(in[4]), ValueOf(in[5]));
+    const V3<S> foot = plant::FootPositionInBody(kc.legs, e.leg, q);
+    S6 w = Mul6(us(0), foot(0));
+    w += Mul6(us(1), foot(1));
+    w += Mul6(us(2), foot(2));
+    return AdTraits<T>::Lift(w, 0) * -1.0;
   }
 };
 
