@@ -5,3 +5,5 @@ target_link_libraries(landkit_solvers PUBLIC landkit_plant landkit_common PRIVAT
 include(nlp.cmake)    # landing NLP description, initial guess, solution checker
 include(ipopt.cmake)  # Ipopt adapter
 include(qp.cmake)     # dense QP solver
+include(wbc.cmake)    # whole-body controller (WBIC)
+include(controller.cmake)  # real-time landing controller + plan worker

@@ -1,3 +1,4 @@
 include(nlp.cmake)
 include(ipopt.cmake)
 include(qp.cmake)
+include(wbc.cmake)

@@ -1,0 +1,10 @@
+# tests: whole-body controller
+landkit_add_test(wbc_test
+  SOURCES wbc_test.cc
+  LIBS landkit_solvers
+  LABELS unit)
+# Separate executable: it interposes malloc to count heap requests during Compute().
+landkit_add_test(wbc_no_alloc_test
+  SOURCES wbc_no_alloc_test.cc
+  LIBS landkit_solvers
+  LABELS unit)

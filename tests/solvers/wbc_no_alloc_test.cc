@@ -1,0 +1,124 @@
+// WholeBodyController::Compute does not touch the heap once the controller is built.
+//
+// How it is checked: this executable replaces malloc, calloc, realloc and the aligned
+// allocators with counting wrappers around glibc's __libc_* entry points, so every heap request
+// (Eigen's aligned_malloc, operator new, std::vector) is counted while a flag is on. Separate
+// executable so the interposition affects nothing else; compiled out (tests skipped) under
+// AddressSanitizer, which owns malloc.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstddef>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "solvers/wbc.h"
+#include "tests/solvers/wbc_test_util.h"
+
+#if defined(__SANITIZE_ADDRESS__)
+#define LANDKIT_WBC_COUNT_MALLOC 0
+#else
+#define LANDKIT_WBC_COUNT_MALLOC 1
+#endif
+
+namespace {
+std::atomic<bool> g_count{false};
+std::atomic<long> g_heap_calls{0};
+inline void Note() {
+  if (g_count.load(std::memory_order_relaxed)) g_heap_calls.fetch_add(1);
+}
+}  // namespace
+
+#if LANDKIT_WBC_COUNT_MALLOC
+extern "C" {
+void* __libc_malloc(size_t size);
+void* __libc_calloc(size_t count, size_t size);
+void* __libc_realloc(void* ptr, size_t size);
+void* __libc_memalign(size_t alignment, size_t size);
+
+void* malloc(size_t size) {
+  Note();
+  return __libc_malloc(size);
+}
+void* calloc(size_t count, size_t size) {
+  Note();
+  return __libc_calloc(count, size);
+}
+void* realloc(void* ptr, size_t size) {
+  Note();
+  return __libc_realloc(ptr, size);
+}
+void* aligned_alloc(size_t alignment, size_t size) {
+  Note();
+  return __libc_memalign(alignment, size);
+}
+void* memalign(size_t alignment, size_t size) {
+  Note();
+  return __libc_memalign(alignment, size);
+}
+int posix_memalign(void** out, size_t alignment, size_t size) {
+  Note();
+  void* p = __libc_memalign(alignment, size);
+  if (p == nullptr) return 12;  // ENOMEM
+  *out = p;
+  return 0;
+}
+}  // extern "C"
+#endif
+
+namespace landkit::solvers {
+namespace {
+
+TEST(WbcNoAllocTest, CounterSeesAllocations) {
+#if !LANDKIT_WBC_COUNT_MALLOC
+  GTEST_SKIP() << "malloc counting disabled under AddressSanitizer";
+#endif
+  g_heap_calls.store(0);
+  g_count.store(true);
+  Eigen::VectorXd v(100);
+  v.setOnes();
+  g_count.store(false);
+  EXPECT_GE(g_heap_calls.load(), 1) << "the interposed malloc is not being called";
+  EXPECT_EQ(v.sum(), 100.0);
+}
+
+TEST(WbcNoAllocTest, ComputeDoesNotAllocate) {
+#if !LANDKIT_WBC_COUNT_MALLOC
+  GTEST_SKIP() << "malloc counting disabled under AddressSanitizer";
+#endif
+  const plant::RobotModel model = testing::WbcTestModel();
+  plant::RobotData data(model);
+  WholeBodyController wbc(model, WbcOptions{});
+  std::mt19937_64 rng(31);
+  const StanceMask masks[] = {{true, true, true, true},   {true, false, false, true},
+                              {false, false, false, false}, {true, true, true, false},
+                              {false, true, false, false}};
+  // Inputs prepared outside the counted region; stance counts change between calls so the
+  // per-count QP results are all exercised, plus a NaN input and an infeasible force plan.
+  constexpr int kCalls = 60;
+  std::vector<plant::MultibodyState> states;
+  std::vector<WbcCommand> commands;
+  std::vector<StanceMask> stances;
+  for (int i = 0; i < kCalls; ++i) {
+    const StanceMask& m = masks[i % 5];
+    states.push_back(testing::RandomState(model, data, rng));
+    commands.push_back(testing::RandomCommand(model, data, states.back(), m, rng));
+    stances.push_back(m);
+  }
+  commands[7].f_plan_W[0] = Eigen::Vector3d(100.0, 0.0, 5.0);
+  states[11].q(3) = std::numeric_limits<double>::quiet_NaN();
+  int ok = 0;
+  g_heap_calls.store(0);
+  g_count.store(true);
+  for (int i = 0; i < kCalls; ++i) {
+    const WbcOutput out = wbc.Compute(states[i], stances[i], commands[i]);
+    ok += out.status == WbcStatus::kOk ? 1 : 0;
+  }
+  g_count.store(false);
+  EXPECT_EQ(g_heap_calls.load(), 0);
+  EXPECT_EQ(ok, kCalls - 1);
+}
+
+}  // namespace
+}  // namespace landkit::solvers
