@@ -17,3 +17,4 @@ landkit_add_benchmark(bench_qp SOURCES bench_qp.cc LIBS landkit_solvers ${ALGLIB
 target_include_directories(bench_qp PRIVATE ${ALGLIB_INCLUDE_DIRS})
 landkit_add_benchmark(bench_world SOURCES bench_world.cc LIBS landkit_sim)
 landkit_add_benchmark(bench_integrate SOURCES bench_integrate.cc LIBS landkit_integrate)
+landkit_add_benchmark(bench_wbc SOURCES bench_wbc.cc LIBS landkit_solvers)
