@@ -324,6 +324,45 @@ TEST(QpSolver, DegenerateButFeasibleProblemsSolve) {
   EXPECT_GT(duplicated_active, 200);
 }
 
+TEST(QpSolver, NearlyParallelRowsAndScalingKeepTheSolution) {
+  // (a) Every inequality row gets a twin perturbed by 1e-9 (right side shifted by up to
+  // 1e-9): near-dependent active sets, multipliers ill-determined, z still unique.
+  // (b) The same QP with the objective scaled by 1e4 and each constraint row by 10^U(−3,3):
+  // z is invariant, multipliers scale by the objective factor over the row factor.
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  QpWorkspace ws(18, 6, 48);
+  QpResult base_result, r;
+  for (int i = 0; i < 200; ++i) {
+    SCOPED_TRACE("problem " + std::to_string(i));
+    const QpProblem base = MakeRandomFeasibleQp(rng, 18, 6, 24);
+    ASSERT_EQ(Solve(base, ws, &base_result), QpStatus::kOptimal);
+
+    QpProblem twins = base;
+    twins.A_in.conservativeResize(48, 18);
+    twins.b_in.conservativeResize(48);
+    twins.A_in.bottomRows(24) = base.A_in + 1e-9 * testing::RandomGaussian(rng, 24, 18);
+    for (int j = 0; j < 24; ++j) twins.b_in(24 + j) = base.b_in(j) - 1e-9 * unit(rng);
+    ASSERT_EQ(Solve(twins, ws, &r), QpStatus::kOptimal) << r.message;
+    EXPECT_TRUE(AllFinite(r));
+    EXPECT_LT(RelDiff(r.z, base_result.z), 1e-6);
+    EXPECT_LT(ComputeKkt(twins, r.z, r.lambda_eq, r.lambda_in).Max(), 1e-8);
+
+    QpProblem scaled = base;
+    scaled.G *= 1e4;
+    scaled.g *= 1e4;
+    Eigen::VectorXd row_scale(24);
+    for (int j = 0; j < 24; ++j) row_scale(j) = std::pow(10.0, 6.0 * unit(rng) - 3.0);
+    scaled.A_in = row_scale.asDiagonal() * base.A_in;
+    scaled.b_in = row_scale.asDiagonal() * base.b_in;
+    ASSERT_EQ(Solve(scaled, ws, &r), QpStatus::kOptimal) << r.message;
+    EXPECT_LT(RelDiff(r.z, base_result.z), 1e-8);
+    const Eigen::VectorXd expected_lambda =
+        1e4 * base_result.lambda_in.cwiseQuotient(row_scale);
+    EXPECT_LT(RelDiff(r.lambda_in, expected_lambda), 1e-6);
+  }
+}
+
 TEST(QpSolver, ZeroRowsWithImpossibleRightSideAreInfeasible) {
   const Eigen::MatrixXd G = Eigen::MatrixXd::Identity(2, 2);
   const Eigen::VectorXd g = Eigen::VectorXd::Ones(2);
