@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "plant/leg_kinematics.h"
+#include "plant/multibody.h"
 #include "plant/pd_controller.h"
 #include "plant/robot_loader.h"
 #include "plant/rotation.h"
@@ -145,6 +146,54 @@ TEST(OdeWorld, JointSignConventionMatchesPlantKinematics) {
                             R1 * plant::FootPositionInBody<double>(m.legs, leg, q_leg);
       EXPECT_LT((world.State().p_W_foot[leg] - foot).norm(), 1e-5) << "leg " << leg;
     }
+  }
+}
+
+// ODE against the plant's independent multibody dynamics (CRBA + RNEA with the reflected rotor
+// inertia on the joint diagonal): from rest (no velocity terms), one ODE step gives
+// v_new = h * vdot exactly for semi-implicit Euler, so the joint and trunk accelerations must
+// equal ForwardDynamics at random poses and torques. This checks the link frames, COM offsets,
+// inertias, hinge axes and the rotor rows (lambda = -I_refl qdd) all at once.
+TEST(OdeWorld, FirstStepAccelerationMatchesPlantForwardDynamics) {
+  const plant::RobotModel& m = Model();
+  OdeWorldOptions o;
+  o.joint_friction = false;
+  o.actuator_limits = false;
+  OdeWorld world(m, o);
+  plant::RobotData data(m);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0), sym(-1.0, 1.0);
+  const double h = o.time_step;
+  for (int trial = 0; trial < 20; ++trial) {
+    InitialState s;
+    s.p_W = Vector3d(0.0, 0.0, 2.0);
+    s.rpy = Vector3d(0.4 * sym(rng), 0.4 * sym(rng), 3.0 * sym(rng));
+    for (int j = 0; j < kNumJoints; ++j) {
+      const plant::JointTypeParams& jt = m.Joint(j);
+      const double lo = std::max(jt.q_min, -2.5) + 0.2, hi = std::min(jt.q_max, 2.5) - 0.2;
+      s.q(j) = lo + (hi - lo) * u(rng);
+    }
+    JointVector tau;
+    for (int j = 0; j < kNumJoints; ++j) tau(j) = 2.0 * sym(rng);
+    world.Reset(s);
+    ASSERT_EQ(world.Step(tau), StepStatus::kOk);
+    const WorldState& st = world.State();
+
+    plant::MultibodyState ms;
+    ms.p_W = s.p_W;
+    const Eigen::Matrix3d R = plant::RotationFromEulerZYX<double>(s.rpy);
+    ms.quat_WB = Eigen::Quaterniond(R);
+    ms.q = s.q;
+    const plant::VelocityVector& vdot = plant::ForwardDynamics(m, data, ms, tau);
+    const JointVector qdd_plant = vdot.tail<12>();
+    const JointVector qdd_ode = st.qd / h;
+    const double scale = qdd_plant.cwiseAbs().maxCoeff();
+    EXPECT_LT((qdd_ode - qdd_plant).cwiseAbs().maxCoeff(), 1e-6 * scale + 1e-6)
+        << "trial " << trial << "\node " << qdd_ode.transpose() << "\nplant " << qdd_plant.transpose();
+    const Vector3d wdot_plant = vdot.segment<3>(3);
+    EXPECT_LT((st.body.omega_B / h - wdot_plant).norm(), 1e-6 * wdot_plant.norm() + 1e-6);
+    const Vector3d a_plant = R * vdot.head<3>();  // classical acceleration at rest
+    EXPECT_LT((st.body.v_W / h - a_plant).norm(), 1e-6 * a_plant.norm() + 1e-6);
   }
 }
 
