@@ -82,6 +82,17 @@ plant::JointCommand WbcOutput::ToJointCommand() const {
   return cmd;
 }
 
+plant::MultibodyState MultibodyStateFromInput(const plant::ControllerInput& in) {
+  plant::MultibodyState s;
+  s.p_W = in.body.p_W;
+  s.quat_WB = Eigen::Quaterniond(in.body.R_WB);
+  s.q = in.q;
+  s.v.head<3>() = in.body.R_WB.transpose() * in.body.v_W;
+  s.v.segment<3>(3) = in.body.omega_B;
+  s.v.tail<kNumJoints>() = in.qd;
+  return s;
+}
+
 WholeBodyController::WholeBodyController(const plant::RobotModel& model, const WbcOptions& options)
     : model_(model),
       options_(options),

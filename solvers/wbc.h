@@ -158,6 +158,10 @@ struct WbcOutput {
   plant::JointCommand ToJointCommand() const;
 };
 
+// The WBC's state from a controller sample (controller_interface.h): p_W, R_WB (as a unit
+// quaternion), q, and v = [R_WBᵀ v_W, ω_B, q̇]. No allocation.
+plant::MultibodyState MultibodyStateFromInput(const plant::ControllerInput& in);
+
 class WholeBodyController {
  public:
   static constexpr int kMaxTaskRows = 3 * plant::kNumLegs;       // 12

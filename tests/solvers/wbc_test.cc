@@ -312,6 +312,48 @@ TEST(WbcTest, OutputsPdGainsAndJointCommand) {
   EXPECT_EQ(jc.kd, out.kd);
 }
 
+// A QP stopped early (max_iterations 1 < the 6 equalities) is reported; τ then comes from
+// the plan forces and the kinematic accelerations, finite and clamped.
+TEST(WbcTest, QpFailureIsReportedWithFiniteOutput) {
+  const plant::RobotModel& model = Model();
+  plant::RobotData data(model);
+  WbcOptions options;
+  options.qp.max_iterations = 1;
+  WholeBodyController wbc(model, options);
+  std::mt19937_64 rng(8);
+  const plant::MultibodyState s = RandomState(model, data, rng);
+  const WbcCommand c = RandomCommand(model, data, s, kAllStance, rng);
+  const WbcOutput out = wbc.Compute(s, kAllStance, c);
+  EXPECT_EQ(out.status, WbcStatus::kQpFailed);
+  EXPECT_EQ(out.qp_status, QpStatus::kMaxIterations);
+  ExpectOutputFinite(out);
+  EXPECT_EQ(out.delta_fb, plant::Vector6d::Zero());
+  for (int leg = 0; leg < kNumLegs; ++leg) EXPECT_EQ(out.f_W[leg], c.f_plan_W[leg]);
+  for (int j = 0; j < plant::kNumJoints; ++j) {
+    EXPECT_LE(std::abs(out.tau(j)), model.Joint(j).torque_limit);
+  }
+}
+
+// The controller-interface sample converts to the multibody state (body-frame base velocity).
+TEST(WbcTest, StateFromControllerInput) {
+  plant::ControllerInput in;
+  in.body.p_W = Eigen::Vector3d(0.1, -0.2, 0.3);
+  in.body.R_WB = plant::RotationFromEulerZYX<double>(Eigen::Vector3d(0.2, -0.3, 1.0));
+  in.body.v_W = Eigen::Vector3d(1.0, 2.0, -3.0);
+  in.body.omega_B = Eigen::Vector3d(0.4, 0.5, 0.6);
+  for (int j = 0; j < plant::kNumJoints; ++j) {
+    in.q(j) = 0.1 * j;
+    in.qd(j) = -0.2 * j;
+  }
+  const plant::MultibodyState s = MultibodyStateFromInput(in);
+  EXPECT_LT((plant::RotationWB(s) - in.body.R_WB).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((plant::RotationWB(s) * s.v.head<3>() - in.body.v_W).norm(), 1e-12);
+  EXPECT_EQ(s.v.segment<3>(3), in.body.omega_B);
+  EXPECT_EQ(s.v.tail<12>(), in.qd);
+  EXPECT_EQ(s.q, in.q);
+  EXPECT_EQ(s.p_W, in.body.p_W);
+}
+
 TEST(WbcTest, InvalidOptionsThrow) {
   const plant::RobotModel& model = Model();
   WbcOptions o;
