@@ -12,8 +12,10 @@
 //         v̇_cmd (task accelerations a_des + Kp e + Kd ė − J̇v)
 //       Plain (unweighted) pseudo-inverses are used for all three, also for the acceleration
 //       level where Cheetah-Software uses the M⁻¹-weighted (dynamically consistent) inverse:
-//       the QP below corrects the floating base anyway, and the tasks are met either way
-//       whenever the stacked Jacobians have full rank.
+//       every leg contributes 3 rows (contact or swing), so the stacked tasks always have
+//       3·4 + 6 = 18 = n_v rows; away from singularities they determine v̇_cmd uniquely and
+//       the choice of weighting does not change it (it only matters for rank-deficient,
+//       thresholded directions). The QP below corrects the floating base in any case.
 //   (2) WBIC QP over z = [δ_fb (6), δ_f (3 per stance foot)], cost ½ zᵀ diag(w_fb·1₆,
 //       w_f·1₃ₙ) z, equality: the six floating-base rows of
 //         M (v̇_cmd + [δ_fb; 0]) + b = J_cᵀ (f_plan + δ_f),
