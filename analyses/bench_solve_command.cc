@@ -8,6 +8,8 @@
 #include <random>
 #include <sstream>
 
+#include <time.h>
+
 #include "analyses/commands.h"
 #include "analyses/solve_command.h"
 #include "plant/robot_loader.h"
@@ -21,6 +23,14 @@ namespace landkit::analyses {
 namespace {
 
 constexpr const char* kDefaultRobotDir = "data/robots/mini_cheetah";
+
+// CPU time of this thread, s. Reported beside wall time: on a shared, loaded machine wall
+// time measures the neighbours as much as the solver.
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 std::vector<std::string> SplitList(const std::string& s) {
   std::vector<std::string> out;
@@ -53,7 +63,7 @@ struct Group {
   int n = 0;
   std::map<std::string, int> by_status;
   int checker_ok = 0, ok = 0;
-  std::vector<double> time, iters, time_per_iter, linear_share, eval_share, orient, pos;
+  std::vector<double> time, cpu, iters, time_per_iter, linear_share, eval_share, orient, pos;
   double linear = 0.0, evals = 0.0, total = 0.0;
 };
 
@@ -113,6 +123,7 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
 
   solvers::IpoptOptions ipopt = solvers::LandingIpoptDefaults();
   ipopt.wall_time_budget = opt.budget;
+  ipopt.budget_on_cpu_time = opt.cpu_budget;
   ipopt.Validate();
 
   const std::filesystem::path robot_dir =
@@ -135,7 +146,7 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
       csv_path,
       {"sample", "index", "group", "transcription", "start", "roll", "pitch", "yaw", "wx", "wy",
        "wz", "vx", "vy", "vz", "status", "ok", "checker_ok", "checker_message", "iterations",
-       "stage1_iterations", "solve_time", "wall_time", "time_per_iteration",
+       "stage1_iterations", "solve_time", "wall_time", "cpu_time", "time_per_iteration",
        "time_linear_solver", "time_function_evals", "time_jacobian", "time_hessian",
        "hessian_evals", "max_violation", "max_interval_position_error",
        "max_interval_orientation_error", "open_loop_position_error",
@@ -162,8 +173,11 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
       for (size_t i = 0; i < conditions.size(); ++i) {
         for (const solvers::StartKind st : starts) {
           const solvers::FallCondition& c = conditions[i];
+          const double cpu0 = ThreadCpuSeconds();
           const solvers::LandingSolveResult r = solver.Solve(c, st);
-          const std::string group = sample_name + "/" + tr_name + "/" + solvers::StartKindName(st);
+          const double cpu = ThreadCpuSeconds() - cpu0;
+          const std::string group =
+              sample_name + "/" + tr_name + "/" + solvers::StartKindName(st);
           if (!groups.count(group)) group_order.push_back(group);
           Group& g = groups[group];
           const bool ok = r.Ok();
@@ -174,6 +188,7 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
           if (ok) best[best_key][i] = 1;
           const double tpi = r.iterations > 0 ? r.solve_time / r.iterations : std::nan("");
           g.time.push_back(r.solve_time);
+          g.cpu.push_back(cpu);
           g.iters.push_back(r.iterations);
           if (r.iterations > 0) g.time_per_iter.push_back(tpi);
           if (r.solve_time > 0) {
@@ -201,7 +216,7 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
               c.rpy.x(), c.rpy.y(), c.rpy.z(), c.omega_B.x(), c.omega_B.y(), c.omega_B.z(),
               c.v_W.x(), c.v_W.y(), c.v_W.z(), solvers::SolveStatusName(r.status),
               std::int64_t(ok), std::int64_t(r.check.ok), r.check.message,
-              std::int64_t(r.iterations), std::int64_t(stage1_iters), r.solve_time, r.wall_time,
+              std::int64_t(r.iterations), std::int64_t(stage1_iters), r.solve_time, r.wall_time, cpu,
               tpi, r.time_linear_solver, r.time_function_evals, t_jac, t_hess,
               std::int64_t(n_hess), r.check.max_violation, r.check.max_interval_position_error,
               r.check.max_interval_orientation_error, r.check.open_loop_position_error,
@@ -221,14 +236,15 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
   common::CsvWriter sum(sum_path,
                         {"group", "n", "ok_rate", "converged", "acceptable", "budget_exceeded",
                          "infeasible", "failed", "checker_ok", "time_median", "time_p95",
-                         "time_max", "iterations_median", "iterations_p95",
+                         "time_max", "cpu_time_median", "cpu_time_p95", "iterations_median", "iterations_p95",
                          "time_per_iteration_median", "linear_solver_share", "evals_share",
                          "orientation_error_median", "orientation_error_max",
                          "position_error_median"});
   nlohmann::json results = nlohmann::json::object();
-  std::printf("%-36s %5s %7s %5s %5s %5s %5s %5s %8s %8s %8s %6s %6s %8s %6s %6s %8s\n", "group",
-              "n", "ok%", "conv", "acc", "budg", "inf", "fail", "t_med", "t_p95", "t_max",
-              "it_med", "it_p95", "ms/iter", "mumps", "evals", "orient");
+  std::printf("%-36s %5s %7s %5s %5s %5s %5s %5s %8s %8s %8s %8s %8s %6s %6s %8s %6s %6s %8s\n",
+              "group", "n", "ok%", "conv", "acc", "budg", "inf", "fail", "t_med", "t_p95",
+              "t_max", "cpu_med", "cpu_p95", "it_med", "it_p95", "ms/iter", "mumps", "evals",
+              "orient");
   for (const std::string& name : group_order) {
     const Group& g = groups[name];
     auto st = [&](const char* s) {
@@ -241,11 +257,12 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
     const double orient_med = Percentile(g.orient, 50);
     const double orient_max = g.orient.empty() ? std::nan("") : *std::max_element(g.orient.begin(), g.orient.end());
     std::printf(
-        "%-36s %5d %6.1f%% %5d %5d %5d %5d %5d %8.3f %8.3f %8.3f %6.0f %6.0f %8.2f %5.0f%% "
-        "%5.0f%% %8.4f\n",
+        "%-36s %5d %6.1f%% %5d %5d %5d %5d %5d %8.3f %8.3f %8.3f %8.3f %8.3f %6.0f %6.0f %8.2f "
+        "%5.0f%% %5.0f%% %8.4f\n",
         name.c_str(), g.n, 100.0 * ok_rate, st("converged"), st("acceptable"),
         st("budget_exceeded"), st("infeasible"), st("failed"), Percentile(g.time, 50),
-        Percentile(g.time, 95), Percentile(g.time, 100), Percentile(g.iters, 50),
+        Percentile(g.time, 95), Percentile(g.time, 100), Percentile(g.cpu, 50),
+        Percentile(g.cpu, 95), Percentile(g.iters, 50),
         Percentile(g.iters, 95), 1e3 * Percentile(g.time_per_iter, 50), 100.0 * lin_share,
         100.0 * ev_share, orient_med);
     sum.WriteRow(std::vector<common::CsvCell>{
@@ -253,12 +270,14 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
         std::int64_t(st("acceptable")), std::int64_t(st("budget_exceeded")),
         std::int64_t(st("infeasible")), std::int64_t(st("failed")), std::int64_t(g.checker_ok),
         Percentile(g.time, 50), Percentile(g.time, 95), Percentile(g.time, 100),
+        Percentile(g.cpu, 50), Percentile(g.cpu, 95),
         Percentile(g.iters, 50), Percentile(g.iters, 95), Percentile(g.time_per_iter, 50),
         lin_share, ev_share, orient_med, orient_max, Percentile(g.pos, 50)});
     results[name] = {{"n", g.n},
                      {"ok_rate", ok_rate},
                      {"time_median_s", Percentile(g.time, 50)},
                      {"time_p95_s", Percentile(g.time, 95)},
+                     {"cpu_time_median_s", Percentile(g.cpu, 50)},
                      {"iterations_median", Percentile(g.iters, 50)},
                      {"time_per_iteration_median_s", Percentile(g.time_per_iter, 50)},
                      {"linear_solver_share", lin_share},
@@ -274,22 +293,46 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
     results["best_start/" + key] = rate;
   }
 
-  // Box plot of solve times per group.
+  // Box plot of solve times per group, from a table with one column per group (padded
+  // with nan), which gnuplot reads without string filtering.
+  {
+    std::vector<std::string> cols;
+    size_t rows = 0;
+    for (const std::string& name : group_order) {
+      std::string c = "g_" + name;
+      for (char& ch : c) {
+        if (ch == '/' || ch == '-') ch = '_';
+      }
+      cols.push_back(c);
+      rows = std::max(rows, groups[name].time.size());
+    }
+    common::CsvWriter box(ctx.OutputPath("solve_times_by_group.csv"), cols);
+    for (size_t i = 0; i < rows; ++i) {
+      std::vector<double> v;
+      for (const std::string& name : group_order) {
+        const std::vector<double>& t = opt.cpu_budget ? groups[name].cpu : groups[name].time;
+        v.push_back(i < t.size() ? t[i] : std::nan(""));
+      }
+      box.WriteRow(v);
+    }
+    box.Close();
+  }
   {
     std::ostringstream gp;
-    gp << "set datafile separator ','\nset datafile columnheaders\n"
+    gp << "set datafile separator ','\n"
        << "set style fill solid 0.3\nset style data boxplot\nset boxwidth 0.5\n"
-       << "set ylabel 'solve time [s]'\nset title 'landkit bench-solve: solve time per group'\n"
+       << "set ylabel '" << (opt.cpu_budget ? "solve CPU time [s]" : "solve wall time [s]")
+       << "'\nset title 'landkit bench-solve: solve time per group'\n"
        << "set xtics rotate by -30 nomirror\nunset key\nset grid y\n";
+    gp << "set xrange [0.5:" << group_order.size() + 0.5 << "]\n";
     gp << "set xtics (";
     for (size_t i = 0; i < group_order.size(); ++i) {
       gp << (i ? ", " : "") << report::GnuplotQuote(group_order[i]) << " " << i + 1;
     }
     gp << ")\nplot \\\n";
     for (size_t i = 0; i < group_order.size(); ++i) {
-      gp << "  'solves.csv' using (" << i + 1 << "):(strcol('group') eq "
-         << report::GnuplotQuote(group_order[i])
-         << " ? column('solve_time') : NaN) notitle" << (i + 1 < group_order.size() ? ", \\\n" : "\n");
+      gp << "  'solve_times_by_group.csv' every ::1 using (" << i + 1 << "):" << i + 1
+         << " notitle" << (i + 1 < group_order.size() ? ", \\\n" : "\n");
     }
     report::GnuplotRenderer renderer;
     const report::PlotResult pr = renderer.RenderPng(ctx.OutputPath("solve_times.png"), gp.str());
@@ -331,6 +374,8 @@ void RegisterBenchSolveCommand(CLI::App& app, CliSession& session) {
   sub->add_option("--transcriptions", opt->transcriptions,
                   "comma list (forward_euler, trapezoidal, ...); default: the config's");
   sub->add_option("--budget", opt->budget, "wall-clock budget per solve, s")->capture_default_str();
+  sub->add_flag("--cpu-budget", opt->cpu_budget,
+                "count the budget in solver-thread CPU time (shared, overloaded machines)");
   sub->add_option("--robot", opt->robot_dir, "robot directory (URDF + robot.yaml)");
   sub->callback([opt, &session]() { session.exit_code = RunBenchSolveCommand(*opt, session); });
 }

@@ -30,6 +30,7 @@ struct BenchSolveOptions {
   std::string starts = "two-stage,cold";
   std::string transcriptions;  // empty: the config's transcription only
   double budget = 2.0;
+  bool cpu_budget = false;  // --cpu-budget: IpoptOptions::budget_on_cpu_time
   std::string robot_dir;
 };
 

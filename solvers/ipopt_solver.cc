@@ -11,6 +11,8 @@
 #include <regex>
 #include <sstream>
 
+#include <time.h>
+
 #include <coin/IpIpoptApplication.hpp>
 #include <coin/IpIpoptCalculatedQuantities.hpp>
 #include <coin/IpIpoptData.hpp>
@@ -31,6 +33,12 @@ using Clock = std::chrono::steady_clock;
 
 double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
+}
+
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 // MUMPS keeps global state and is not thread-safe: one Ipopt solve at a time per process.
@@ -95,13 +103,16 @@ class ScopedTimer {
 class Tnlp : public Ipopt::TNLP {
  public:
   // Per-solve setup.
-  void Begin(SparseNlp* nlp, const WarmStart* warm, double budget, bool user_scaling) {
+  void Begin(SparseNlp* nlp, const WarmStart* warm, double budget, bool budget_on_cpu,
+             bool user_scaling) {
     nlp_ = nlp;
     sizes_ = nlp->Sizes();
     warm_ = warm;
     budget_ = budget;
+    budget_on_cpu_ = budget_on_cpu;
     user_scaling_ = user_scaling;
     start_ = Clock::now();
+    start_cpu_ = ThreadCpuSeconds();
     budget_hit_ = false;
     first_callback_ = true;
     last_iter_ = 0;
@@ -265,7 +276,9 @@ class Tnlp : public Ipopt::TNLP {
         best_inf_pr_ = inf_pr;
       }
     }
-    if (Seconds(start_, Clock::now()) > budget_) {
+    const double used =
+        budget_on_cpu_ ? ThreadCpuSeconds() - start_cpu_ : Seconds(start_, Clock::now());
+    if (used > budget_) {
       budget_hit_ = true;
       return false;
     }
@@ -285,8 +298,10 @@ class Tnlp : public Ipopt::TNLP {
   NlpSizes sizes_;
   const WarmStart* warm_ = nullptr;
   double budget_ = 0.0;
+  bool budget_on_cpu_ = false;
   bool user_scaling_ = false;
   Clock::time_point start_;
+  double start_cpu_ = 0.0;
   bool budget_hit_ = false;
   bool first_callback_ = true;
   int last_iter_ = 0;
@@ -451,6 +466,7 @@ void IpoptSolver::set_options(IpoptOptions options) {
 SolveResult IpoptSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
   std::lock_guard<std::mutex> lock(MumpsMutex());
   const Clock::time_point t0 = Clock::now();
+  const double cpu0 = ThreadCpuSeconds();
   const NlpSizes sizes = nlp.Sizes();
   const bool warm_mult = warm != nullptr && !warm->lambda.empty();
   if (warm != nullptr) {
@@ -544,7 +560,8 @@ SolveResult IpoptSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
                      !options_.derivative_test;
 
   Tnlp& tnlp = *impl_->tnlp;
-  tnlp.Begin(&nlp, warm, options_.wall_time_budget, options_.user_variable_scaling);
+  tnlp.Begin(&nlp, warm, options_.wall_time_budget, options_.budget_on_cpu_time,
+             options_.user_variable_scaling);
   Ipopt::ApplicationReturnStatus status;
   if (reopt) {
     status = impl_->app->ReOptimizeTNLP(Ipopt::GetRawPtr(impl_->tnlp));
@@ -625,6 +642,7 @@ SolveResult IpoptSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
   }
   impl_->capture->SetAllPrintLevels(Ipopt::J_NONE);
   r.wall_time = Seconds(t0, Clock::now());
+  r.cpu_time = ThreadCpuSeconds() - cpu0;
   return r;
 }
 

@@ -42,6 +42,10 @@ struct IpoptOptions {
   int acceptable_iter = 15;        // Ipopt "acceptable_iter"; 0 disables acceptable termination
   double constr_viol_tol = 1e-4;   // Ipopt "constr_viol_tol" (absolute, unscaled)
   double wall_time_budget = 2.0;   // s per Solve(), >= 0; checked every iteration
+  // Count the budget in CPU time of the solving thread instead of wall-clock time. Only for
+  // benchmarks on a shared, overloaded machine, where wall time measures the neighbours;
+  // the controller's budget is wall-clock.
+  bool budget_on_cpu_time = false;
   int max_iter = 3000;             // Ipopt "max_iter"
   bool mu_adaptive = true;         // mu_strategy adaptive (else monotone)
   double mu_init = 0.1;            // Ipopt "mu_init" (used by monotone mu and cold starts)
@@ -79,6 +83,7 @@ struct SolveResult {
   std::string message;            // Ipopt's return status name, plus context
   int iterations = 0;             // Ipopt iterations of this solve (restoration included)
   double wall_time = 0.0;         // s, the whole Solve() call (setup included)
+  double cpu_time = 0.0;          // s, CPU time of the calling thread during Solve()
   double cost = 0.0;              // f(x) at the returned x
   double max_violation = 0.0;     // max over rows of the bound violation of g(x) and of x, unscaled
   std::vector<double> x;          // returned iterate (n)

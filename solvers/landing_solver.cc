@@ -43,6 +43,7 @@ std::vector<double> FamilyViolations(const LandingNlp& nlp, const SolveResult& r
 void AddStage(LandingSolveResult& out, SolveResult stage) {
   out.iterations += stage.iterations;
   out.solve_time += stage.wall_time;
+  out.solve_cpu_time += stage.cpu_time;
   out.time_linear_solver += stage.time_linear_solver;
   out.time_function_evals += stage.time_function_evals;
   out.stages.push_back(std::move(stage));
@@ -158,7 +159,10 @@ LandingSolveResult LandingSolver::Solve(const FallCondition& condition, StartKin
 
   // The budget covers the whole call: the full solve gets what is left.
   IpoptOptions o = ipopt_options_;
-  o.wall_time_budget = std::max(0.0, ipopt_options_.wall_time_budget - Seconds(t0, Clock::now()));
+  const double used = ipopt_options_.budget_on_cpu_time
+                          ? (out.stages.empty() ? 0.0 : out.stages.front().cpu_time)
+                          : Seconds(t0, Clock::now());
+  o.wall_time_budget = std::max(0.0, ipopt_options_.wall_time_budget - used);
   full_solver_->set_options(o);
   SolveResult r = full_solver_->Solve(*full_, ws_ptr);
   out.status = r.status;

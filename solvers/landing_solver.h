@@ -53,6 +53,7 @@ struct LandingSolveResult {
   std::vector<double> x, lambda, z_l, z_u; // final primal-dual point of the full NLP
   int iterations = 0;                      // summed over stages
   double solve_time = 0.0;                 // s, summed IpoptSolver::Solve wall times
+  double solve_cpu_time = 0.0;             // s, summed IpoptSolver::Solve CPU times
   double wall_time = 0.0;                  // s, the whole call (guess, IK, check included)
   double time_linear_solver = 0.0;         // s, summed over stages (ipopt_solver.h)
   double time_function_evals = 0.0;        // s, summed over stages

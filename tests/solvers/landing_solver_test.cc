@@ -53,8 +53,11 @@ plant::SrbmParams* LandingSolverTest::srbm_ = nullptr;
 
 TEST_F(LandingSolverTest, IpoptDerivativeCheckerIsCleanOnLandingNlp) {
   for (bool kinematics : {false, true}) {
+    // Ipopt 3.11's derivative checker compares densely (minutes for the 972-variable NLP),
+    // so it runs on the same families over a 6-knot grid (same element code, 252 variables).
     LandingNlpOptions o;
     o.kinematics = kinematics;
+    o.dt = {0.05, 0.02, 0.02, 0.05, 0.2};
     LandingNlp nlp(*model_, *srbm_, o);
     FallCondition c;
     c.rpy = Eigen::Vector3d(0.2, -0.3, 0.4);
