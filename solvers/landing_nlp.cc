@@ -436,6 +436,31 @@ struct TorqueKernel {
   }
 };
 
+// (R knee_B(q))_z. Inputs: Theta (3), q (3).
+struct KneeHeightKernel {
+  static constexpr int kIn = 6, kOut = 1;
+  template <typename T>
+  static void Eval(const KernelConstants& kc, const Element& e, const T* in, T* out) {
+    using S = Sub3<T>;
+    const M3<T> rot = LiftM<T>(SubRotation<T>(kc, e), 0);
+    const V3<S> q = SubInputs<S>(ValueOf(in[3]), ValueOf(in[4]), ValueOf(in[5]));
+    const V3<T> knee = LiftV<T>(plant::KneePositionInBody(kc.legs, e.leg, q), 3);
+    out[0] = rot(2, 0) * knee(0) + rot(2, 1) * knee(1) + rot(2, 2) * knee(2);
+  }
+  template <typename T>
+  static T Weighted(const KernelConstants& kc, const Element& e, const T* in, const double* lam) {
+    using S = Sub3<T>;
+    using S6 = Sub6<T>;
+    const M3<S>& rs = SubRotation<T>(kc, e);
+    const V3<S> q = SubInputs<S>(ValueOf(in[3]), ValueOf(in[4]), ValueOf(in[5]));
+    const V3<S> knee = plant::KneePositionInBody(kc.legs, e.leg, q);
+    S6 w = Mul6(rs(2, 0), knee(0));
+    w += Mul6(rs(2, 1), knee(1));
+    w += Mul6(rs(2, 2), knee(2));
+    return AdTraits<T>::Lift(w, 0) * lam[0];
+  }
+};
+
 enum Kind : int {
   kKindEulerRate = 0,
   kKindLegMoment,
@@ -446,13 +471,15 @@ enum Kind : int {
   kKindLegLength,
   kKindFootFk,
   kKindTorque,
+  kKindKneeHeight,
   kNumKinds
 };
 
 constexpr int KindInputs(int kind) {
   constexpr int n[] = {EulerRateKernel::kIn,  LegMomentKernel::kIn,       GyroKernel::kIn,
                        ComplementarityKernel::kIn, NoSlipKernel::kIn,     HipBoxKernel::kIn,
-                       LegLengthKernel::kIn,  FootFkKernel::kIn,          TorqueKernel::kIn};
+                       LegLengthKernel::kIn,  FootFkKernel::kIn,          TorqueKernel::kIn,
+                       KneeHeightKernel::kIn};
   return n[kind];
 }
 
@@ -578,6 +605,8 @@ void LandingNlpOptions::Validate() const {
   for (double w : {weight_z, weight_roll_pitch, weight_omega, weight_velocity})
     req(std::isfinite(w) && w >= 0, "cost weights must be finite and >= 0");
   req(crouch_q.allFinite(), "crouch_q must be finite");
+  req(std::isfinite(knee_min_height), "knee_min_height must be finite");
+  req(!knee_constraint || kinematics, "knee_constraint needs kinematics (joint angles)");
   box.Validate();
 }
 
@@ -588,6 +617,8 @@ LandingNlpOptions LoadLandingNlpOptions(const std::string& yaml_path) {
   o.transcription = ParseTranscription(m.String("transcription"));
   o.kinematics = m.Bool("kinematics");
   o.scale_forces = m.Bool("scale_forces");
+  o.knee_constraint = m.Bool("knee_constraint");
+  o.knee_min_height = m.Double("knee_min_height");
   o.complementarity_eps = m.Double("complementarity_eps");
   o.no_slip_eps = m.Double("no_slip_eps");
   o.mu = m.Double("mu");
@@ -651,7 +682,7 @@ InitialState MakeInitialState(const plant::SrbmParams& srbm, const LandingNlpOpt
 const std::string& NlpFamilyName(int family) {
   static const std::string kNames[kNumFamilies + 1] = {
       "dynamics",     "complementarity", "no_slip",  "friction",       "kinematic_box",
-      "leg_length",   "foot_fk",         "torque",   "initial",        "state_bounds",
+      "leg_length",   "foot_fk",         "torque",   "knee_height",    "initial",        "state_bounds",
       "terminal",     "contact_bounds",  "joint_limits", "unknown"};
   if (family < 0 || family >= kNumFamilies) return kNames[kNumFamilies];
   return kNames[family];
@@ -1006,6 +1037,19 @@ LandingNlp::LandingNlp(const plant::RobotModel& model, const plant::SrbmParams& 
           t.loc[6 + i] = Im::L(L.Force(k, l) + i);
         }
         im.elements[kKindTorque].push_back(t);
+        if (options_.knee_constraint) {
+          Element kh;
+          kh.leg = l;
+          kh.knot = k;
+          kh.num_out = 1;
+          kh.rows[0] = im.NewRow(row_family_, kFamKneeHeight);
+          im.Lin(kh.rows[0], L.Position(k) + 2, 1.0);
+          for (int i = 0; i < 3; ++i) {
+            kh.loc[i] = Im::L(L.Euler(k) + i);
+            kh.loc[3 + i] = Im::L(L.Joint(k, l) + i);
+          }
+          im.elements[kKindKneeHeight].push_back(kh);
+        }
       }
     }
   }
@@ -1121,6 +1165,7 @@ void LandingNlp::UpdateBounds() {
           const double tmax = model_.Joint(j).torque_limit;
           next(-tmax, tmax);
         }
+        if (options_.knee_constraint) next(options_.knee_min_height, kInf);
       }
     }
   }
@@ -1229,6 +1274,7 @@ void LandingNlp::Constraints(std::span<const double> x, std::span<double> g) {
   im.AddValues<LegLengthKernel>(kKindLegLength, x, g);
   im.AddValues<FootFkKernel>(kKindFootFk, x, g);
   im.AddValues<TorqueKernel>(kKindTorque, x, g);
+  im.AddValues<KneeHeightKernel>(kKindKneeHeight, x, g);
 }
 
 void LandingNlp::JacobianStructure(std::span<int> rows, std::span<int> cols) const {
@@ -1250,6 +1296,7 @@ void LandingNlp::JacobianValues(std::span<const double> x, std::span<double> val
   im.AddJacobian<LegLengthKernel>(kKindLegLength, x, values);
   im.AddJacobian<FootFkKernel>(kKindFootFk, x, values);
   im.AddJacobian<TorqueKernel>(kKindTorque, x, values);
+  im.AddJacobian<KneeHeightKernel>(kKindKneeHeight, x, values);
 }
 
 void LandingNlp::HessianStructure(std::span<int> rows, std::span<int> cols) const {
@@ -1272,6 +1319,7 @@ void LandingNlp::HessianValues(std::span<const double> x, double sigma,
   im.AddHessian<LegLengthKernel>(kKindLegLength, x, lambda, values);
   im.AddHessian<FootFkKernel>(kKindFootFk, x, lambda, values);
   im.AddHessian<TorqueKernel>(kKindTorque, x, lambda, values);
+  im.AddHessian<KneeHeightKernel>(kKindKneeHeight, x, lambda, values);
 }
 
 }  // namespace landkit::solvers

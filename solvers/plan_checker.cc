@@ -189,6 +189,19 @@ PlanCheck CheckPlan(const plant::RobotModel& model, const plant::SrbmParams& srb
       out.min_knee_height = std::min(out.min_knee_height, knee_z);
     }
   }
+  if (options.kinematics && options.knee_constraint) {
+    Tracker t = T(kFamKneeHeight);
+    for (int k = 0; k < ni; ++k) {
+      const Eigen::Vector3d p = plan.x.block<3, 1>(0, k);
+      const Eigen::Matrix3d r = plant::RotationFromEulerZYX<double>(plan.x.block<3, 1>(3, k));
+      for (int l = 0; l < 4; ++l) {
+        const Eigen::Vector3d q = plan.q.block<3, 1>(3 * l, k);
+        const double z = (p + r * plant::KneePositionInBody<double>(model.legs, l, q)).z();
+        t.Add(std::max(0.0, options.knee_min_height - z), k, l);
+      }
+    }
+    out.max_violation = std::max(out.max_violation, out.families[kFamKneeHeight].max_violation);
+  }
   out.below_ground = !(out.min_foot_height >= co.ground_clearance) ||
                      !(out.min_knee_height >= co.ground_clearance);
   for (int l = 0; l < 4; ++l) {

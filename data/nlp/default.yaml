@@ -5,6 +5,8 @@ dt: [0.05, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.0
 transcription: forward_euler        # forward_euler | trapezoidal | trapezoidal_full
 kinematics: true                    # false = stage 1 (no joint angles, FK, torque, joint limits)
 scale_forces: true                  # optimize f / (m g / 4) (measured to remove restorations)
+knee_constraint: false              # add knee height >= knee_min_height (not the author's)
+knee_min_height: 0.0                # m
 complementarity_eps: 1.0e-3         # N m, f_z c_z <= eps
 no_slip_eps: 1.0e-3                 # N m, |f_z (c_{k+1} - c_k)| <= eps per axis
 mu: 0.75

@@ -19,6 +19,7 @@ namespace {
 struct Case {
   Transcription transcription;
   bool kinematics;
+  bool knee = false;
 };
 
 class NlpDerivatives : public ::testing::TestWithParam<Case> {
@@ -28,6 +29,7 @@ class NlpDerivatives : public ::testing::TestWithParam<Case> {
     srbm_ = testing::MakeTestSrbmParams(model_);
     options_.transcription = GetParam().transcription;
     options_.kinematics = GetParam().kinematics;
+    options_.knee_constraint = GetParam().knee;
     nlp_ = std::make_unique<LandingNlp>(model_, srbm_, options_);
     FallCondition c;
     c.rpy = Eigen::Vector3d(0.3, -0.5, 0.4);
@@ -98,8 +100,8 @@ TEST_P(NlpDerivatives, SizesMatchTheFormulation) {
   EXPECT_EQ(sizes_.n, 21 * 12 + 20 * (24 + 12 * kin));
   // dynamics 12, complementarity 4, no-slip 12 (k < N-2), friction 16, box + length 16
   // (k >= 1), FK 12 + torque 12 (kinematics).
-  EXPECT_EQ(sizes_.m, ni * (12 + 4 + 16 + 24 * kin) + (ni - 1) * (12 + 16));
-  if (GetParam().kinematics) {
+  EXPECT_EQ(sizes_.m, ni * (12 + 4 + 16 + 24 * kin + (GetParam().knee ? 4 : 0)) + (ni - 1) * (12 + 16));
+  if (GetParam().kinematics && !GetParam().knee) {
     EXPECT_EQ(sizes_.n, 972);
     EXPECT_EQ(sizes_.m, 1652);
   }
@@ -213,10 +215,11 @@ INSTANTIATE_TEST_SUITE_P(
     Transcriptions, NlpDerivatives,
     ::testing::Values(Case{Transcription::kForwardEuler, true}, Case{Transcription::kTrapezoidal, true},
                       Case{Transcription::kTrapezoidalFull, true},
+                      Case{Transcription::kForwardEuler, true, true},
                       Case{Transcription::kForwardEuler, false}, Case{Transcription::kTrapezoidal, false}),
     [](const ::testing::TestParamInfo<Case>& info) {
       return std::string(TranscriptionName(info.param.transcription)) +
-             (info.param.kinematics ? "_full" : "_stage1");
+             (info.param.kinematics ? "_full" : "_stage1") + (info.param.knee ? "_knee" : "");
     });
 
 // The AD types on their own: a function with known closed-form derivatives.

@@ -315,6 +315,8 @@ TEST_F(LandingProblem, CheckerAgreesWithTheNlpConstraintValues) {
                            Transcription::kTrapezoidalFull}) {
     LandingNlpOptions o = options_;
     o.transcription = tr;
+    o.knee_constraint = tr == Transcription::kTrapezoidal;
+    o.knee_min_height = 0.3;  // active at the guess, so the comparison is not 0 == 0
     LandingNlp nlp(model_, srbm_, o);
     FallCondition c;
     c.rpy = Eigen::Vector3d(0.2, 0.4, -0.2);
@@ -334,7 +336,9 @@ TEST_F(LandingProblem, CheckerAgreesWithTheNlpConstraintValues) {
     for (int i = 0; i < sz.m; ++i)
       fam[nlp.ConstraintFamily(i)] = std::max({fam[nlp.ConstraintFamily(i)], gl[i] - g[i], g[i] - gu[i]});
     const PlanCheck check = CheckPlan(model_, srbm_, o, c, nlp.Unpack(x));
-    for (int f : {kFamDynamics, kFamComplementarity, kFamNoSlip, kFamKinematicBox, kFamFootFk, kFamTorque}) {
+    if (o.knee_constraint) EXPECT_GT(fam[kFamKneeHeight], 1e-3);
+    for (int f : {kFamDynamics, kFamComplementarity, kFamNoSlip, kFamKinematicBox, kFamFootFk, kFamTorque,
+                  kFamKneeHeight}) {
       EXPECT_NEAR(check.families[f].max_violation, fam[f], 1e-9 + 1e-9 * fam[f])
           << NlpFamilyName(f) << " " << TranscriptionName(tr);
     }
