@@ -3,8 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
+#include <string>
+#include <algorithm>
 
 #include "plant/multibody.h"
 #include "solvers/wbc.h"
@@ -26,6 +29,13 @@ using testing::WbcTestModel;
 const plant::RobotModel& Model() {
   static const plant::RobotModel model = WbcTestModel();
   return model;
+}
+
+// A number for RecordProperty (shown in --gtest_output=xml), 3 significant digits.
+std::string Sci(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.3g", x);
+  return buf;
 }
 
 const StanceMask kAllStance{true, true, true, true};
@@ -62,6 +72,7 @@ TEST(WbcTest, ForwardDynamicsReproducesCommandedAcceleration) {
   const StanceMask masks[] = {kAllStance, kDiagonal, {true, true, false, false},
                               {false, true, true, true}, {false, false, false, false}};
   int cases = 0;
+  double max_error = 0.0;
   for (const StanceMask& stance : masks) {
     for (int trial = 0; trial < 10; ++trial) {
       const plant::MultibodyState s = RandomState(model, data, rng);
@@ -74,6 +85,7 @@ TEST(WbcTest, ForwardDynamicsReproducesCommandedAcceleration) {
       const plant::VelocityVector vdot =
           plant::ForwardDynamics(model, data, s, out.tau_unclamped, &f);
       EXPECT_LT((vdot - out.vdot).cwiseAbs().maxCoeff(), 1e-8) << "trial " << trial;
+      max_error = std::max(max_error, (vdot - out.vdot).cwiseAbs().maxCoeff());
       EXPECT_LT((vdot.head<6>() - (out.vdot_cmd.head<6>() + out.delta_fb)).cwiseAbs().maxCoeff(),
                 1e-8);
       EXPECT_EQ((vdot.tail<12>() - out.vdot_cmd.tail<12>()).cwiseAbs().maxCoeff() < 1e-8, true);
@@ -84,6 +96,7 @@ TEST(WbcTest, ForwardDynamicsReproducesCommandedAcceleration) {
     }
   }
   EXPECT_EQ(cases, 50);
+  RecordProperty("max_vdot_error", Sci(max_error));
 }
 
 // (b) Standing still on four feet with f_plan = weight / 4.
@@ -114,6 +127,8 @@ TEST(WbcTest, StandingForcesCarryTheWeight) {
   // pose, and the QP shares that imbalance between δ_fb (body acceleration) and δ_f.
   EXPECT_NEAR(sum.z(), weight, 1e-2 * weight) << "weight " << weight;
   EXPECT_LT(out.floating_base_residual, 1e-8);
+  RecordProperty("force_sum_minus_weight",
+                 Sci((sum - Eigen::Vector3d(0, 0, weight)).norm()));
   EXPECT_NEAR(sum.x(), 0.0, 1e-2 * weight);
   EXPECT_NEAR(sum.y(), 0.0, 1e-2 * weight);
   EXPECT_FALSE(out.torque_clamped);
