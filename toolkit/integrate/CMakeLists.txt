@@ -5,8 +5,11 @@ find_package(SUNDIALS REQUIRED COMPONENTS cvode arkode nvecserial sunmatrixdense
              sunnonlinsolfixedpoint)
 add_library(landkit_integrate STATIC
   integrator.cc
+  plan_rollout.cc
 )
 target_link_libraries(landkit_integrate
   PUBLIC landkit_common Eigen3::Eigen
   PRIVATE SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense
           SUNDIALS::sunlinsoldense SUNDIALS::sunnonlinsolfixedpoint)
+# plan_rollout.cc integrates the SRBM and the multibody plant under a plan's inputs.
+target_link_libraries(landkit_integrate PUBLIC landkit_plant)

@@ -4,3 +4,7 @@ landkit_add_test(integrate_test
   SOURCES integrator_test.cc srbm_integration_test.cc
   LIBS landkit_integrate
   LABELS unit)
+landkit_add_test(plan_rollout_test
+  SOURCES plan_rollout_test.cc
+  LIBS landkit_integrate landkit_plant
+  LABELS unit)
