@@ -6,4 +6,4 @@ include(nlp.cmake)    # landing NLP description, initial guess, solution checker
 include(ipopt.cmake)  # Ipopt adapter
 include(qp.cmake)     # dense QP solver
 include(wbc.cmake)    # whole-body controller (WBIC)
-include(controller.cmake)  # real-time landing controller + plan worker
+include(controller.cmake OPTIONAL)  # real-time landing controller + plan worker
