@@ -14,7 +14,7 @@ PACKAGES=(
   build-essential cmake pkg-config git
   libeigen3-dev liburdfdom-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev libmujoco-dev
-  coinor-libipopt-dev gnuplot-nox libode-dev libalglib-dev libsundials-dev
+  coinor-libipopt-dev gnuplot-nox libode-dev libalglib-dev libsundials-dev libceres-dev
 )
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"

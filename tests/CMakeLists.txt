@@ -16,6 +16,7 @@ endfunction()
 
 add_subdirectory(toolkit/common)
 add_subdirectory(toolkit/integrate)
+add_subdirectory(toolkit/fit)
 add_subdirectory(plant)
 add_subdirectory(toolkit/sim)
 add_subdirectory(solvers)
