@@ -1,0 +1,51 @@
+# Real-time landing controller (solvers/landing_controller.h LandingControllerOptions) and its
+# Ipopt plan source. Strict: every key required, unknown keys are errors.
+control_rate: 500.0             # Hz (MIT controller rate); 1000 works too
+airborne:                       # joint PD while falling, per joint type (ab/ad, hip, knee)
+  kp: [25.0, 25.0, 25.0]        # N m/rad, MIT jump-landing gains
+  kd: [1.5, 1.5, 1.5]           # N m s/rad
+  q: [0.0, -0.8, 1.6]           # rad, landing crouch before a plan exists
+  target_max_velocity: 8.0      # rad/s, PD target profile (keeps flight tracking errors small
+  target_max_acceleration: 100.0  # rad/s^2  so the touchdown detector does not fire early)
+planning:
+  replan_period: 0.1            # s, ≈10 Hz as in the paper
+  request_timeout: 0.3          # s, unanswered requests are restarted (paper)
+  latency_mode: deterministic   # deterministic | measured
+  latency: 0.1                  # s, deterministic mode: plan released at request + latency
+  inject_failure_after: -1      # tests: request index from which solves fail; -1 never
+touchdown:
+  detection: joint_velocity     # joint_velocity | foot_height | either
+  qd_threshold: 4.0             # rad/s on |qd - qd_des| of any joint of a leg
+  foot_height: 0.01             # m above ground_height (foot_height / either only)
+  ground_height: 0.0            # m (foot_height / either only)
+  arm_time: 0.03                # s after reset before the detector is armed
+  detection_delay: 0.0          # s added to the aligned plan time at touchdown
+stance:
+  stand_height: 0.25            # m above the ground estimate in the final phase (NLP z_ref)
+  stand_ramp_time: 0.5          # s
+  max_wbc_failures: 10          # consecutive invalid WBC outputs before the fallback PD
+wbc:                            # solvers/wbc.h WbcOptions (Cheetah-Software WBIC values)
+  body_position: {kp: 100.0, kd: 10.0}
+  body_orientation: {kp: 100.0, kd: 10.0}
+  swing_foot: {kp: 500.0, kd: 10.0}
+  weight_floating_base: 0.1
+  weight_force: 1.0
+  mu: 0.75                      # the NLP's friction coefficient (the paper's)
+  fz_max: 1500.0                # N per foot
+  pinv_threshold: 1.0e-3
+  joint_kp: [3.0, 3.0, 3.0]
+  joint_kd: [1.0, 0.2, 0.2]
+fallback:                       # PD landing pose (plant/pd_controller.h defaults, ODE-tuned)
+  q: [0.0, -0.8, 1.6]
+  kp: [40.0, 40.0, 40.0]
+  kd: [4.0, 4.0, 4.0]
+event_capacity: 4096
+planner:
+  nlp: ../nlp/default.yaml      # relative to this file
+  cold_start: two-stage         # without a previous plan (the measured reliable recipe)
+  warm_start: true              # re-plans warm-start from the last released plan
+  cold_retry_after_warm_failure: true
+  # Per solve call. In deterministic mode keep it generous: a solve cut by the wall clock is
+  # not reproducible (max_iter is). In measured mode the request timeout bounds it anyway.
+  wall_time_budget: 2.0         # s
+  max_iter: 3000

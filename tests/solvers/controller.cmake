@@ -1,0 +1,10 @@
+# tests: real-time landing controller and plan worker (scripted plan sources, no Ipopt)
+landkit_add_test(landing_controller_test
+  SOURCES landing_controller_test.cc
+  LIBS landkit_solvers landkit_plant
+  LABELS unit)
+# Separate executable: it interposes malloc to count heap requests during Tick().
+landkit_add_test(landing_controller_no_alloc_test
+  SOURCES landing_controller_no_alloc_test.cc
+  LIBS landkit_solvers landkit_plant
+  LABELS unit)
