@@ -8,3 +8,8 @@ landkit_add_test(landing_controller_no_alloc_test
   SOURCES landing_controller_no_alloc_test.cc
   LIBS landkit_solvers landkit_plant
   LABELS unit)
+# Real Ipopt plans in an ODE drop (minimal closed loop; the full harness is `landkit drop`).
+landkit_add_test(landing_controller_drop_test
+  SOURCES landing_controller_drop_test.cc
+  LIBS landkit_solvers landkit_sim landkit_plant
+  LABELS integration)
