@@ -45,7 +45,9 @@ planner:
   cold_start: two-stage         # without a previous plan (the measured reliable recipe)
   warm_start: true              # re-plans warm-start from the last released plan
   cold_retry_after_warm_failure: true
-  # Per solve call. In deterministic mode keep it generous: a solve cut by the wall clock is
-  # not reproducible (max_iter is). In measured mode the request timeout bounds it anyway.
-  wall_time_budget: 2.0         # s
-  max_iter: 3000
+  # Per solve call. In deterministic mode the wall budget must not bind: a solve cut by the wall
+  # clock is not reproducible (max_iter is). Measured on a loaded 2-core machine: cold two-stage
+  # solves took 1.0-2.0 s wall and one hit a 2 s budget. For measured mode set it near
+  # request_timeout (0.3 s).
+  wall_time_budget: 10.0        # s
+  max_iter: 300

@@ -134,6 +134,28 @@ TEST(LandingControllerDrop, LevelHalfMeterDropLandsThroughStanceAndFinal) {
   EXPECT_GT(r.final_z, 0.15);
 }
 
+TEST(LandingControllerDrop, OneMeterDropWithRollAtOneKilohertz) {
+  const plant::RobotModel model =
+      plant::LoadRobotModel(LANDKIT_SOURCE_DIR "/data/robots/mini_cheetah");
+  LandingControllerConfig cfg =
+      LoadLandingControllerConfig(LANDKIT_SOURCE_DIR "/data/controllers/landing.yaml");
+  cfg.controller.control_rate = 1000.0;
+  const DropResult r = Drop(model, cfg, 1.0, 0.3, 1.8);
+  Print("1 m, roll 0.3 rad, 1 kHz control", r);
+  ASSERT_TRUE(r.finite);
+  ASSERT_GT(r.t_detected, 0.0) << "touchdown never detected";
+  EXPECT_GE(r.t_detected, r.t_world_contact - 1e-9);
+  EXPECT_LT(r.t_detected - r.t_world_contact, 0.015);
+  ASSERT_GE(r.phases.size(), 3u);
+  EXPECT_EQ(r.phases[1], LandingPhase::kStance);
+  EXPECT_EQ(r.phases.back(), LandingPhase::kFinal);
+  EXPECT_FALSE(r.trunk_contact);
+  // Lands (the PD baseline flips at this roll, DESIGN.md §6) but was measured to end ≈0.21 rad
+  // off level 0.7 s into the final stand: the bound says "upright", not "settled level".
+  EXPECT_LT(std::abs(r.final_rpy.x()), 0.35);
+  EXPECT_LT(std::abs(r.final_rpy.y()), 0.35);
+}
+
 TEST(LandingControllerDrop, InjectedFailureFallsBackAndStaysFinite) {
   const plant::RobotModel model =
       plant::LoadRobotModel(LANDKIT_SOURCE_DIR "/data/robots/mini_cheetah");
