@@ -606,7 +606,6 @@ void LandingNlpOptions::Validate() const {
     req(std::isfinite(w) && w >= 0, "cost weights must be finite and >= 0");
   req(crouch_q.allFinite(), "crouch_q must be finite");
   req(std::isfinite(knee_min_height), "knee_min_height must be finite");
-  req(!knee_constraint || kinematics, "knee_constraint needs kinematics (joint angles)");
   box.Validate();
 }
 

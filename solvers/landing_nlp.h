@@ -24,7 +24,7 @@
 //   leg_length       1 / leg / interval k >= 1: |p_rel|^2 <= l_max^2
 //   foot_fk          3 / leg / interval: |c - (p + R FK(q))| <= fk_tolerance per axis
 //   torque           3 / leg / interval: |J(q)^T (-R^T f)| <= tau_max per joint
-//   knee_height      1 / leg / interval, only if options.knee_constraint: knee height
+//   knee_height      1 / leg / interval, only if options.knee_constraint and kinematics: knee
 //                    p_z + (R knee_B(q))_z >= knee_min_height (not in the author's formulation;
 //                    her validity check rejects knees below -2.5 cm after the fact)
 // (box and leg length are skipped at k = 0, where all their variables are fixed.) The last
@@ -110,7 +110,7 @@ struct LandingNlpOptions {
   Transcription transcription = Transcription::kForwardEuler;
   bool kinematics = true;            // false = stage 1: no q, FK, torque, joint limits
   bool scale_forces = true;          // optimize ft with f = (m g / 4) ft
-  bool knee_constraint = false;      // add the knee_height family (needs kinematics)
+  bool knee_constraint = false;      // add the knee_height family (ignored in stage 1: no q)
   double knee_min_height = 0.0;      // m, knee height bound of that family
   double complementarity_eps = 1e-3; // N m
   double no_slip_eps = 1e-3;         // N m

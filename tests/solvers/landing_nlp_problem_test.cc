@@ -194,7 +194,9 @@ TEST_F(LandingProblem, SetConditionKeepsTheStructureAndRefixesTheInitialState) {
   nlp.InitialPoint(x0);
   for (int i = 0; i < after.n; ++i) {
     EXPECT_GE(x0[i], xl[i] - 1e-12) << i;
-    if (nlp.VariableFamily(i) == kFamInitial) EXPECT_DOUBLE_EQ(x0[i], xl[i]);
+    if (nlp.VariableFamily(i) == kFamInitial) {
+      EXPECT_DOUBLE_EQ(x0[i], xl[i]);
+    }
   }
   EXPECT_THROW(nlp.SetCondition(FallCondition{Eigen::Vector3d(0, 2.0, 0), {}, {}}), common::ConfigError);
 }
@@ -336,7 +338,9 @@ TEST_F(LandingProblem, CheckerAgreesWithTheNlpConstraintValues) {
     for (int i = 0; i < sz.m; ++i)
       fam[nlp.ConstraintFamily(i)] = std::max({fam[nlp.ConstraintFamily(i)], gl[i] - g[i], g[i] - gu[i]});
     const PlanCheck check = CheckPlan(model_, srbm_, o, c, nlp.Unpack(x));
-    if (o.knee_constraint) EXPECT_GT(fam[kFamKneeHeight], 1e-3);
+    if (o.knee_constraint) {
+      EXPECT_GT(fam[kFamKneeHeight], 1e-3);
+    }
     for (int f : {kFamDynamics, kFamComplementarity, kFamNoSlip, kFamKinematicBox, kFamFootFk, kFamTorque,
                   kFamKneeHeight}) {
       EXPECT_NEAR(check.families[f].max_violation, fam[f], 1e-9 + 1e-9 * fam[f])
@@ -370,7 +374,9 @@ TEST_F(LandingProblem, PhysicalGuessOfALevelDropLandsAllFeetAtKnotOne) {
   for (int i = 0; i < nlp.Sizes().m && row < ni * 12; ++i) {
     if (nlp.ConstraintFamily(i) != kFamDynamics) continue;
     const int comp = row % 12;
-    if (comp < 6 || comp >= 9) EXPECT_NEAR(g[i], 0.0, 1e-9) << "interval " << row / 12 << " comp " << comp;
+    if (comp < 6 || comp >= 9) {
+      EXPECT_NEAR(g[i], 0.0, 1e-9) << "interval " << row / 12 << " comp " << comp;
+    }
     ++row;
   }
   // Joint angles are the crouch by default.
