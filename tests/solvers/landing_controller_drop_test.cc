@@ -31,7 +31,14 @@ struct DropResult {
   double final_z = 0.0;
   double wall_time = 0.0;
   double sim_time = 0.0;
+  std::vector<double> tick_airborne, tick_stance;  // Tick() compute times, s
 };
+
+double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(p * (v.size() - 1))];
+}
 
 DropResult Drop(const plant::RobotModel& model, const LandingControllerConfig& cfg,
                 double foot_height, double roll, double duration) {
@@ -63,6 +70,8 @@ DropResult Drop(const plant::RobotModel& model, const LandingControllerConfig& c
       in = world.Sense();
       const plant::ControllerOutput out = ctrl.Tick(in);
       cmd = out.command;
+      (ctrl.Phase() == LandingPhase::kAirborne ? res.tick_airborne : res.tick_stance)
+          .push_back(out.compute_time);
       if (ctrl.Phase() != last) {
         last = ctrl.Phase();
         res.phases.push_back(last);
@@ -97,6 +106,10 @@ void Print(const char* name, const DropResult& r) {
               name, r.t_world_contact, r.t_detected, 1e3 * (r.t_detected - r.t_world_contact),
               r.final_z, r.final_rpy.x(), r.final_rpy.y(), r.min_trunk_clearance,
               r.sim_time / r.wall_time);
+  std::printf("  Tick() airborne median %.1f us p99 %.1f us; stance/final/fallback median %.1f us "
+              "p99 %.1f us\n",
+              1e6 * Percentile(r.tick_airborne, 0.5), 1e6 * Percentile(r.tick_airborne, 0.99),
+              1e6 * Percentile(r.tick_stance, 0.5), 1e6 * Percentile(r.tick_stance, 0.99));
   for (const ControllerEvent& e : r.events) {
     if (e.type == ControllerEventType::kPlanReleased) {
       std::printf("  plan %d requested %.3f released %.3f: %s, %d it, %.3f s wall, used %d (%s)\n",
