@@ -15,5 +15,8 @@ namespace landkit::analyses {
 void RegisterModelCommand(CLI::App& app, CliSession& session);
 void RegisterSolveCommand(CLI::App& app, CliSession& session);
 void RegisterBenchSolveCommand(CLI::App& app, CliSession& session);
+void RegisterEulerErrorCommand(CLI::App& app, CliSession& session);
+void RegisterDropCommand(CLI::App& app, CliSession& session);
+void RegisterFitBoxCommand(CLI::App& app, CliSession& session);
 
 }  // namespace landkit::analyses

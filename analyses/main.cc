@@ -42,6 +42,9 @@ int main(int argc, char** argv) {
   landkit::analyses::RegisterModelCommand(app, session);
   landkit::analyses::RegisterSolveCommand(app, session);
   landkit::analyses::RegisterBenchSolveCommand(app, session);
+  landkit::analyses::RegisterEulerErrorCommand(app, session);
+  landkit::analyses::RegisterDropCommand(app, session);
+  landkit::analyses::RegisterFitBoxCommand(app, session);
 
   try {
     app.parse(argc, argv);

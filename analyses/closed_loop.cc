@@ -1,0 +1,137 @@
+#include "analyses/closed_loop.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "toolkit/common/error.h"
+
+namespace landkit::analyses {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+const char* StatusName(plant::ControllerStatus s) {
+  switch (s) {
+    case plant::ControllerStatus::kOk: return "ok";
+    case plant::ControllerStatus::kFallback: return "fallback";
+    case plant::ControllerStatus::kFault: return "fault";
+  }
+  return "unknown";
+}
+
+}  // namespace
+
+void ClosedLoopOptions::Validate() const {
+  if (control_divider < 1)
+    throw common::ConfigError("ClosedLoopOptions", "control_divider", "must be >= 1");
+  if (!std::isfinite(duration) || duration <= 0.0)
+    throw common::ConfigError("ClosedLoopOptions", "duration", "must be finite and > 0 s");
+  outcome.Validate();
+}
+
+double ClosedLoopResult::RealTimeFactor() const {
+  if (record.samples.empty() || loop_wall_time <= 0.0) return 0.0;
+  return record.samples.back().t / loop_wall_time;
+}
+
+ClosedLoopResult RunClosedLoop(const plant::RobotModel& model, sim::World& world,
+                               plant::Controller& controller, ControllerProbe* probe,
+                               const ClosedLoopOptions& options) {
+  options.Validate();
+  ClosedLoopResult res;
+  SinglePhaseProbe default_probe(std::string(controller.Name()));
+  ControllerProbe& pr = probe != nullptr ? *probe : default_probe;
+  res.phase_names = pr.PhaseNames();
+  res.has_desired_forces = pr.HasDesiredForces();
+
+  const int steps = static_cast<int>(std::lround(options.duration / world.TimeStep()));
+  res.record.samples.reserve(steps);
+  res.steps.reserve(steps);
+  res.events.reserve(64);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+
+  std::array<bool, plant::kNumLegs> touched{};
+  plant::ControllerStatus last_status = plant::ControllerStatus::kOk;
+  plant::JointCommand command;
+  std::array<Eigen::Vector3d, plant::kNumLegs> f_des{};
+  bool has_f_des = false;
+
+  const Clock::time_point loop_start = Clock::now();
+  for (int i = 0; i < steps; ++i) {
+    const bool tick = i % options.control_divider == 0;
+    if (tick) {
+      const plant::ControllerInput in = world.Sense();
+      if (i == 0) controller.Reset(in);
+      const Clock::time_point t0 = Clock::now();
+      const plant::ControllerOutput out = controller.Tick(in);
+      const double dt = Seconds(Clock::now() - t0);
+      res.tick_wall_time += dt;
+      res.max_tick_wall_time = std::max(res.max_tick_wall_time, dt);
+      ++res.ticks;
+      if (out.status == plant::ControllerStatus::kFallback) ++res.ticks_fallback;
+      if (out.status == plant::ControllerStatus::kFault) ++res.ticks_fault;
+      command = out.command;
+      pr.DrainEvents(&res.events);
+      if (out.status != last_status || i == 0) {
+        if (out.status != plant::ControllerStatus::kOk || i > 0) {
+          LoopEvent e;
+          e.t = in.t;
+          e.type = "controller_status";
+          e.source = "controller";
+          e.status = StatusName(out.status);
+          e.message = std::string(out.message);
+          res.events.push_back(std::move(e));
+        }
+        last_status = out.status;
+      }
+      has_f_des = pr.DesiredForces(&f_des);
+    }
+    const sim::WorldState& before = world.State();
+    const plant::JointVector tau_cmd = plant::EvaluateJointCommand(command, before.q, before.qd);
+    StepLog log;
+    log.tau_cmd = tau_cmd;
+    log.tau_ff = command.tau_ff;
+    log.q_des = command.q_des;
+    for (int leg = 0; leg < plant::kNumLegs; ++leg)
+      log.f_des[leg] = has_f_des ? f_des[leg] : Eigen::Vector3d::Constant(nan);
+    log.phase = pr.Phase();
+    log.status = last_status;
+    log.ticked = tick;
+
+    if (world.Step(tau_cmd) != sim::StepStatus::kOk) {
+      res.record.diverged = true;
+      break;
+    }
+    const sim::WorldState& s = world.State();
+    const sim::ContactReport& c = world.Contacts();
+    res.record.samples.push_back(sim::MakeSample(s, c, world.AppliedTorque()));
+    res.steps.push_back(log);
+    for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+      if (c.foot_contact[leg] && !touched[leg]) {
+        touched[leg] = true;
+        LoopEvent e;
+        e.t = s.t;
+        e.type = "touchdown";
+        e.source = "world";
+        e.leg = leg;
+        e.message = "first foot contact (ground truth)";
+        res.events.push_back(std::move(e));
+      }
+    }
+  }
+  res.loop_wall_time = Seconds(Clock::now() - loop_start);
+  pr.DrainEvents(&res.events);
+  // World events are stamped after the step, controller events at the tick: sort by time
+  // (stable, so events of one instant keep their order).
+  std::stable_sort(res.events.begin(), res.events.end(),
+                   [](const LoopEvent& a, const LoopEvent& b) { return a.t < b.t; });
+  res.record.no_plan = pr.NoPlanAtTouchdown();
+  res.outcome = sim::ClassifyRun(model, res.record, options.outcome);
+  return res;
+}
+
+}  // namespace landkit::analyses

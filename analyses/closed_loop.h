@@ -1,0 +1,125 @@
+// The closed loop of `landkit drop` (PATTERNS.md "Closed loops are composed in analyses/"):
+// a sim::World, a plant::Controller ticked at the control rate, the motor board that evaluates
+// the controller's JointCommand at every physics step on the latest encoder readings
+// (controller_interface.h), and a recorder that keeps one row per physics step plus the
+// controller's events, then classifies the run with sim::ClassifyRun.
+//
+// Timing: with physics step h and control divider n (e.g. 1 kHz world, 500 Hz control: n = 2),
+// the controller ticks at t = 0, n h, 2 n h, ... on World::Sense() taken at that time; the
+// command of a tick holds until the next tick. The plan latency of the landing controller is
+// the controller's own business (plan_worker.h); the loop adds none.
+//
+// Controller-specific data (phase, desired forces, plan events) comes through a ControllerProbe
+// the caller supplies (nullptr: none); the harness itself knows only plant::Controller.
+//
+// Allocation: RunClosedLoop reserves its buffers for the whole duration up front; the loop then
+// appends without reallocating except for events (a drop has few). Throws common::ConfigError
+// for invalid options; run-time outcomes are values (Outcome, ControllerStatus counts).
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "plant/controller_interface.h"
+#include "plant/robot_model.h"
+#include "toolkit/sim/outcome.h"
+#include "toolkit/sim/world.h"
+
+namespace landkit::analyses {
+
+// One row of events.csv. Fields that do not apply to an event type are NaN / -1 / empty.
+struct LoopEvent {
+  double t = 0.0;       // s, simulated time
+  std::string type;     // "touchdown" (world contact), "touchdown_detected", "phase_change",
+                        // "plan_request", "plan_released", "plan_abandoned", "wbc_failure",
+                        // "invalid_estimate", "controller_status"
+  std::string source;   // "world" or "controller"
+  int leg = -1;         // 0..3 (FR FL HR HL)
+  int request_id = -1;
+  double t_request = std::numeric_limits<double>::quiet_NaN();        // s
+  double latency = std::numeric_limits<double>::quiet_NaN();          // s
+  double solve_wall_time = std::numeric_limits<double>::quiet_NaN();  // s
+  std::string status;   // solver status name (plan events)
+  int iterations = -1;
+  int plan_ok = -1, plan_used = -1;  // 0 / 1, -1 when not applicable
+  std::string from, to;              // phase_change
+  std::string message;
+};
+
+// What the recorder asks of a particular controller between ticks.
+class ControllerProbe {
+ public:
+  virtual ~ControllerProbe() = default;
+  // Index of the current phase into PhaseNames().
+  virtual int Phase() const = 0;
+  virtual const std::vector<std::string>& PhaseNames() const = 0;
+  // Desired ground reaction force on each foot (world, N) of the last tick; false if the
+  // controller has none then (e.g. airborne, or a PD controller).
+  virtual bool DesiredForces(std::array<Eigen::Vector3d, plant::kNumLegs>* f) const = 0;
+  // True if the controller ever produces desired forces (decides the plot style).
+  virtual bool HasDesiredForces() const = 0;
+  // Appends the controller's events since the last call (called after each tick).
+  virtual void DrainEvents(std::vector<LoopEvent>* out) = 0;
+  // True if the controller reached touchdown without a feasible plan (sim::RunRecord::no_plan).
+  virtual bool NoPlanAtTouchdown() const = 0;
+};
+
+// A probe for controllers with a single phase and no desired forces (the PD baseline).
+class SinglePhaseProbe final : public ControllerProbe {
+ public:
+  explicit SinglePhaseProbe(std::string phase_name) : names_{std::move(phase_name)} {}
+  int Phase() const override { return 0; }
+  const std::vector<std::string>& PhaseNames() const override { return names_; }
+  bool DesiredForces(std::array<Eigen::Vector3d, plant::kNumLegs>*) const override { return false; }
+  bool HasDesiredForces() const override { return false; }
+  void DrainEvents(std::vector<LoopEvent>*) override {}
+  bool NoPlanAtTouchdown() const override { return false; }
+
+ private:
+  std::vector<std::string> names_;
+};
+
+struct ClosedLoopOptions {
+  int control_divider = 2;   // physics steps per control tick, >= 1
+  double duration = 2.0;     // s of simulated time, > 0
+  sim::OutcomeOptions outcome;
+  void Validate() const;     // throws common::ConfigError("ClosedLoopOptions", field, why)
+};
+
+// Per physics step, aligned with RunRecord::samples (same index, same t).
+struct StepLog {
+  plant::JointVector tau_cmd = plant::JointVector::Zero();  // board output (desired), N m
+  plant::JointVector tau_ff = plant::JointVector::Zero();   // feedforward of the command
+  plant::JointVector q_des = plant::JointVector::Zero();    // PD target of the command, rad
+  std::array<Eigen::Vector3d, plant::kNumLegs> f_des{};     // N, world; NaN when none
+  int phase = 0;                                            // index into phase_names
+  plant::ControllerStatus status = plant::ControllerStatus::kOk;
+  bool ticked = false;                                      // the controller ticked at this step
+};
+
+struct ClosedLoopResult {
+  sim::RunRecord record;
+  std::vector<StepLog> steps;
+  std::vector<LoopEvent> events;   // in time order (world and controller events merged)
+  std::vector<std::string> phase_names;
+  bool has_desired_forces = false;
+  sim::Outcome outcome;
+  int ticks = 0;
+  int ticks_fallback = 0, ticks_fault = 0;  // ticks by ControllerStatus
+  double loop_wall_time = 0.0;     // s, the stepping loop (world + controller + recorder)
+  double tick_wall_time = 0.0;     // s, summed over ticks (includes deterministic plan waits)
+  double max_tick_wall_time = 0.0; // s
+  // Simulated over wall time of the loop; 0 if nothing ran.
+  double RealTimeFactor() const;
+};
+
+// Runs `controller` in `world` (already Reset to the initial state) for options.duration.
+// Recording stops early if the world diverges (record.diverged). Classifies the run.
+ClosedLoopResult RunClosedLoop(const plant::RobotModel& model, sim::World& world,
+                               plant::Controller& controller, ControllerProbe* probe,
+                               const ClosedLoopOptions& options);
+
+}  // namespace landkit::analyses

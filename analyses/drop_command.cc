@@ -1,0 +1,457 @@
+#include "analyses/drop_command.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "analyses/commands.h"
+#include "plant/pd_controller.h"
+#include "plant/robot_loader.h"
+#include "toolkit/common/csv_writer.h"
+#include "toolkit/report/gnuplot.h"
+#include "toolkit/sim/ode_world.h"
+
+namespace landkit::analyses {
+namespace {
+
+constexpr const char* kDefaultScenario = "data/scenarios/drop_default.yaml";
+constexpr const char* kDefaultRobotDir = "data/robots/mini_cheetah";
+constexpr const char* kDefaultPdConfig = "data/controllers/pd_landing.yaml";
+constexpr const char* kDefaultLandingConfig = "data/controllers/landing.yaml";
+constexpr const char* kLeg[4] = {"fr", "fl", "hr", "hl"};
+constexpr const char* kAxis[3] = {"x", "y", "z"};
+constexpr const char* kJoint[3] = {"abad", "hip", "knee"};
+
+const char* StatusName(plant::ControllerStatus s) {
+  switch (s) {
+    case plant::ControllerStatus::kOk: return "ok";
+    case plant::ControllerStatus::kFallback: return "fallback";
+    case plant::ControllerStatus::kFault: return "fault";
+  }
+  return "unknown";
+}
+
+std::vector<std::string> TimeseriesColumns() {
+  std::vector<std::string> c = {"t",  "px", "py",    "pz",  "roll", "pitch", "yaw",
+                                "wx", "wy", "wz",    "vx",  "vy",   "vz"};
+  auto per_joint = [&](const std::string& what) {
+    for (const char* l : kLeg)
+      for (const char* j : kJoint) c.push_back(std::string(l) + "_" + what + j);
+  };
+  auto per_foot = [&](const std::string& what) {
+    for (const char* l : kLeg)
+      for (const char* a : kAxis) c.push_back(std::string(l) + "_" + what + a);
+  };
+  per_joint("q_");
+  per_joint("qd_");
+  per_joint("q_des_");
+  per_joint("tau_ff_");
+  per_joint("tau_cmd_");
+  per_joint("tau_");  // applied by the actuators
+  per_foot("force_");
+  per_foot("force_des_");
+  for (const char* l : kLeg) c.push_back(std::string(l) + "_contact");
+  c.insert(c.end(), {"knee_contact", "trunk_contact", "trunk_clearance", "ticked", "phase_id",
+                     "phase", "status"});
+  return c;
+}
+
+std::string ReadTextFile(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) return {};
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Largest 10 ms moving average of f_z over the legs (or of the desired f_z), N.
+double SmoothedPeakFz(const ClosedLoopResult& r, double dt) {
+  const int w = std::max(1, static_cast<int>(std::lround(0.01 / dt)));
+  double peak = 0.0;
+  const auto& s = r.record.samples;
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      sum += s[i].foot_force_W[leg].z();
+      if (i >= static_cast<std::size_t>(w)) sum -= s[i - w].foot_force_W[leg].z();
+      peak = std::max(peak, sum / w);
+    }
+  }
+  for (const StepLog& st : r.steps)
+    for (int leg = 0; leg < plant::kNumLegs; ++leg)
+      if (std::isfinite(st.f_des[leg].z())) peak = std::max(peak, st.f_des[leg].z());
+  return peak;
+}
+
+std::string Num(double v) { return common::FormatDouble(v); }
+
+void RenderPlots(const plant::RobotModel& model, const DropScenario& scenario,
+                 const ClosedLoopResult& r, const sim::OutcomeOptions& outcome_options,
+                 common::RunContext& ctx) {
+  report::GnuplotOptions go;
+  go.width = 1400;
+  go.height = 900;
+  report::GnuplotRenderer gp(go);
+  const double dt = r.record.samples.size() > 1
+                        ? r.record.samples[1].t - r.record.samples[0].t
+                        : scenario.time_step;
+  const double grf_max =
+      1.5 * std::max(SmoothedPeakFz(r, dt), model.TotalMass() * model.gravity);
+  std::string title = scenario.description + " (" + DropControllerName(scenario.controller) +
+                      "): " + sim::OutcomeName(r.outcome.outcome);
+  for (char& ch : title)
+    if (ch == '\'' || ch == '\n') ch = ' ';
+  const std::string common_vars = "data = 'timeseries.csv'\ntitle_text = '" + title + "'\n";
+  struct Plot {
+    const char* name;
+    std::string vars;
+  };
+  const Plot plots[] = {
+      {"body", "nominal_height = " + Num(outcome_options.nominal_height) +
+                   "\ntip_angle = " + Num(outcome_options.tip_angle) + "\n"},
+      {"grf", "has_desired = " + std::string(r.has_desired_forces ? "1" : "0") +
+                  "\ngrf_ymin = " + Num(-0.3 * grf_max) + "\ngrf_ymax = " + Num(grf_max) + "\n"},
+      {"torques", "tau_lim_abad = " + Num(model.joint_types[0].torque_limit) +
+                      "\ntau_lim_hip = " + Num(model.joint_types[1].torque_limit) +
+                      "\ntau_lim_knee = " + Num(model.joint_types[2].torque_limit) + "\n"},
+  };
+  for (const Plot& p : plots) {
+    const std::string tmpl_rel = std::string("reports/drop_") + p.name + ".gp";
+    const std::filesystem::path tmpl = ResolveDefaultDataPath(tmpl_rel);
+    const std::string body = ReadTextFile(tmpl);
+    if (body.empty()) {
+      std::cerr << "landkit drop: warning: plot template " << tmpl_rel
+                << " not found; plot " << p.name << " skipped\n";
+      continue;
+    }
+    const std::string script = "# Template: " + tmpl_rel + "\n" + common_vars + p.vars + body;
+    const report::PlotResult pr =
+        gp.RenderPng(ctx.OutputPath(std::string(p.name) + ".png"), script);
+    if (pr.status != report::PlotStatus::kFailed)
+      ctx.manifest().outputs.push_back(std::string(p.name) + ".gp");
+    if (pr.status == report::PlotStatus::kFailed)
+      std::cerr << "landkit drop: warning: plot " << p.name << " failed: " << pr.message << "\n";
+  }
+}
+
+nlohmann::json Vec3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+// NaN/inf are not JSON numbers: written as null.
+nlohmann::json Finite(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+nlohmann::json ScenarioToJson(const DropScenario& s) {
+  return {{"description", s.description},
+          {"height", s.height},
+          {"rpy", Vec3(s.rpy)},
+          {"omega_B", Vec3(s.omega_B)},
+          {"v_W", Vec3(s.v_W)},
+          {"joint_angles", s.joint_angles},
+          {"friction", s.friction},
+          {"time_step", s.time_step},
+          {"controller", DropControllerName(s.controller)},
+          {"control_rate", s.control_rate},
+          {"controller_config", s.controller_config},
+          {"duration", s.duration},
+          {"settle_deadline", Finite(s.settle_deadline)}};
+}
+
+}  // namespace
+
+DropCommandOptions::DropCommandOptions() {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  height = roll = pitch = yaw = wx = wy = wz = vx = vy = vz = friction = duration = latency = nan;
+}
+
+DropScenario ResolveDropScenario(const DropCommandOptions& o) {
+  const std::string path = o.scenario_path.empty()
+                               ? ResolveDefaultDataPath(kDefaultScenario).string()
+                               : o.scenario_path;
+  DropScenario s = LoadDropScenario(path);
+  auto set = [](double flag, double& slot) {
+    if (!std::isnan(flag)) slot = flag;
+  };
+  set(o.height, s.height);
+  set(o.roll, s.rpy.x());
+  set(o.pitch, s.rpy.y());
+  set(o.yaw, s.rpy.z());
+  set(o.wx, s.omega_B.x());
+  set(o.wy, s.omega_B.y());
+  set(o.wz, s.omega_B.z());
+  set(o.vx, s.v_W.x());
+  set(o.vy, s.v_W.y());
+  set(o.vz, s.v_W.z());
+  set(o.friction, s.friction);
+  set(o.duration, s.duration);
+  if (!o.controller.empty()) {
+    s.controller = ParseDropController(o.controller, "--controller");
+    if (o.common.config_path.empty()) s.controller_config.clear();
+  }
+  if (!o.common.config_path.empty()) s.controller_config = o.common.config_path;
+  if (s.controller_config.empty()) {
+    s.controller_config =
+        ResolveDefaultDataPath(s.controller == DropControllerType::kPd ? kDefaultPdConfig
+                                                                       : kDefaultLandingConfig)
+            .string();
+  }
+  s.Validate(path + " with the command-line overrides");
+  return s;
+}
+
+void WriteTimeseriesCsv(const std::filesystem::path& path, const ClosedLoopResult& r) {
+  const std::vector<std::string> cols = TimeseriesColumns();
+  common::CsvWriter csv(path, cols, common::CsvKind::kTimeSeries);
+  std::vector<common::CsvCell> row;
+  row.reserve(cols.size());
+  for (std::size_t i = 0; i < r.record.samples.size(); ++i) {
+    const sim::RunSample& s = r.record.samples[i];
+    const StepLog& st = r.steps[i];
+    row.clear();
+    auto d = [&](double v) { row.emplace_back(v); };
+    auto v3 = [&](const Eigen::Vector3d& v) {
+      d(v.x());
+      d(v.y());
+      d(v.z());
+    };
+    auto j12 = [&](const plant::JointVector& v) {
+      for (int k = 0; k < plant::kNumJoints; ++k) d(v(k));
+    };
+    d(s.t);
+    v3(s.body.p_W);
+    v3(s.body.rpy);
+    v3(s.body.omega_B);
+    v3(s.body.v_W);
+    j12(s.q);
+    j12(s.qd);
+    j12(st.q_des);
+    j12(st.tau_ff);
+    j12(st.tau_cmd);
+    j12(s.tau_applied);
+    for (int leg = 0; leg < plant::kNumLegs; ++leg) v3(s.foot_force_W[leg]);
+    for (int leg = 0; leg < plant::kNumLegs; ++leg) v3(st.f_des[leg]);
+    int knees = 0;
+    for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+      row.emplace_back(std::int64_t{s.foot_contact[leg] ? 1 : 0});
+      knees += s.knee_contact[leg] ? 1 : 0;
+    }
+    row.emplace_back(std::int64_t{knees});
+    row.emplace_back(std::int64_t{s.trunk_contact ? 1 : 0});
+    d(s.trunk_clearance);
+    row.emplace_back(std::int64_t{st.ticked ? 1 : 0});
+    row.emplace_back(std::int64_t{st.phase});
+    row.emplace_back(st.phase >= 0 && st.phase < static_cast<int>(r.phase_names.size())
+                         ? r.phase_names[st.phase]
+                         : std::string("unknown"));
+    row.emplace_back(std::string(StatusName(st.status)));
+    csv.WriteRow(row);
+  }
+  csv.Close();
+}
+
+void WriteEventsCsv(const std::filesystem::path& path, const ClosedLoopResult& r) {
+  common::CsvWriter csv(path,
+                        {"t", "type", "source", "leg", "request_id", "t_request", "latency",
+                         "solve_wall_time", "status", "iterations", "plan_ok", "plan_used",
+                         "from", "to", "message"},
+                        common::CsvKind::kTable);
+  for (const LoopEvent& e : r.events) {
+    csv.WriteRow(std::vector<common::CsvCell>{
+        e.t, e.type, e.source, std::int64_t{e.leg}, std::int64_t{e.request_id}, e.t_request,
+        e.latency, e.solve_wall_time, e.status, std::int64_t{e.iterations},
+        std::int64_t{e.plan_ok}, std::int64_t{e.plan_used}, e.from, e.to, e.message});
+  }
+  csv.Close();
+}
+
+nlohmann::json OutcomeToJson(const plant::RobotModel& model, const sim::Outcome& o) {
+  const sim::OutcomeMetrics& m = o.metrics;
+  nlohmann::json peak_ratio = nlohmann::json::object();
+  nlohmann::json peak_grf = nlohmann::json::object();
+  nlohmann::json td = nlohmann::json::object();
+  nlohmann::json slip = nlohmann::json::object();
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+    for (int j = 0; j < 3; ++j)
+      peak_ratio[std::string(kLeg[leg]) + "_" + kJoint[j]] = m.peak_torque_ratio(3 * leg + j);
+    peak_grf[kLeg[leg]] = m.peak_grf[leg];
+    td[kLeg[leg]] = Finite(m.touchdown_time[leg]);
+    slip[kLeg[leg]] = m.max_slip[leg];
+  }
+  const sim::OutcomeFlags& f = o.flags;
+  return {{"class", sim::OutcomeName(o.outcome)},
+          {"message", o.message},
+          {"flags",
+           {{"diverged", f.diverged},
+            {"no_plan", f.no_plan},
+            {"tipped", f.tipped},
+            {"body_contact", f.body_contact},
+            {"knee_contact", f.knee_contact},
+            {"slipped", f.slipped},
+            {"not_settled", f.not_settled}}},
+          {"metrics",
+           {{"duration_s", m.duration},
+            {"peak_torque_over_limit", peak_ratio},
+            {"torque_limits_nm",
+             {model.joint_types[0].torque_limit, model.joint_types[1].torque_limit,
+              model.joint_types[2].torque_limit}},
+            {"peak_grf_n", peak_grf},
+            {"peak_total_grf_z_n", m.peak_total_grf_z},
+            {"peak_total_grf_z_10ms_n", m.peak_total_grf_z_10ms},
+            {"min_body_height_m", m.min_body_height},
+            {"min_trunk_clearance_m", m.min_trunk_clearance},
+            {"max_penetration_m", m.max_penetration},
+            {"max_tilt_rad", m.max_tilt},
+            {"touchdown_time_s", td},
+            {"max_slip_m", slip},
+            {"settle_time_s", Finite(m.settle_time)},
+            {"joint_stop_loaded", m.joint_stop_loaded},
+            {"final_rpy_rad", Vec3(m.final_rpy)},
+            {"final_height_m", m.final_height}}}};
+}
+
+int RunDropCommand(const DropCommandOptions& opt, const CliSession& session) {
+  common::RunContext ctx = MakeRunContext("drop", opt.common, session);
+  const DropScenario scenario = ResolveDropScenario(opt);
+  if (opt.latency_mode.size() || !std::isnan(opt.latency) || opt.inject_failure_after != -2) {
+    if (scenario.controller != DropControllerType::kLanding) {
+      throw common::ConfigError("--latency-mode/--latency/--inject-failure-after", "controller",
+                                "apply to --controller landing only");
+    }
+  }
+
+  const std::filesystem::path robot_dir = opt.robot_dir.empty()
+                                              ? ResolveDefaultDataPath(kDefaultRobotDir)
+                                              : std::filesystem::path(opt.robot_dir);
+  const plant::RobotModel model = plant::LoadRobotModel(robot_dir.string());
+
+  sim::OdeWorldOptions world_options;
+  world_options.friction = scenario.friction;
+  world_options.time_step = scenario.time_step;
+  world_options.Validate();
+
+  ClosedLoopOptions loop;
+  loop.control_divider = scenario.ControlDivider();
+  loop.duration = scenario.duration;
+  loop.outcome.settle_deadline = scenario.settle_deadline;
+  loop.Validate();
+
+  std::unique_ptr<plant::Controller> controller;
+  std::unique_ptr<ControllerProbe> probe;
+  nlohmann::json controller_json;
+  if (scenario.controller == DropControllerType::kPd) {
+    const plant::PdHoldOptions pd = LoadPdLandingConfig(scenario.controller_config);
+    controller = std::make_unique<plant::PdHoldController>(pd);
+    probe = std::make_unique<SinglePhaseProbe>("pd_hold");
+    controller_json = {{"type", "pd"},
+                       {"file", scenario.controller_config},
+                       {"q_target", pd.q_target},
+                       {"kp", pd.kp},
+                       {"kd", pd.kd}};
+  } else {
+    throw common::ConfigError("--controller", "landing",
+                              "the landing controller is not available in this build yet");
+  }
+
+  sim::OdeWorld world(model, world_options);
+  world.Reset(MakeInitialState(model, scenario));
+  ctx.EnsureOutDir();
+  const double t_setup = ctx.ElapsedSeconds();
+  const ClosedLoopResult r = RunClosedLoop(model, world, *controller, probe.get(), loop);
+  ctx.AddTiming("setup", t_setup);
+  ctx.AddTiming("loop", r.loop_wall_time);
+
+  WriteTimeseriesCsv(ctx.OutputPath("timeseries.csv"), r);
+  WriteEventsCsv(ctx.OutputPath("events.csv"), r);
+  nlohmann::json outcome = OutcomeToJson(model, r.outcome);
+  outcome["phases"] = r.phase_names;
+  outcome["loop"] = {{"ticks", r.ticks},
+                     {"ticks_fallback", r.ticks_fallback},
+                     {"ticks_fault", r.ticks_fault},
+                     {"control_rate_hz", scenario.control_rate},
+                     {"world_rate_hz", 1.0 / scenario.time_step},
+                     {"simulated_s", r.record.samples.empty() ? 0.0 : r.record.samples.back().t},
+                     {"loop_wall_time_s", r.loop_wall_time},
+                     {"tick_wall_time_s", r.tick_wall_time},
+                     {"max_tick_wall_time_s", r.max_tick_wall_time},
+                     {"real_time_factor", r.RealTimeFactor()}};
+  {
+    std::ofstream out(ctx.OutputPath("outcome.json"));
+    out << outcome.dump(2) << "\n";
+    if (!out) throw common::ConfigError("outcome.json", "write", "I/O error");
+  }
+  if (opt.plots) RenderPlots(model, scenario, r, loop.outcome, ctx);
+
+  const nlohmann::json config = {{"scenario_file", opt.scenario_path.empty()
+                                                       ? ResolveDefaultDataPath(kDefaultScenario).string()
+                                                       : opt.scenario_path},
+                                 {"scenario", ScenarioToJson(scenario)},
+                                 {"robot_dir", robot_dir.string()},
+                                 {"controller", controller_json},
+                                 {"world",
+                                  {{"engine", "ode"},
+                                   {"time_step", world_options.time_step},
+                                   {"friction", world_options.friction},
+                                   {"contact_erp", world_options.contact_erp},
+                                   {"contact_cfm", world_options.contact_cfm},
+                                   {"rotor_inertia", world_options.rotor_inertia},
+                                   {"joint_friction", world_options.joint_friction}}},
+                                 {"control_divider", loop.control_divider}};
+  ctx.manifest().results = {{"outcome", sim::OutcomeName(r.outcome.outcome)},
+                            {"real_time_factor", r.RealTimeFactor()},
+                            {"ticks", r.ticks}};
+  ctx.WriteManifestFile(config);
+
+  char line[256];
+  std::printf("outcome %s\n  %s\n", sim::OutcomeName(r.outcome.outcome),
+              r.outcome.message.c_str());
+  std::snprintf(line, sizeof(line),
+                "  real-time factor %.1fx (%.3f s simulated in %.3f s wall, %d ticks at %.0f Hz)",
+                r.RealTimeFactor(), r.record.samples.empty() ? 0.0 : r.record.samples.back().t,
+                r.loop_wall_time, r.ticks, scenario.control_rate);
+  std::cout << line << "\n  wrote " << ctx.out_dir().string() << "\n";
+  return common::kExitOk;
+}
+
+void RegisterDropCommand(CLI::App& app, CliSession& session) {
+  auto opt = std::make_shared<DropCommandOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "drop", "Drop the Mini Cheetah in the ODE world under a controller; classify the landing.");
+  AddCommonOptions(*sub, opt->common);
+  auto finite = CLI::Validator(
+      [](std::string& s) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(s.c_str(), &end);
+        return std::isfinite(v) ? std::string() : "must be a finite number";
+      },
+      "FINITE");
+  sub->add_option("--scenario", opt->scenario_path,
+                  "drop scenario YAML (default data/scenarios/drop_default.yaml)");
+  sub->add_option("--height", opt->height, "lowest foot above the ground at release, m")
+      ->check(finite);
+  sub->add_option("--roll", opt->roll, "initial roll, rad")->check(finite);
+  sub->add_option("--pitch", opt->pitch, "initial pitch (ZYX, + = nose down), rad")->check(finite);
+  sub->add_option("--yaw", opt->yaw, "initial yaw, rad")->check(finite);
+  sub->add_option("--wx", opt->wx, "initial body angular velocity x, rad/s")->check(finite);
+  sub->add_option("--wy", opt->wy, "initial body angular velocity y, rad/s")->check(finite);
+  sub->add_option("--wz", opt->wz, "initial body angular velocity z, rad/s")->check(finite);
+  sub->add_option("--vx", opt->vx, "initial velocity x (world), m/s")->check(finite);
+  sub->add_option("--vy", opt->vy, "initial velocity y (world), m/s")->check(finite);
+  sub->add_option("--vz", opt->vz, "initial velocity z (world, < 0 down), m/s")->check(finite);
+  sub->add_option("--friction", opt->friction, "ground friction coefficient (> 0)")
+      ->check(finite);
+  sub->add_option("--controller", opt->controller, "landing | pd (default: the scenario's)");
+  sub->add_option("--duration", opt->duration, "simulated time, s")->check(finite);
+  sub->add_option("--latency-mode", opt->latency_mode,
+                  "landing: deterministic | measured plan latency");
+  sub->add_option("--latency", opt->latency, "landing: deterministic plan latency, s")
+      ->check(finite);
+  sub->add_option("--inject-failure-after", opt->inject_failure_after,
+                  "landing (test hook): plan requests from this index on fail; -1 never");
+  sub->add_option("--robot", opt->robot_dir, "robot directory (URDF + robot.yaml)");
+  sub->add_flag("!--no-plots", opt->plots, "skip the PNG plots");
+  sub->callback([opt, &session]() { session.exit_code = RunDropCommand(*opt, session); });
+}
+
+}  // namespace landkit::analyses

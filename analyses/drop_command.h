@@ -1,0 +1,61 @@
+// `landkit drop`: one closed-loop drop of the Mini Cheetah in the ODE world.
+//
+//   landkit drop [--scenario F] [--height H] [--roll R] [--pitch P] [--yaw Y] [--wx ..]
+//                [--wy ..] [--wz ..] [--vx ..] [--vy ..] [--vz ..] [--friction MU]
+//                [--controller landing|pd] [--config CONTROLLER.yaml] [--duration T]
+//                [--latency-mode deterministic|measured] [--latency S]
+//                [--inject-failure-after N] [--robot DIR] [--no-plots] [--out DIR]
+//
+// The scenario (default data/scenarios/drop_default.yaml, format in drop_config.h) gives the
+// release state, world, controller and duration; flags override single values. --config names
+// the controller file (default data/controllers/pd_landing.yaml for pd,
+// data/controllers/landing.yaml for landing). The latency flags and --inject-failure-after
+// (a test hook: every plan request from that index on fails) apply to the landing controller.
+//
+// Writes to --out (default out/drop/): timeseries.csv (one row per physics step), events.csv,
+// outcome.json, manifest.json and the plots body.png, grf.png, torques.png with their gnuplot
+// scripts (from the templates reports/drop_*.gp). Prints the outcome class, the real-time
+// factor and the output directory on stdout. Exit 0 whenever the run completed, whatever the
+// outcome (a drop is a measurement); 2 on bad input.
+#pragma once
+
+#include <filesystem>
+#include <limits>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "analyses/cli_common.h"
+#include "analyses/closed_loop.h"
+#include "analyses/drop_config.h"
+#include "plant/robot_model.h"
+#include "toolkit/sim/outcome.h"
+
+namespace landkit::analyses {
+
+struct DropCommandOptions {
+  CommonOptions common;
+  std::string scenario_path;  // empty: data/scenarios/drop_default.yaml
+  std::string robot_dir;      // empty: data/robots/mini_cheetah
+  std::string controller;     // empty: the scenario's
+  // Overrides; NaN = not given.
+  double height, roll, pitch, yaw, wx, wy, wz, vx, vy, vz, friction, duration;
+  std::string latency_mode;   // empty: the controller file's
+  double latency;             // NaN: the controller file's
+  int inject_failure_after = -2;  // -2: the controller file's; -1 never; >= 0 request index
+  bool plots = true;
+  DropCommandOptions();
+};
+
+// The scenario after the file and the flag overrides; validated (throws common::ConfigError
+// naming the flag or key).
+DropScenario ResolveDropScenario(const DropCommandOptions& options);
+
+// Output files of one run (paths inside out_dir). Throw common::ConfigError on I/O errors.
+void WriteTimeseriesCsv(const std::filesystem::path& path, const ClosedLoopResult& result);
+void WriteEventsCsv(const std::filesystem::path& path, const ClosedLoopResult& result);
+nlohmann::json OutcomeToJson(const plant::RobotModel& model, const sim::Outcome& outcome);
+
+int RunDropCommand(const DropCommandOptions& options, const CliSession& session);
+
+}  // namespace landkit::analyses

@@ -1,0 +1,128 @@
+#include "analyses/drop_config.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "plant/leg_kinematics.h"
+#include "plant/rotation.h"
+#include "toolkit/common/error.h"
+#include "toolkit/common/yaml_config.h"
+
+namespace landkit::analyses {
+
+const char* DropControllerName(DropControllerType type) {
+  switch (type) {
+    case DropControllerType::kPd: return "pd";
+    case DropControllerType::kLanding: return "landing";
+  }
+  return "unknown";
+}
+
+DropControllerType ParseDropController(const std::string& name, const std::string& source) {
+  if (name == "pd") return DropControllerType::kPd;
+  if (name == "landing") return DropControllerType::kLanding;
+  throw common::ConfigError(source, "controller", "expected pd or landing, got '" + name + "'");
+}
+
+void DropScenario::Validate(const std::string& source) const {
+  auto fail = [&](const std::string& key, const std::string& why) {
+    throw common::ConfigError(source, key, why);
+  };
+  if (!std::isfinite(height) || height < 0.0) fail("height", "must be finite and >= 0 m");
+  if (!rpy.allFinite()) fail("rpy", "must be finite");
+  if (std::abs(rpy.y()) >= M_PI / 2.0)
+    fail("pitch", "|pitch| must be < pi/2 (ZYX Euler singularity)");
+  if (!omega_B.allFinite()) fail("omega_B", "must be finite");
+  if (!v_W.allFinite()) fail("v_W", "must be finite");
+  for (double q : joint_angles)
+    if (!std::isfinite(q)) fail("joint_angles", "must be finite");
+  if (!std::isfinite(friction) || friction <= 0.0) fail("friction", "must be finite and > 0");
+  if (!std::isfinite(time_step) || time_step <= 0.0 || time_step > 0.01)
+    fail("time_step", "must be in (0, 0.01] s");
+  if (!std::isfinite(control_rate) || control_rate <= 0.0)
+    fail("control_rate", "must be finite and > 0 Hz");
+  const double ratio = 1.0 / (time_step * control_rate);
+  if (ratio < 1.0 - 1e-9 || std::abs(ratio - std::round(ratio)) > 1e-6) {
+    fail("control_rate", "the world rate (" + std::to_string(1.0 / time_step) +
+                             " Hz) must be a whole multiple of the control rate");
+  }
+  if (!std::isfinite(duration) || duration <= 0.0 || duration > 60.0)
+    fail("duration", "must be in (0, 60] s");
+  if (std::isnan(settle_deadline) || settle_deadline < 0.0)
+    fail("settle_deadline", "must be >= 0 s");
+}
+
+int DropScenario::ControlDivider() const {
+  return std::max(1, static_cast<int>(std::lround(1.0 / (time_step * control_rate))));
+}
+
+DropScenario LoadDropScenario(const std::string& path) {
+  common::YamlReader r = common::YamlReader::FromFile(path);
+  DropScenario s;
+  s.description = r.String("description");
+  {
+    common::YamlReader i = r.Child("initial");
+    s.height = i.Double("height");
+    s.rpy = i.Vector3("rpy");
+    s.omega_B = i.Vector3("omega_B");
+    s.v_W = i.Vector3("v_W");
+    s.joint_angles = i.DoubleArray<3>("joint_angles");
+  }
+  {
+    common::YamlReader w = r.Child("world");
+    s.friction = w.Double("friction");
+    s.time_step = w.Double("time_step");
+  }
+  {
+    common::YamlReader c = r.Child("controller");
+    s.controller = ParseDropController(c.String("type"), path + ": controller.type");
+    s.control_rate = c.Double("rate");
+    if (c.Has("config")) {
+      const std::filesystem::path rel(c.String("config"));
+      s.controller_config =
+          rel.is_absolute() ? rel.string()
+                            : (std::filesystem::path(path).parent_path() / rel).lexically_normal().string();
+    }
+  }
+  s.duration = r.Double("duration");
+  s.settle_deadline = r.DoubleOr("settle_deadline", s.settle_deadline);
+  r.Finish();
+  s.Validate(path);
+  return s;
+}
+
+sim::InitialState MakeInitialState(const plant::RobotModel& model, const DropScenario& s) {
+  sim::InitialState init;
+  for (int leg = 0; leg < plant::kNumLegs; ++leg)
+    for (int j = 0; j < plant::kJointsPerLeg; ++j) init.q(3 * leg + j) = s.joint_angles[j];
+  init.qd.setZero();
+  init.rpy = s.rpy;
+  init.omega_B = s.omega_B;
+  init.v_W = s.v_W;
+  const Eigen::Matrix3d R = plant::RotationFromEulerZYX<double>(s.rpy);
+  double lowest = std::numeric_limits<double>::infinity();
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+    const Eigen::Vector3d q_leg = init.q.segment<3>(3 * leg);
+    lowest = std::min(lowest, (R * plant::FootPositionInBody<double>(model.legs, leg, q_leg)).z());
+  }
+  init.p_W = Eigen::Vector3d(0.0, 0.0, -lowest + model.contact.foot_radius + s.height);
+  return init;
+}
+
+plant::PdHoldOptions LoadPdLandingConfig(const std::string& path) {
+  common::YamlReader r = common::YamlReader::FromFile(path);
+  plant::PdHoldOptions o;
+  o.q_target = r.DoubleArray<3>("q_target");
+  o.kp = r.DoubleArray<3>("kp");
+  o.kd = r.DoubleArray<3>("kd");
+  r.Finish();
+  try {
+    o.Validate();
+  } catch (const common::ConfigError& e) {
+    throw common::ConfigError(path + ": " + e.what());
+  }
+  return o;
+}
+
+}  // namespace landkit::analyses

@@ -1,0 +1,84 @@
+// The drop scenario of `landkit drop` (data/scenarios/drop_*.yaml) and the PD-landing controller
+// file (data/controllers/pd_landing.yaml): strict YAML (common::yaml_config) -> plain structs.
+//
+// Scenario file (every key required unless marked optional):
+//   description: text
+//   initial:
+//     height: 1.0                  # m, lowest foot sphere bottom above the ground at t = 0
+//     rpy: [0, 0, 0]               # rad, ZYX roll pitch yaw of the trunk at t = 0
+//     omega_B: [0, 0, 0]           # rad/s, trunk angular velocity, body frame
+//     v_W: [0, 0, 0]               # m/s, trunk velocity at t = 0, world frame
+//     joint_angles: [0, -0.8, 1.6] # rad, ab/ad hip knee of every leg at t = 0 (at rest)
+//   world:
+//     friction: 0.75               # ground Coulomb coefficient, > 0
+//     time_step: 0.001             # s, physics step (ODE dWorldStep)
+//   controller:
+//     type: pd                     # pd | landing
+//     rate: 500                    # Hz, control ticks; the world rate must be a multiple
+//     config: ../controllers/x.yaml  # optional, relative to the scenario file's directory;
+//                                  # absent: data/controllers/{pd_landing,landing}.yaml
+//   duration: 2.0                  # s of simulated time
+//   settle_deadline: 1.5           # optional, s: the run must be at rest by then (else the
+//                                  # classifier's default, no deadline)
+//
+// Why the start is a release at rest from `height` (not a state at touchdown with
+// v_z = -sqrt(2 g h)): the landing controller plans while it falls (DESIGN.md §4, ≈10 Hz,
+// 100 ms latency); a run that starts at touchdown would give it no flight time to plan. The
+// touchdown speed of a release at rest from h is sqrt(2 g h) (4.43 m/s for 1 m), plus whatever
+// initial v_W the scenario adds.
+//
+// Every loader throws common::ConfigError naming the file and key; Validate() names the field.
+#pragma once
+
+#include <array>
+#include <limits>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "plant/pd_controller.h"
+#include "plant/robot_model.h"
+#include "toolkit/sim/world.h"
+
+namespace landkit::analyses {
+
+enum class DropControllerType { kPd, kLanding };
+const char* DropControllerName(DropControllerType type);     // "pd", "landing"
+// Throws common::ConfigError(source, "controller", ...) for anything else.
+DropControllerType ParseDropController(const std::string& name, const std::string& source);
+
+struct DropScenario {
+  std::string description;
+  double height = 1.0;                                 // m, see above
+  Eigen::Vector3d rpy = Eigen::Vector3d::Zero();       // rad
+  Eigen::Vector3d omega_B = Eigen::Vector3d::Zero();   // rad/s
+  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();       // m/s
+  std::array<double, plant::kJointsPerLeg> joint_angles{0.0, -0.8, 1.6};  // rad
+  double friction = 0.75;
+  double time_step = 1e-3;        // s
+  DropControllerType controller = DropControllerType::kPd;
+  double control_rate = 500.0;    // Hz
+  std::string controller_config;  // resolved path; empty: the default of the controller type
+  double duration = 2.0;          // s
+  double settle_deadline = std::numeric_limits<double>::infinity();  // s
+
+  // Throws common::ConfigError(source, <field>, why) for a non-finite value, height < 0,
+  // |pitch| >= pi/2 (ZYX singularity), friction <= 0, a time step outside (0, 0.01], a control
+  // rate that is not a divisor of the world rate or above it, a duration outside (0, 60] s.
+  void Validate(const std::string& source) const;
+  // The whole number of physics steps per control tick (after Validate).
+  int ControlDivider() const;
+};
+
+// Reads a scenario file (format above). controller.config is resolved against the file's
+// directory. Validates.
+DropScenario LoadDropScenario(const std::string& path);
+
+// The robot's initial state of a scenario: joints at joint_angles (at rest), trunk at rpy with
+// its B origin placed so that the lowest foot sphere's bottom is `height` above z = 0.
+sim::InitialState MakeInitialState(const plant::RobotModel& model, const DropScenario& s);
+
+// data/controllers/pd_landing.yaml: q_target, kp, kd (3 numbers each, ab/ad hip knee), strict.
+plant::PdHoldOptions LoadPdLandingConfig(const std::string& path);
+
+}  // namespace landkit::analyses
