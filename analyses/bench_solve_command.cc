@@ -133,9 +133,11 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
 
   // Samples: one independent seeded stream each, so --beyond does not change Table 1's draws.
   std::vector<std::pair<std::string, std::vector<solvers::FallCondition>>> samples;
-  samples.emplace_back("table1",
-                       SampleConditions(Table1Ranges(), opt.sample, ctx.MakeRng(0)()));
-  if (opt.beyond) {
+  if (!opt.only_beyond) {
+    samples.emplace_back("table1",
+                         SampleConditions(Table1Ranges(), opt.sample, ctx.MakeRng(0)()));
+  }
+  if (opt.beyond || opt.only_beyond) {
     samples.emplace_back("beyond",
                          SampleConditions(BeyondRanges(), opt.sample, ctx.MakeRng(1)()));
   }
@@ -350,6 +352,7 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
   ctx.manifest().results = results;
   ctx.WriteManifestFile({{"sample", opt.sample},
                          {"beyond", opt.beyond},
+                         {"only_beyond", opt.only_beyond},
                          {"starts", st_names},
                          {"transcriptions", tr_names},
                          {"robot_dir", robot_dir.string()},
@@ -374,6 +377,7 @@ void RegisterBenchSolveCommand(CLI::App& app, CliSession& session) {
   sub->add_option("--transcriptions", opt->transcriptions,
                   "comma list (forward_euler, trapezoidal, ...); default: the config's");
   sub->add_option("--budget", opt->budget, "wall-clock budget per solve, s")->capture_default_str();
+  sub->add_flag("--only-beyond", opt->only_beyond, "only the sample beyond Table 1");
   sub->add_flag("--cpu-budget", opt->cpu_budget,
                 "count the budget in solver-thread CPU time (shared, overloaded machines)");
   sub->add_option("--robot", opt->robot_dir, "robot directory (URDF + robot.yaml)");

@@ -1,8 +1,12 @@
 // `landkit bench-solve`: the landing-solve benchmark of issue 3.
 //
-//   landkit bench-solve [--sample N=200] [--seed S] [--beyond] [--starts two-stage,cold]
-//                       [--transcriptions forward_euler,trapezoidal] [--budget 2] [--config F]
-//                       [--out DIR]
+//   landkit bench-solve [--sample N=200] [--seed S] [--beyond | --only-beyond]
+//                       [--starts two-stage,cold] [--transcriptions forward_euler,trapezoidal]
+//                       [--budget 2] [--cpu-budget] [--config F] [--out DIR]
+//
+// Run it with OMP_NUM_THREADS=1 (Debian's MUMPS uses OpenMP). On a shared, overloaded
+// machine use --cpu-budget: the budget then counts solver-thread CPU time, and the CSV's
+// cpu_time column is the figure to read (wall time measures the neighbours too).
 //
 // Draws a seeded sample of falling conditions uniformly over Table 1 (DESIGN.md §4: roll
 // +-pi/4, pitch +-pi/3, yaw +-pi/2, omega +-1 rad/s, v_x,y +-1.5 m/s, v_z in [-6, -2] m/s)
@@ -27,6 +31,7 @@ struct BenchSolveOptions {
   CommonOptions common;
   int sample = 200;
   bool beyond = false;
+  bool only_beyond = false;  // --only-beyond: skip the Table 1 sample
   std::string starts = "two-stage,cold";
   std::string transcriptions;  // empty: the config's transcription only
   double budget = 2.0;

@@ -73,8 +73,11 @@ TEST_F(LandingSolverTest, IpoptDerivativeCheckerIsCleanOnLandingNlp) {
     nlp.SetInitialPoint(x);
     IpoptOptions io = LandingIpoptDefaults();
     io.derivative_test = true;
-    io.derivative_test_tol = 1e-4;
+    // Ipopt's forward differences (perturbation 1e-8) reach ~1e-4 relative error on exact
+    // unit entries of the linear dynamics rows; a wrong derivative is off by O(1).
+    io.derivative_test_tol = 1e-3;
     io.max_iter = 0;
+    io.wall_time_budget = 600.0;
     IpoptSolver solver(io);
     const SolveResult r = solver.Solve(nlp);
     EXPECT_EQ(r.derivative_test_errors, 0)
