@@ -5,5 +5,5 @@ target_sources(landkit PRIVATE drop_command.cc drop_config.cc closed_loop.cc)
 target_link_libraries(landkit PRIVATE landkit_sim)  # drop: the ODE world
 target_sources(landkit PRIVATE euler_error_command.cc)
 target_link_libraries(landkit PRIVATE landkit_integrate)
-target_sources(landkit PRIVATE fit_box_command.cc)
+target_sources(landkit PRIVATE fit_box_command.cc foot_sweep_command.cc)
 target_link_libraries(landkit PRIVATE landkit_fit)

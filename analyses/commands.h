@@ -18,5 +18,6 @@ void RegisterBenchSolveCommand(CLI::App& app, CliSession& session);
 void RegisterEulerErrorCommand(CLI::App& app, CliSession& session);
 void RegisterDropCommand(CLI::App& app, CliSession& session);
 void RegisterFitBoxCommand(CLI::App& app, CliSession& session);
+void RegisterFootSweepCommand(CLI::App& app, CliSession& session);
 
 }  // namespace landkit::analyses

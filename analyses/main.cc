@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
   landkit::analyses::RegisterEulerErrorCommand(app, session);
   landkit::analyses::RegisterDropCommand(app, session);
   landkit::analyses::RegisterFitBoxCommand(app, session);
+  landkit::analyses::RegisterFootSweepCommand(app, session);
 
   try {
     app.parse(argc, argv);

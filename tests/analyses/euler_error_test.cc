@@ -1,0 +1,59 @@
+// End-to-end test of `landkit euler-error`: a two-condition run solves, analyses and writes
+// every promised file; a forward-Euler plan's own one-step Euler error is at the NLP's
+// tolerance level while the continuous SRBM is measurably off.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+std::string ReadAll(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(EulerErrorCliTest, SmallSampleWritesTheFiles) {
+  const std::filesystem::path out =
+      std::filesystem::temp_directory_path() / ("landkit_euler_error_test_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(out);
+  const std::string cmd = std::string("cd ") + LANDKIT_SOURCE_DIR + " && OMP_NUM_THREADS=1 " +
+                          LANDKIT_BINARY + " euler-error --sample 2 --seed 3 " +
+                          "--transcriptions forward_euler,trapezoidal --out " + out.string() +
+                          " > " + (out.string() + ".stdout") + " 2> " + (out.string() + ".stderr");
+  const int status = std::system(cmd.c_str());
+  ASSERT_EQ(WEXITSTATUS(status), 0) << ReadAll(out.string() + ".stderr");
+  for (const char* f : {"knot_errors.csv", "plans.csv", "convergence.csv", "error_vs_t.csv",
+                        "error_vs_dt.csv", "final_error_hist.csv", "summary.json",
+                        "manifest.json"}) {
+    EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
+  }
+  const nlohmann::json s = nlohmann::json::parse(ReadAll(out / "summary.json"));
+  EXPECT_EQ(s.at("plans").get<int>(), 4);
+  ASSERT_GE(s.at("analysed").get<int>(), 1);
+  const nlohmann::json& fe = s.at("transcriptions").at("forward_euler");
+  if (fe.at("analysed").get<int>() > 0) {
+    // Each knot of a forward-Euler plan is one Euler step of the previous one, to within the
+    // dynamics constraint tolerance (1e-4 of Ipopt's scaled problem): far below the
+    // continuous-dynamics error the analysis reports for the same plan.
+    const double self = fe.at("euler_self_max_orientation").at("max").get<double>();
+    const double cont = fe.at("max_orientation_zoh_interval").at("median").get<double>();
+    EXPECT_LT(self, 1e-3);
+    EXPECT_GT(cont, 10 * self);
+    // (No order check here: solved plans are impulsive and m = 1..8 is pre-asymptotic for
+    // them, measured 0.39 on one; the order 1 +- 0.1 check on a smooth plan is in
+    // plan_rollout_test.)
+  }
+  // Headers of the per-knot file.
+  const std::string knots = ReadAll(out / "knot_errors.csv");
+  EXPECT_EQ(knots.rfind("plan,transcription,k,t,zoh_open_position", 0), 0u);
+  std::filesystem::remove_all(out);
+}
+
+}  // namespace
