@@ -5,3 +5,9 @@ landkit_add_test(cli_test
   LABELS integration)
 target_compile_definitions(cli_test PRIVATE LANDKIT_BINARY="$<TARGET_FILE:landkit>")
 add_dependencies(cli_test landkit)
+landkit_add_test(euler_error_test
+  SOURCES euler_error_test.cc
+  LIBS nlohmann_json::nlohmann_json
+  LABELS integration)
+target_compile_definitions(euler_error_test PRIVATE LANDKIT_BINARY="$<TARGET_FILE:landkit>")
+add_dependencies(euler_error_test landkit)
