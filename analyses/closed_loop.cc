@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <limits>
 
@@ -24,6 +25,89 @@ const char* StatusName(plant::ControllerStatus s) {
 }
 
 }  // namespace
+
+LandingControllerProbe::LandingControllerProbe(solvers::LandingController& controller)
+    : controller_(controller) {
+  for (auto p : {solvers::LandingPhase::kAirborne, solvers::LandingPhase::kStance,
+                 solvers::LandingPhase::kFinal, solvers::LandingPhase::kFallback}) {
+    // Phase() indexes this list by the enum's value.
+    names_.resize(std::max<std::size_t>(names_.size(), static_cast<std::size_t>(p) + 1));
+    names_[static_cast<std::size_t>(p)] = solvers::LandingPhaseName(p);
+  }
+  buffer_.reserve(256);
+}
+
+int LandingControllerProbe::Phase() const { return static_cast<int>(controller_.Phase()); }
+
+bool LandingControllerProbe::DesiredForces(
+    std::array<Eigen::Vector3d, plant::kNumLegs>* f) const {
+  const solvers::LandingPhase ph = controller_.Phase();
+  if (ph != solvers::LandingPhase::kStance && ph != solvers::LandingPhase::kFinal) return false;
+  const solvers::WbcCommand& cmd = controller_.LastWbcCommand();
+  const solvers::StanceMask& stance = controller_.Stance();
+  for (int leg = 0; leg < plant::kNumLegs; ++leg)
+    (*f)[leg] = stance[leg] ? cmd.f_plan_W[leg] : Eigen::Vector3d::Zero();
+  return true;
+}
+
+void LandingControllerProbe::DrainEvents(std::vector<LoopEvent>* out) {
+  buffer_.clear();
+  events_lost_ = controller_.DrainEvents(&buffer_);
+  using T = solvers::ControllerEventType;
+  for (const solvers::ControllerEvent& c : buffer_) {
+    LoopEvent e;
+    e.t = c.t;
+    e.source = "controller";
+    e.message = c.message;
+    switch (c.type) {
+      case T::kPhaseChange:
+        e.type = "phase_change";
+        e.from = solvers::LandingPhaseName(c.from);
+        e.to = solvers::LandingPhaseName(c.to);
+        if (c.from == solvers::LandingPhase::kAirborne && c.to == solvers::LandingPhase::kFallback)
+          no_plan_ = true;
+        break;
+      case T::kPlanRequest: {
+        e.type = "plan_request";
+        e.request_id = c.request_id;
+        e.t_request = c.t;
+        char buf[200];
+        std::snprintf(buf, sizeof(buf), "rpy (%.3f %.3f %.3f) omega_B (%.3f %.3f %.3f) v_W (%.3f %.3f %.3f)",
+                      c.rpy.x(), c.rpy.y(), c.rpy.z(), c.omega_B.x(), c.omega_B.y(),
+                      c.omega_B.z(), c.v_W.x(), c.v_W.y(), c.v_W.z());
+        e.message = buf;
+        break;
+      }
+      case T::kPlanReleased:
+        e.type = "plan_released";
+        e.request_id = c.request_id;
+        e.t_request = c.t_request;
+        e.latency = c.latency;
+        e.solve_wall_time = c.solve_wall_time;
+        e.status = c.injected_failure ? "injected_failure" : solvers::SolveStatusName(c.status);
+        e.iterations = c.iterations;
+        e.plan_ok = c.plan_ok ? 1 : 0;
+        e.plan_used = c.plan_used ? 1 : 0;
+        break;
+      case T::kPlanAbandoned:
+        e.type = "plan_abandoned";
+        e.request_id = c.request_id;
+        e.t_request = c.t_request;
+        break;
+      case T::kTouchdown:
+        e.type = "touchdown_detected";
+        e.leg = c.leg;
+        break;
+      case T::kWbcFailure:
+        e.type = "wbc_failure";
+        break;
+      case T::kInvalidEstimate:
+        e.type = "invalid_estimate";
+        break;
+    }
+    out->push_back(std::move(e));
+  }
+}
 
 void ClosedLoopOptions::Validate() const {
   if (control_divider < 1)

@@ -25,6 +25,7 @@
 
 #include "plant/controller_interface.h"
 #include "plant/robot_model.h"
+#include "solvers/landing_controller.h"
 #include "toolkit/sim/outcome.h"
 #include "toolkit/sim/world.h"
 
@@ -80,6 +81,31 @@ class SinglePhaseProbe final : public ControllerProbe {
 
  private:
   std::vector<std::string> names_;
+};
+
+// The probe of solvers::LandingController: phases airborne / stance / final / fallback; desired
+// forces are the WBC command's f_plan_W on the stance legs (zero on swing legs) in stance and
+// final; the controller's events (plan requests and releases, detected touchdowns, phase
+// changes, WBC failures) become LoopEvents. No plan at touchdown = the controller went from
+// airborne straight to fallback (a feasible plan is the only way into stance).
+class LandingControllerProbe final : public ControllerProbe {
+ public:
+  explicit LandingControllerProbe(solvers::LandingController& controller);
+  int Phase() const override;
+  const std::vector<std::string>& PhaseNames() const override { return names_; }
+  bool DesiredForces(std::array<Eigen::Vector3d, plant::kNumLegs>* f) const override;
+  bool HasDesiredForces() const override { return true; }
+  void DrainEvents(std::vector<LoopEvent>* out) override;
+  bool NoPlanAtTouchdown() const override { return no_plan_; }
+  long EventsLost() const { return events_lost_; }
+
+ private:
+  // Non-const: DrainEvents() empties the controller's event buffer.
+  solvers::LandingController& controller_;
+  std::vector<std::string> names_;
+  std::vector<solvers::ControllerEvent> buffer_;
+  bool no_plan_ = false;
+  long events_lost_ = 0;
 };
 
 struct ClosedLoopOptions {

@@ -3,14 +3,17 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <memory>
 #include <sstream>
 
 #include "analyses/commands.h"
+#include "analyses/solve_command.h"
 #include "plant/pd_controller.h"
 #include "plant/robot_loader.h"
+#include "solvers/landing_controller.h"
 #include "toolkit/common/csv_writer.h"
 #include "toolkit/report/gnuplot.h"
 #include "toolkit/sim/ode_world.h"
@@ -350,8 +353,44 @@ int RunDropCommand(const DropCommandOptions& opt, const CliSession& session) {
                        {"kp", pd.kp},
                        {"kd", pd.kd}};
   } else {
-    throw common::ConfigError("--controller", "landing",
-                              "the landing controller is not available in this build yet");
+    // Debian's MUMPS uses OpenMP; on a small machine its threads compete with the simulation
+    // and the solver thread (DESIGN.md §4: half the time in the kernel). One thread unless the
+    // user chose otherwise; recorded in the manifest.
+    ::setenv("OMP_NUM_THREADS", "1", 0);
+    solvers::LandingControllerConfig cfg =
+        solvers::LoadLandingControllerConfig(scenario.controller_config);
+    // The loop's rate is the scenario's; the controller must tick at the rate it is told.
+    cfg.controller.control_rate = scenario.control_rate;
+    if (!opt.latency_mode.empty())
+      cfg.controller.worker.mode = solvers::ParseLatencyMode(opt.latency_mode);
+    if (!std::isnan(opt.latency)) cfg.controller.worker.latency = opt.latency;
+    if (opt.inject_failure_after != -2)
+      cfg.controller.worker.inject_failure_after = opt.inject_failure_after;
+    cfg.controller.Validate();
+    cfg.planner.Validate();
+    auto landing = std::make_unique<solvers::LandingController>(model, cfg.controller, cfg.planner);
+    probe = std::make_unique<LandingControllerProbe>(*landing);
+    controller = std::move(landing);
+    const solvers::LandingControllerOptions& c = cfg.controller;
+    controller_json = {{"type", "landing"},
+                       {"file", scenario.controller_config},
+                       {"control_rate", c.control_rate},
+                       {"latency_mode", solvers::LatencyModeName(c.worker.mode)},
+                       {"latency", c.worker.latency},
+                       {"inject_failure_after", c.worker.inject_failure_after},
+                       {"replan_period", c.replan_period},
+                       {"request_timeout", c.request_timeout},
+                       {"touchdown_detection", solvers::TouchdownDetectionName(c.touchdown_detection)},
+                       {"touchdown_qd_threshold", c.touchdown_qd_threshold},
+                       {"airborne", {{"q", c.airborne_q}, {"kp", c.airborne_kp}, {"kd", c.airborne_kd}}},
+                       {"fallback", {{"q", c.fallback_q}, {"kp", c.fallback_kp}, {"kd", c.fallback_kd}}},
+                       {"stand_height", c.stand_height},
+                       {"planner",
+                        {{"cold_start", solvers::StartKindName(cfg.planner.cold_start)},
+                         {"warm_start", cfg.planner.warm_start},
+                         {"nlp", NlpOptionsToJson(cfg.planner.nlp)},
+                         {"ipopt", IpoptOptionsToJson(cfg.planner.ipopt)}}},
+                       {"omp_num_threads", std::getenv("OMP_NUM_THREADS")}};
   }
 
   sim::OdeWorld world(model, world_options);
@@ -410,7 +449,26 @@ int RunDropCommand(const DropCommandOptions& opt, const CliSession& session) {
                 "  real-time factor %.1fx (%.3f s simulated in %.3f s wall, %d ticks at %.0f Hz)",
                 r.RealTimeFactor(), r.record.samples.empty() ? 0.0 : r.record.samples.back().t,
                 r.loop_wall_time, r.ticks, scenario.control_rate);
-  std::cout << line << "\n  wrote " << ctx.out_dir().string() << "\n";
+  std::cout << line << "\n";
+  if (scenario.controller == DropControllerType::kLanding) {
+    int requests = 0, released = 0, ok = 0, used = 0;
+    std::string phases = r.phase_names.empty() ? "" : r.phase_names[0];
+    double t_detect = -1.0;
+    for (const LoopEvent& e : r.events) {
+      requests += e.type == "plan_request";
+      released += e.type == "plan_released";
+      ok += e.type == "plan_released" && e.plan_ok == 1;
+      used += e.type == "plan_released" && e.plan_used == 1;
+      if (e.type == "phase_change" && e.from != e.to) phases += " -> " + e.to;
+      if (e.type == "touchdown_detected" && t_detect < 0.0) t_detect = e.t;
+    }
+    std::snprintf(line, sizeof(line),
+                  "  plans: %d requested, %d released, %d feasible, %d used; touchdown detected "
+                  "at %.3f s; phases %s",
+                  requests, released, ok, used, t_detect, phases.c_str());
+    std::cout << line << "\n";
+  }
+  std::cout << "  wrote " << ctx.out_dir().string() << "\n";
   return common::kExitOk;
 }
 

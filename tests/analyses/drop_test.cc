@@ -1,0 +1,340 @@
+// `landkit drop` and its closed-loop harness (analyses/closed_loop.h, drop_config.h):
+// - the harness ticks the controller at the control rate and records every physics step;
+// - scenario files are strict and the initial state puts the lowest foot at the drop height;
+// - end to end through the binary: the PD baseline lands a 0.5 m level drop; a 1 m drop with
+//   0.3 rad roll under the PD baseline (DESIGN.md §6: plain joint PD flipped at >= 0.3 rad);
+//   the output files and their headers; bad inputs exit 2 with one line.
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "analyses/closed_loop.h"
+#include "analyses/drop_config.h"
+#include "plant/leg_kinematics.h"
+#include "plant/pd_controller.h"
+#include "plant/robot_loader.h"
+#include "plant/rotation.h"
+#include "tests/toolkit/common/test_dir.h"
+#include "toolkit/common/error.h"
+#include "toolkit/sim/ode_world.h"
+
+namespace landkit::analyses {
+namespace {
+
+const plant::RobotModel& Model() {
+  static const plant::RobotModel model =
+      plant::LoadRobotModel(LANDKIT_SOURCE_DIR "/data/robots/mini_cheetah");
+  return model;
+}
+
+std::string ReadAll(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::string> Split(const std::string& line) {
+  std::vector<std::string> cells;
+  std::stringstream ss(line);
+  std::string c;
+  while (std::getline(ss, c, ',')) cells.push_back(c);
+  return cells;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Harness
+
+// Counts ticks and records the time of each; holds a PD crouch.
+class CountingController final : public plant::Controller {
+ public:
+  void Reset(const plant::ControllerInput& first) override {
+    resets_++;
+    t_first_ = first.t;
+  }
+  plant::ControllerOutput Tick(const plant::ControllerInput& in) noexcept override {
+    if (tick_times_.size() < tick_times_.capacity()) tick_times_.push_back(in.t);
+    return pd_.Tick(in);
+  }
+  std::string_view Name() const noexcept override { return "counting"; }
+  std::vector<double> tick_times_;
+  int resets_ = 0;
+  double t_first_ = -1.0;
+
+ private:
+  plant::PdHoldController pd_;
+};
+
+TEST(ClosedLoop, TicksAtTheControlRateAndRecordsEveryStep) {
+  sim::OdeWorld world(Model());
+  DropScenario s;
+  s.height = 0.2;
+  world.Reset(MakeInitialState(Model(), s));
+  CountingController c;
+  c.tick_times_.reserve(1000);
+  ClosedLoopOptions o;
+  o.control_divider = 2;
+  o.duration = 0.1;
+  const ClosedLoopResult r = RunClosedLoop(Model(), world, c, nullptr, o);
+  EXPECT_EQ(c.resets_, 1);
+  EXPECT_DOUBLE_EQ(c.t_first_, 0.0);
+  ASSERT_EQ(r.record.samples.size(), 100u);
+  ASSERT_EQ(r.steps.size(), 100u);
+  EXPECT_EQ(r.ticks, 50);
+  ASSERT_EQ(c.tick_times_.size(), 50u);
+  for (int k = 0; k < 50; ++k) EXPECT_NEAR(c.tick_times_[k], 0.002 * k, 1e-12) << k;
+  for (std::size_t i = 0; i < r.steps.size(); ++i) {
+    EXPECT_EQ(r.steps[i].ticked, i % 2 == 0) << i;
+    EXPECT_NEAR(r.record.samples[i].t, 0.001 * (i + 1), 1e-12) << i;
+  }
+  // The board output is the PD law on the encoder readings before the step: nonzero only if
+  // the joints moved off the target, and never beyond what the PD gains can produce here.
+  EXPECT_TRUE(r.steps.back().tau_cmd.allFinite());
+  EXPECT_EQ(r.phase_names, std::vector<std::string>{"counting"});
+  EXPECT_GT(r.RealTimeFactor(), 0.0);
+  // Still in the air after 0.1 s from 0.2 m: no touchdown events, no contact.
+  for (const LoopEvent& e : r.events) EXPECT_NE(e.type, "touchdown");
+}
+
+TEST(ClosedLoop, RejectsInvalidOptions) {
+  sim::OdeWorld world(Model());
+  world.Reset(MakeInitialState(Model(), DropScenario{}));
+  plant::ZeroTorqueController z;
+  ClosedLoopOptions o;
+  o.control_divider = 0;
+  EXPECT_THROW(RunClosedLoop(Model(), world, z, nullptr, o), common::ConfigError);
+  o.control_divider = 1;
+  o.duration = std::nan("");
+  EXPECT_THROW(RunClosedLoop(Model(), world, z, nullptr, o), common::ConfigError);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scenario files
+
+TEST(DropConfig, DefaultScenarioLoadsAndPlacesTheLowestFootAtTheHeight) {
+  const DropScenario s =
+      LoadDropScenario(LANDKIT_SOURCE_DIR "/data/scenarios/drop_default.yaml");
+  EXPECT_DOUBLE_EQ(s.height, 1.0);
+  EXPECT_EQ(s.ControlDivider(), 2);
+  for (const Eigen::Vector3d rpy : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.3, -0.2, 0.5)}) {
+    DropScenario t = s;
+    t.rpy = rpy;
+    const sim::InitialState init = MakeInitialState(Model(), t);
+    const Eigen::Matrix3d R = plant::RotationFromEulerZYX<double>(rpy);
+    double lowest = 1e9;
+    for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+      const Eigen::Vector3d q = init.q.segment<3>(3 * leg);
+      lowest = std::min(lowest,
+                        (init.p_W + R * plant::FootPositionInBody<double>(Model().legs, leg, q)).z());
+    }
+    EXPECT_NEAR(lowest - Model().contact.foot_radius, 1.0, 1e-12);
+    EXPECT_EQ(init.rpy, rpy);
+  }
+}
+
+TEST(DropConfig, PdLandingFileMatchesTheDocumentedGains) {
+  const plant::PdHoldOptions o =
+      LoadPdLandingConfig(LANDKIT_SOURCE_DIR "/data/controllers/pd_landing.yaml");
+  const plant::PdHoldOptions def;
+  EXPECT_EQ(o.q_target, def.q_target);
+  EXPECT_EQ(o.kp, def.kp);
+  EXPECT_EQ(o.kd, def.kd);
+}
+
+class DropConfigFile : public ::testing::Test {
+ protected:
+  std::string Write(const std::string& text) {
+    const std::filesystem::path p = dir_.path() / "scenario.yaml";
+    std::ofstream(p) << text;
+    return p.string();
+  }
+  std::string Default() { return ReadAll(LANDKIT_SOURCE_DIR "/data/scenarios/drop_default.yaml"); }
+  landkit::testing::TempDir dir_;
+};
+
+TEST_F(DropConfigFile, UnknownKeyIsNamed) {
+  const std::string path = Write(Default() + "gravity: 9.81\n");
+  try {
+    LoadDropScenario(path);
+    FAIL() << "no error";
+  } catch (const common::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("gravity"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(DropConfigFile, BadValuesAreRejected) {
+  std::string text = Default();
+  auto replace = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    const std::size_t at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) t.replace(at, from.size(), to);
+    return t;
+  };
+  for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
+           {"height: 1.0", "height: .nan"},
+           {"height: 1.0", "height: -0.1"},
+           {"friction: 0.75", "friction: -0.5"},
+           {"rate: 500", "rate: 300"},      // 1 kHz is not a multiple of 300 Hz
+           {"rate: 500", "rate: 2000"},     // faster than the world
+           {"rpy: [0.0, 0.0, 0.0]", "rpy: [0.0, 1.6, 0.0]"},
+           {"type: pd", "type: mpc"},
+           {"duration: 2.0", "duration: 0"}}) {
+    const std::string path = Write(replace(from, to));
+    EXPECT_THROW(LoadDropScenario(path), common::ConfigError) << to;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// End to end
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+class DropCli : public ::testing::Test {
+ protected:
+  RunResult Landkit(const std::string& args) {
+    const auto out = dir_.path() / "stdout.txt";
+    const auto err = dir_.path() / "stderr.txt";
+    const std::string cmd = "cd '" + dir_.path().string() + "' && '" +
+                            std::string(LANDKIT_BINARY) + "' " + args + " >'" + out.string() +
+                            "' 2>'" + err.string() + "'";
+    const int status = std::system(cmd.c_str());
+    RunResult r;
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = ReadAll(out);
+    r.err = ReadAll(err);
+    return r;
+  }
+  nlohmann::json Outcome(const std::string& run) {
+    return nlohmann::json::parse(ReadAll(dir_.path() / run / "outcome.json"));
+  }
+  landkit::testing::TempDir dir_;
+};
+
+TEST_F(DropCli, PdBaselineLandsHalfMetreLevelDrop) {
+  const RunResult r =
+      Landkit("drop --controller pd --height 0.5 --duration 1.5 --no-plots --out run");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json o = Outcome("run");
+  EXPECT_EQ(o["class"], "success") << o["message"];
+  EXPECT_NE(r.out.find("outcome success"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("run"), std::string::npos) << r.out;
+  // Touchdown of a 0.5 m free fall at sqrt(2 h / g) = 0.319 s.
+  for (const char* leg : {"fr", "fl", "hr", "hl"})
+    EXPECT_NEAR(o["metrics"]["touchdown_time_s"][leg].get<double>(), std::sqrt(2 * 0.5 / 9.81),
+                0.005)
+        << leg;
+}
+
+// DESIGN.md §6 recorded that plain joint PD flipped on every roll >= 0.3 rad. What this
+// baseline does at 1 m with 0.3 rad roll is recorded here as measured (see the assertion).
+TEST_F(DropCli, PdBaselineOneMetreWithRoll) {
+  const RunResult r =
+      Landkit("drop --controller pd --height 1.0 --roll 0.3 --duration 2.0 --no-plots --out run");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json o = Outcome("run");
+  const std::string cls = o["class"];
+  std::printf("[ pd 1 m, roll 0.3 ] %s: %s\n", cls.c_str(),
+              o["message"].get<std::string>().c_str());
+  RecordProperty("outcome", cls);
+  EXPECT_EQ(cls, "tipped") << o["message"];
+}
+
+TEST_F(DropCli, WritesOutputsWithHeadersAndIncreasingTime) {
+  const RunResult r = Landkit("drop --controller pd --height 0.3 --duration 1.0 --out run");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::filesystem::path run = dir_.path() / "run";
+  for (const char* f : {"timeseries.csv", "events.csv", "outcome.json", "manifest.json"})
+    EXPECT_TRUE(std::filesystem::exists(run / f)) << f;
+  // Plots: scripts always; PNGs when gnuplot is installed (it is a declared dependency).
+  for (const char* p : {"body", "grf", "torques"}) {
+    EXPECT_TRUE(std::filesystem::exists(run / (std::string(p) + ".gp"))) << p;
+    EXPECT_TRUE(std::filesystem::exists(run / (std::string(p) + ".png"))) << p << "\n" << r.err;
+  }
+
+  std::ifstream ts(run / "timeseries.csv");
+  std::string line;
+  ASSERT_TRUE(std::getline(ts, line));
+  const std::vector<std::string> header = Split(line);
+  ASSERT_FALSE(header.empty());
+  EXPECT_EQ(header[0], "t");
+  for (const char* col : {"pz", "roll", "pitch", "yaw", "wx", "vz", "fr_q_abad", "hl_qd_knee",
+                          "fl_tau_cmd_hip", "hr_tau_knee", "fr_force_z", "hl_force_des_z",
+                          "fl_contact", "phase"})
+    EXPECT_NE(std::find(header.begin(), header.end(), col), header.end()) << col;
+  std::vector<std::string> sorted = header;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end()), sorted.end()) << "duplicate column";
+  int rows = 0;
+  double last_t = -1.0;
+  while (std::getline(ts, line)) {
+    const std::vector<std::string> cells = Split(line);
+    ASSERT_EQ(cells.size(), header.size()) << "row " << rows;
+    const double t = std::strtod(cells[0].c_str(), nullptr);
+    ASSERT_GT(t, last_t) << "row " << rows;
+    last_t = t;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 1000);  // 1 s at 1 kHz, one row per physics step
+  EXPECT_NEAR(last_t, 1.0, 1e-9);
+
+  std::ifstream ev(run / "events.csv");
+  ASSERT_TRUE(std::getline(ev, line));
+  EXPECT_EQ(line.rfind("t,type,source,leg,request_id,t_request,latency,solve_wall_time,status,"
+                       "iterations,plan_ok,plan_used,",
+                       0),
+            0u)
+      << line;
+  int touchdowns = 0;
+  while (std::getline(ev, line)) touchdowns += line.find(",touchdown,world,") != std::string::npos;
+  EXPECT_EQ(touchdowns, 4);
+
+  const nlohmann::json o = Outcome("run");
+  for (const char* k : {"class", "message", "flags", "metrics", "loop", "phases"})
+    EXPECT_TRUE(o.contains(k)) << k;
+  EXPECT_GT(o["loop"]["real_time_factor"].get<double>(), 0.0);
+  const nlohmann::json m = nlohmann::json::parse(ReadAll(run / "manifest.json"));
+  EXPECT_EQ(m["command"], "drop");
+  EXPECT_EQ(m["config"]["scenario"]["controller"], "pd");
+}
+
+TEST_F(DropCli, BadInputsExit2WithOneLine) {
+  const std::string nonexistent = (dir_.path() / "none.yaml").string();
+  {
+    std::ofstream(dir_.path() / "bad.yaml")
+        << ReadAll(LANDKIT_SOURCE_DIR "/data/scenarios/drop_default.yaml") << "wind: 3.0\n";
+  }
+  for (const std::string& args :
+       {std::string("drop --height nan --no-plots --out x"),
+        std::string("drop --height -0.5 --no-plots --out x"),
+        std::string("drop --friction -0.2 --no-plots --out x"),
+        std::string("drop --pitch 1.6 --no-plots --out x"),
+        std::string("drop --controller mpc --no-plots --out x"),
+        std::string("drop --scenario bad.yaml --no-plots --out x"),
+        std::string("drop --scenario ") + nonexistent + " --no-plots --out x",
+        std::string("drop --controller pd --latency 0.2 --no-plots --out x")}) {
+    const RunResult r = Landkit(args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << "\n" << r.err;
+    EXPECT_EQ(r.err.rfind("landkit: error: ", 0), 0u) << args << "\n" << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir_.path() / "x" / "timeseries.csv")) << args;
+  }
+  const RunResult r = Landkit("drop --scenario bad.yaml --no-plots --out x");
+  EXPECT_NE(r.err.find("wind"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace landkit::analyses
