@@ -15,6 +15,6 @@ world:
   friction: 0.75                   # the paper's value
   time_step: 0.001                 # s, 1 kHz dWorldStep (MIT simulator rate)
 controller:
-  type: pd                         # pd (the joint-PD baseline) | landing
+  type: landing                    # landing | pd (the joint-PD baseline)
   rate: 500                        # Hz, MIT controller rate
 duration: 2.0                      # s simulated: flight 0.45 s, then 1.55 s to settle

@@ -3,7 +3,9 @@
 // - scenario files are strict and the initial state puts the lowest foot at the drop height;
 // - end to end through the binary: the PD baseline lands a 0.5 m level drop; a 1 m drop with
 //   0.3 rad roll under the PD baseline (DESIGN.md §6: plain joint PD flipped at >= 0.3 rad);
-//   the output files and their headers; bad inputs exit 2 with one line.
+//   the output files and their headers; bad inputs exit 2 with one line;
+// - the landing controller: 0.5 m level and 1 m / 0.3 rad roll succeed, 2 m and 30 deg
+//   nose-down land upright, an injected solver failure takes the PD fallback.
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -251,6 +253,55 @@ TEST_F(DropCli, PdBaselineOneMetreWithRoll) {
               o["message"].get<std::string>().c_str());
   RecordProperty("outcome", cls);
   EXPECT_EQ(cls, "tipped") << o["message"];
+}
+
+// The landing controller (deterministic 100 ms plan latency, real Ipopt plans). Measured at
+// commit time on the loaded 2-core machine: 0.5 m level success; 1 m with 0.3 rad roll success
+// (where the PD baseline flips, above); 2 m level and 1 m at 30 deg nose-down landed upright
+// with the trunk clear but a knee touched in the stand phase (knee_contact), so those two
+// assert "landed upright, trunk clear" and print the class instead of `success`.
+TEST_F(DropCli, LandingControllerHalfMetreLevelDropSucceeds) {
+  const RunResult r = Landkit("drop --controller landing --height 0.5 --no-plots --out run");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json o = Outcome("run");
+  EXPECT_EQ(o["class"], "success") << o["message"];
+  EXPECT_NE(r.out.find("phases airborne -> stance -> final"), std::string::npos) << r.out;
+}
+
+TEST_F(DropCli, LandingControllerOneMetreWithRollLands) {
+  const RunResult r =
+      Landkit("drop --controller landing --height 1.0 --roll 0.3 --no-plots --out run");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json o = Outcome("run");
+  EXPECT_EQ(o["class"], "success") << o["message"];
+}
+
+TEST_F(DropCli, LandingControllerTwoMetreAndNoseDownLandUpright) {
+  for (const std::string& args : {std::string("--height 2.0"),
+                                  std::string("--height 1.0 --pitch 0.5235987755982988")}) {
+    const RunResult r = Landkit("drop --controller landing " + args + " --no-plots --out run");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json o = Outcome("run");
+    std::printf("[ landing %s ] %s\n", args.c_str(), o["message"].get<std::string>().c_str());
+    RecordProperty("outcome " + args, o["class"].get<std::string>());
+    EXPECT_FALSE(o["flags"]["tipped"].get<bool>()) << args << ": " << o["message"];
+    EXPECT_FALSE(o["flags"]["body_contact"].get<bool>()) << args << ": " << o["message"];
+    EXPECT_FALSE(o["flags"]["no_plan"].get<bool>()) << args << ": " << o["message"];
+    EXPECT_GT(o["metrics"]["min_trunk_clearance_m"].get<double>(), 0.05) << args;
+  }
+}
+
+TEST_F(DropCli, LandingControllerInjectedSolverFailureTakesTheFallback) {
+  const RunResult r = Landkit(
+      "drop --controller landing --height 0.5 --inject-failure-after 0 --no-plots --out run");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json o = Outcome("run");
+  EXPECT_EQ(o["class"], "no_plan") << o["message"];
+  EXPECT_FALSE(o["flags"]["tipped"].get<bool>()) << o["message"];
+  EXPECT_NE(r.out.find("phases airborne -> fallback"), std::string::npos) << r.out;
+  const std::string events = ReadAll(dir_.path() / "run" / "events.csv");
+  EXPECT_NE(events.find("injected_failure"), std::string::npos);
+  EXPECT_EQ(events.find(",stance,"), std::string::npos) << "never in stance without a plan";
 }
 
 TEST_F(DropCli, WritesOutputsWithHeadersAndIncreasingTime) {
