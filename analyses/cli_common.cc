@@ -1,6 +1,9 @@
 #include "analyses/cli_common.h"
 
+#include <algorithm>
 #include <charconv>
+#include <cmath>
+#include <sstream>
 #include <system_error>
 
 namespace landkit::analyses {
@@ -55,6 +58,27 @@ void RejectConfigFile(const std::string& command, const CommonOptions& options) 
   if (!options.config_path.empty())
     throw common::ConfigError("--config", options.config_path,
                               "`landkit " + command + "` reads no config file");
+}
+
+std::vector<std::string> SplitList(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+double Percentile(std::vector<double> v, double p) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }),
+          v.end());
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const double pos = p / 100.0 * static_cast<double>(v.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(pos));
+  const size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
 }  // namespace landkit::analyses

@@ -46,6 +46,12 @@ std::filesystem::path SourceDir();
 // the current-directory form if neither exists (so the error message names what was tried).
 std::filesystem::path ResolveDefaultDataPath(const std::string& relative);
 
+// "a,b,,c" -> {"a", "b", "c"}: the comma-separated list options (--starts, --analyses ...).
+std::vector<std::string> SplitList(const std::string& s);
+
+// Linear-interpolated percentile (p in [0, 100]) of the finite entries of v; NaN if none.
+double Percentile(std::vector<double> v, double p);
+
 // Throws ConfigError("--config", ...) if a config file was given to a command that has none.
 void RejectConfigFile(const std::string& command, const CommonOptions& options);
 
