@@ -15,74 +15,25 @@
 
 #include "tests/solvers/controller_test_util.h"
 
-#if defined(__SANITIZE_ADDRESS__)
-#define LANDKIT_CTRL_COUNT_MALLOC 0
-#else
-#define LANDKIT_CTRL_COUNT_MALLOC 1
-#endif
-
-namespace {
-thread_local bool t_count = false;
-std::atomic<long> g_heap_calls{0};
-inline void Note() {
-  if (t_count) g_heap_calls.fetch_add(1);
-}
-}  // namespace
-
-#if LANDKIT_CTRL_COUNT_MALLOC
-extern "C" {
-void* __libc_malloc(size_t size);
-void* __libc_calloc(size_t count, size_t size);
-void* __libc_realloc(void* ptr, size_t size);
-void* __libc_memalign(size_t alignment, size_t size);
-
-void* malloc(size_t size) {
-  Note();
-  return __libc_malloc(size);
-}
-void* calloc(size_t count, size_t size) {
-  Note();
-  return __libc_calloc(count, size);
-}
-void* realloc(void* ptr, size_t size) {
-  Note();
-  return __libc_realloc(ptr, size);
-}
-void* aligned_alloc(size_t alignment, size_t size) {
-  Note();
-  return __libc_memalign(alignment, size);
-}
-void* memalign(size_t alignment, size_t size) {
-  Note();
-  return __libc_memalign(alignment, size);
-}
-int posix_memalign(void** out, size_t alignment, size_t size) {
-  Note();
-  void* p = __libc_memalign(alignment, size);
-  if (p == nullptr) return 12;  // ENOMEM
-  *out = p;
-  return 0;
-}
-}  // extern "C"
-#endif
+#include "tests/common/malloc_counter.h"
 
 namespace landkit::solvers {
 namespace {
 
 TEST(LandingControllerNoAlloc, CounterSeesAllocations) {
-#if !LANDKIT_CTRL_COUNT_MALLOC
+#if !LANDKIT_COUNT_MALLOC
   GTEST_SKIP() << "malloc counting disabled under AddressSanitizer";
 #endif
-  g_heap_calls.store(0);
-  t_count = true;
+  test::g_heap_calls.store(0);
+  test::t_counting = true;
   std::vector<double> v(100, 1.0);
-  t_count = false;
-  EXPECT_GE(g_heap_calls.load(), 1) << "the interposed malloc is not being called";
+  test::t_counting = false;
+  EXPECT_GE(test::g_heap_calls.load(), 1) << "the interposed malloc is not being called";
   EXPECT_EQ(v.size(), 100u);
 }
 
 TEST(LandingControllerNoAlloc, TickDoesNotAllocateInAnyPhase) {
-#if !LANDKIT_CTRL_COUNT_MALLOC
+#if !LANDKIT_COUNT_MALLOC
   GTEST_SKIP() << "malloc counting disabled under AddressSanitizer";
 #endif
   const plant::RobotModel model = testing::ControllerTestModel();
@@ -103,12 +54,12 @@ TEST(LandingControllerNoAlloc, TickDoesNotAllocateInAnyPhase) {
     bool stance = false, final_phase = false, fallback = false;
     long heap = 0;
     for (const plant::ControllerInput& in : inputs) {
-      g_heap_calls.store(0);
-      t_count = true;
+      test::g_heap_calls.store(0);
+      test::t_counting = true;
       const plant::ControllerOutput out = c.Tick(in);
-      t_count = false;
-      heap += g_heap_calls.load();
-      EXPECT_EQ(g_heap_calls.load(), 0) << "t = " << in.t << " phase " << LandingPhaseName(c.Phase())
+      test::t_counting = false;
+      heap += test::g_heap_calls.load();
+      EXPECT_EQ(test::g_heap_calls.load(), 0) << "t = " << in.t << " phase " << LandingPhaseName(c.Phase())
                                         << ": " << out.message;
       stance |= c.Phase() == LandingPhase::kStance;
       final_phase |= c.Phase() == LandingPhase::kFinal;

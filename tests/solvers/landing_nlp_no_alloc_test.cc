@@ -13,68 +13,22 @@
 #include "solvers/landing_nlp.h"
 #include "tests/solvers/nlp_test_model.h"
 
-#if defined(__SANITIZE_ADDRESS__)
-#define LANDKIT_NLP_COUNT_MALLOC 0
-#else
-#define LANDKIT_NLP_COUNT_MALLOC 1
-#endif
-
-namespace {
-std::atomic<bool> g_count{false};
-std::atomic<long> g_calls{0};
-void Note() {
-  if (g_count.load(std::memory_order_relaxed)) g_calls.fetch_add(1, std::memory_order_relaxed);
-}
-}  // namespace
-
-#if LANDKIT_NLP_COUNT_MALLOC
-extern "C" {
-void* __libc_malloc(size_t size);
-void* __libc_calloc(size_t n, size_t size);
-void* __libc_realloc(void* p, size_t size);
-void* __libc_memalign(size_t alignment, size_t size);
-void* malloc(size_t size) {
-  Note();
-  return __libc_malloc(size);
-}
-void* calloc(size_t n, size_t size) {
-  Note();
-  return __libc_calloc(n, size);
-}
-void* realloc(void* p, size_t size) {
-  Note();
-  return __libc_realloc(p, size);
-}
-void* memalign(size_t alignment, size_t size) {
-  Note();
-  return __libc_memalign(alignment, size);
-}
-void* aligned_alloc(size_t alignment, size_t size) {
-  Note();
-  return __libc_memalign(alignment, size);
-}
-int posix_memalign(void** out, size_t alignment, size_t size) {
-  Note();
-  *out = __libc_memalign(alignment, size);
-  return *out ? 0 : 12;
-}
-}
-#endif
+#include "tests/common/malloc_counter.h"
 
 namespace landkit::solvers {
 namespace {
 
 TEST(LandingNlpNoAlloc, EvaluationCallbacksDoNotAllocate) {
-#if !LANDKIT_NLP_COUNT_MALLOC
+#if !LANDKIT_COUNT_MALLOC
   GTEST_SKIP() << "malloc interposition disabled under AddressSanitizer";
 #endif
   // The counter itself must see allocations, or the test could not fail.
-  g_calls = 0;
-  g_count = true;
+  test::g_heap_calls.store(0);
+  test::t_counting = true;
   std::vector<double>* probe = new std::vector<double>(100);
-  g_count = false;
+  test::t_counting = false;
   delete probe;
-  ASSERT_GT(g_calls.load(), 0) << "allocation counting is not active";
+  ASSERT_GT(test::g_heap_calls.load(), 0) << "allocation counting is not active";
 
   const plant::RobotModel model = testing::MakeTestRobotModel();
   const plant::SrbmParams srbm = testing::MakeTestSrbmParams(model);
@@ -88,8 +42,8 @@ TEST(LandingNlpNoAlloc, EvaluationCallbacksDoNotAllocate) {
       std::vector<double> x(sz.n), grad(sz.n), g(sz.m), lambda(sz.m, 0.3), jac(sz.nnz_jac),
           hess(sz.nnz_hess);
       nlp.InitialPoint(x);
-      g_calls = 0;
-      g_count = true;
+      test::g_heap_calls.store(0);
+      test::t_counting = true;
       double f = 0.0;
       for (int rep = 0; rep < 3; ++rep) {
         f += nlp.Objective(x);
@@ -98,8 +52,8 @@ TEST(LandingNlpNoAlloc, EvaluationCallbacksDoNotAllocate) {
         nlp.JacobianValues(x, jac);
         nlp.HessianValues(x, 1.0, lambda, hess);
       }
-      g_count = false;
-      EXPECT_EQ(g_calls.load(), 0) << TranscriptionName(tr) << (kin ? "" : " stage 1");
+      test::t_counting = false;
+      EXPECT_EQ(test::g_heap_calls.load(), 0) << TranscriptionName(tr) << (kin ? "" : " stage 1");
       EXPECT_TRUE(std::isfinite(f));
     }
   }

@@ -16,53 +16,7 @@
 #include "solvers/qp_solver.h"
 #include "tests/solvers/qp_test_problems.h"
 
-#if defined(__SANITIZE_ADDRESS__)
-#define LANDKIT_QP_COUNT_MALLOC 0
-#else
-#define LANDKIT_QP_COUNT_MALLOC 1
-#endif
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-#if LANDKIT_QP_COUNT_MALLOC
-extern "C" {
-void* __libc_malloc(size_t size);
-void* __libc_calloc(size_t count, size_t size);
-void* __libc_realloc(void* ptr, size_t size);
-void* __libc_memalign(size_t alignment, size_t size);
-
-void* malloc(size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  return __libc_malloc(size);
-}
-void* calloc(size_t count, size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  return __libc_calloc(count, size);
-}
-void* realloc(void* ptr, size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  return __libc_realloc(ptr, size);
-}
-void* aligned_alloc(size_t alignment, size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  return __libc_memalign(alignment, size);
-}
-void* memalign(size_t alignment, size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  return __libc_memalign(alignment, size);
-}
-int posix_memalign(void** out, size_t alignment, size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  void* p = __libc_memalign(alignment, size);
-  if (p == nullptr) return 12;  // ENOMEM
-  *out = p;
-  return 0;
-}
-}  // extern "C"
-#endif
+#include "tests/common/malloc_counter.h"
 
 namespace landkit::solvers {
 namespace {
@@ -75,11 +29,11 @@ using testing::QpProblem;
 class AllocationCounter {
  public:
   AllocationCounter() {
-    g_allocations.store(0);
-    g_counting.store(true);
+    test::g_heap_calls.store(0);
+    test::t_counting = true;
   }
-  ~AllocationCounter() { g_counting.store(false); }
-  long count() const { return g_allocations.load(); }
+  ~AllocationCounter() { test::t_counting = false; }
+  long count() const { return test::g_heap_calls.load(); }
 };
 
 QpStatus Solve(const QpProblem& p, QpWorkspace& ws, QpResult* r) {
@@ -87,7 +41,7 @@ QpStatus Solve(const QpProblem& p, QpWorkspace& ws, QpResult* r) {
 }
 
 TEST(QpNoAlloc, CounterSeesEigenAndNewAllocations) {
-  if (!LANDKIT_QP_COUNT_MALLOC) GTEST_SKIP() << "malloc interposition off under ASan";
+  if (!LANDKIT_COUNT_MALLOC) GTEST_SKIP() << "malloc interposition off under ASan";
   long count = 0;
   {
     AllocationCounter counter;
@@ -101,7 +55,7 @@ TEST(QpNoAlloc, CounterSeesEigenAndNewAllocations) {
 }
 
 TEST(QpNoAlloc, RepeatedWbcSizedSolvesDoNotAllocate) {
-  if (!LANDKIT_QP_COUNT_MALLOC) GTEST_SKIP() << "malloc interposition off under ASan";
+  if (!LANDKIT_COUNT_MALLOC) GTEST_SKIP() << "malloc interposition off under ASan";
   std::mt19937_64 rng(41);
   std::vector<QpProblem> problems;
   for (int i = 0; i < 100; ++i) problems.push_back(MakeWbcLikeQp(rng, 4));
@@ -122,7 +76,7 @@ TEST(QpNoAlloc, RepeatedWbcSizedSolvesDoNotAllocate) {
 }
 
 TEST(QpNoAlloc, SmallerProblemsAndFailuresDoNotAllocate) {
-  if (!LANDKIT_QP_COUNT_MALLOC) GTEST_SKIP() << "malloc interposition off under ASan";
+  if (!LANDKIT_COUNT_MALLOC) GTEST_SKIP() << "malloc interposition off under ASan";
   // One workspace sized for 4 feet; stance sets of 1–4 feet (one result per size, as a WBC
   // would keep them), plus infeasible, non-convex and NaN inputs.
   std::mt19937_64 rng(43);

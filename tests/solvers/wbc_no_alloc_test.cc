@@ -16,75 +16,26 @@
 #include "solvers/wbc.h"
 #include "tests/solvers/wbc_test_util.h"
 
-#if defined(__SANITIZE_ADDRESS__)
-#define LANDKIT_WBC_COUNT_MALLOC 0
-#else
-#define LANDKIT_WBC_COUNT_MALLOC 1
-#endif
-
-namespace {
-std::atomic<bool> g_count{false};
-std::atomic<long> g_heap_calls{0};
-inline void Note() {
-  if (g_count.load(std::memory_order_relaxed)) g_heap_calls.fetch_add(1);
-}
-}  // namespace
-
-#if LANDKIT_WBC_COUNT_MALLOC
-extern "C" {
-void* __libc_malloc(size_t size);
-void* __libc_calloc(size_t count, size_t size);
-void* __libc_realloc(void* ptr, size_t size);
-void* __libc_memalign(size_t alignment, size_t size);
-
-void* malloc(size_t size) {
-  Note();
-  return __libc_malloc(size);
-}
-void* calloc(size_t count, size_t size) {
-  Note();
-  return __libc_calloc(count, size);
-}
-void* realloc(void* ptr, size_t size) {
-  Note();
-  return __libc_realloc(ptr, size);
-}
-void* aligned_alloc(size_t alignment, size_t size) {
-  Note();
-  return __libc_memalign(alignment, size);
-}
-void* memalign(size_t alignment, size_t size) {
-  Note();
-  return __libc_memalign(alignment, size);
-}
-int posix_memalign(void** out, size_t alignment, size_t size) {
-  Note();
-  void* p = __libc_memalign(alignment, size);
-  if (p == nullptr) return 12;  // ENOMEM
-  *out = p;
-  return 0;
-}
-}  // extern "C"
-#endif
+#include "tests/common/malloc_counter.h"
 
 namespace landkit::solvers {
 namespace {
 
 TEST(WbcNoAllocTest, CounterSeesAllocations) {
-#if !LANDKIT_WBC_COUNT_MALLOC
+#if !LANDKIT_COUNT_MALLOC
   GTEST_SKIP() << "malloc counting disabled under AddressSanitizer";
 #endif
-  g_heap_calls.store(0);
-  g_count.store(true);
+  test::g_heap_calls.store(0);
+  test::t_counting = true;
   Eigen::VectorXd v(100);
   v.setOnes();
-  g_count.store(false);
-  EXPECT_GE(g_heap_calls.load(), 1) << "the interposed malloc is not being called";
+  test::t_counting = false;
+  EXPECT_GE(test::g_heap_calls.load(), 1) << "the interposed malloc is not being called";
   EXPECT_EQ(v.sum(), 100.0);
 }
 
 TEST(WbcNoAllocTest, ComputeDoesNotAllocate) {
-#if !LANDKIT_WBC_COUNT_MALLOC
+#if !LANDKIT_COUNT_MALLOC
   GTEST_SKIP() << "malloc counting disabled under AddressSanitizer";
 #endif
   const plant::RobotModel model = testing::WbcTestModel();
@@ -109,14 +60,14 @@ TEST(WbcNoAllocTest, ComputeDoesNotAllocate) {
   commands[7].f_plan_W[0] = Eigen::Vector3d(100.0, 0.0, 5.0);
   states[11].q(3) = std::numeric_limits<double>::quiet_NaN();
   int ok = 0;
-  g_heap_calls.store(0);
-  g_count.store(true);
+  test::g_heap_calls.store(0);
+  test::t_counting = true;
   for (int i = 0; i < kCalls; ++i) {
     const WbcOutput out = wbc.Compute(states[i], stances[i], commands[i]);
     ok += out.status == WbcStatus::kOk ? 1 : 0;
   }
-  g_count.store(false);
-  EXPECT_EQ(g_heap_calls.load(), 0);
+  test::t_counting = false;
+  EXPECT_EQ(test::g_heap_calls.load(), 0);
   EXPECT_EQ(ok, kCalls - 1);
 }
 
