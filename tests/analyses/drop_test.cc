@@ -190,7 +190,7 @@ TEST_F(DropConfigFile, BadValuesAreRejected) {
            {"rate: 500", "rate: 300"},      // 1 kHz is not a multiple of 300 Hz
            {"rate: 500", "rate: 2000"},     // faster than the world
            {"rpy: [0.0, 0.0, 0.0]", "rpy: [0.0, 1.6, 0.0]"},
-           {"type: pd", "type: mpc"},
+           {"type: landing", "type: mpc"},  // the default scenario uses the landing controller
            {"duration: 2.0", "duration: 0"}}) {
     const std::string path = Write(replace(from, to));
     EXPECT_THROW(LoadDropScenario(path), common::ConfigError) << to;
