@@ -324,7 +324,7 @@ struct NoSlipKernel {
 struct HipBoxKernel {
   static constexpr int kIn = 3, kOut = 3;
   template <typename T>
-  static void Eval(const KernelConstants& kc, const Element& e, const T* in, T* out) {
+  static void Eval(const KernelConstants& kc, const Element& e, const T* /*in*/, T* out) {
     const M3<T> rot = LiftM<T>(SubRotation<T>(kc, e), 0);
     const Eigen::Vector3d& h = kc.hip[e.leg];
     for (int i = 0; i < 3; ++i) out[i] = -(rot(i, 0) * h(0) + rot(i, 1) * h(1) + rot(i, 2) * h(2));

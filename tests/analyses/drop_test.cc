@@ -128,7 +128,7 @@ TEST(DropConfig, DefaultScenarioLoadsAndPlacesTheLowestFootAtTheHeight) {
       LoadDropScenario(LANDKIT_SOURCE_DIR "/data/scenarios/drop_default.yaml");
   EXPECT_DOUBLE_EQ(s.height, 1.0);
   EXPECT_EQ(s.ControlDivider(), 2);
-  for (const Eigen::Vector3d rpy : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.3, -0.2, 0.5)}) {
+  for (const Eigen::Vector3d& rpy : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.3, -0.2, 0.5)}) {
     DropScenario t = s;
     t.rpy = rpy;
     const sim::InitialState init = MakeInitialState(Model(), t);
