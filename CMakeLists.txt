@@ -17,9 +17,11 @@ option(LANDKIT_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-deprecated-declarations)
 if(LANDKIT_WERROR)
-  # GCC 12's -Warray-bounds / -Wrestrict fire on std::string and on index arithmetic the
+  # GCC 12's -Warray-bounds, -Wrestrict and -Wmaybe-uninitialized fire inside libstdc++ (std::string,
+  # std::regex under ASan) and on index arithmetic the
   # optimizer cannot bound (GCC bug 105329 and friends); they stay warnings, not errors.
-  add_compile_options(-Werror -Wno-error=array-bounds -Wno-error=restrict)
+  add_compile_options(-Werror -Wno-error=array-bounds -Wno-error=restrict
+                      -Wno-error=maybe-uninitialized)
 endif()
 if(LANDKIT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
