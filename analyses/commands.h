@@ -19,5 +19,6 @@ void RegisterEulerErrorCommand(CLI::App& app, CliSession& session);
 void RegisterDropCommand(CLI::App& app, CliSession& session);
 void RegisterFitBoxCommand(CLI::App& app, CliSession& session);
 void RegisterFootSweepCommand(CLI::App& app, CliSession& session);
+void RegisterBoxValidateCommand(CLI::App& app, CliSession& session);
 
 }  // namespace landkit::analyses

@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
   landkit::analyses::RegisterDropCommand(app, session);
   landkit::analyses::RegisterFitBoxCommand(app, session);
   landkit::analyses::RegisterFootSweepCommand(app, session);
+  landkit::analyses::RegisterBoxValidateCommand(app, session);
 
   try {
     app.parse(argc, argv);

@@ -9,9 +9,11 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <random>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -142,6 +144,108 @@ TEST_F(FitBoxCli, QuickFootSweepWritesATableFitBoxReads) {
     EXPECT_NEAR(s.foot_angle_x, std::atan(s.p_rel_x / s.p_rel_z), 1e-12);
   }
   std::cout << "foot-sweep --quick: " << t.rows.size() << " usable rows of 20\n";
+}
+
+}  // namespace
+
+namespace {
+
+std::vector<std::vector<std::string>> ReadCsv(const fs::path& p, std::vector<std::string>* header) {
+  std::ifstream in(p);
+  std::string line;
+  std::vector<std::vector<std::string>> rows;
+  bool first = true;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells(1);  // RFC 4180 quoting (checker messages may hold commas)
+    bool quoted = false;
+    for (size_t i = 0; i < line.size(); ++i) {
+      const char ch = line[i];
+      if (quoted && ch == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        cells.back().push_back('"');
+        ++i;
+      } else if (ch == '"') {
+        quoted = !quoted;
+      } else if (ch == ',' && !quoted) {
+        cells.emplace_back();
+      } else {
+        cells.back().push_back(ch);
+      }
+    }
+    if (first) {
+      *header = cells;
+      first = false;
+    } else {
+      rows.push_back(cells);
+    }
+  }
+  return rows;
+}
+
+size_t Col(const std::vector<std::string>& header, const std::string& name) {
+  const auto it = std::find(header.begin(), header.end(), name);
+  EXPECT_NE(it, header.end()) << name;
+  return static_cast<size_t>(it - header.begin());
+}
+
+// box-validate: the same conditions are solved with the three boxes (real NLP solves), the
+// widening each row reports is the box's b(v) of the body-frame velocity, and the summary has
+// one row per box.
+TEST_F(FitBoxCli, BoxValidateSolvesTheSameConditionsWithThreeBoxes) {
+  const fs::path out = dir_ / "validate";
+  const CliRun r = Landkit("box-validate --sample 2 --budget 3 --cpu-budget --seed 5 --out " +
+                           out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("fitted vs hand"), std::string::npos) << r.out;
+  std::vector<std::string> h;
+  const auto rows = ReadCsv(out / "validate.csv", &h);
+  ASSERT_EQ(rows.size(), 6u);
+  std::map<std::string, int> per_box;
+  std::map<std::string, std::string> condition_of;  // index -> roll,pitch,vx,vz text
+  for (const auto& row : rows) {
+    ASSERT_EQ(row.size(), h.size());
+    const std::string box = row[Col(h, "box")];
+    ++per_box[box];
+    const std::string cond = row[Col(h, "roll")] + row[Col(h, "pitch")] + row[Col(h, "vx")] +
+                             row[Col(h, "vz")];
+    const std::string idx = row[Col(h, "index")];
+    if (condition_of.count(idx)) {
+      EXPECT_EQ(condition_of[idx], cond) << "index " << idx;
+    }
+    condition_of[idx] = cond;
+    const double vbx = std::stod(row[Col(h, "v_body_x")]), vby = std::stod(row[Col(h, "v_body_y")]);
+    const double bx = std::stod(row[Col(h, "b_x")]), by = std::stod(row[Col(h, "b_y")]);
+    if (box == "none") {
+      EXPECT_EQ(bx, 0.0);
+      EXPECT_EQ(by, 0.0);
+    } else if (box == "hand") {  // data/nlp/box_hand_tuned.yaml: 0.15, 0.25, v_max 2
+      EXPECT_NEAR(bx, 0.15 * std::min(std::abs(vbx), 2.0) / 2.0, 1e-12);
+      EXPECT_NEAR(by, 0.25 * std::min(std::abs(vby), 2.0) / 2.0, 1e-12);
+    }
+    EXPECT_GT(std::stoi(row[Col(h, "iterations")]), 0);
+    EXPECT_GT(std::stod(row[Col(h, "cpu_time")]), 0.0);
+  }
+  EXPECT_EQ(per_box["hand"], 2);
+  EXPECT_EQ(per_box["fitted"], 2);
+  EXPECT_EQ(per_box["none"], 2);
+  EXPECT_EQ(condition_of.size(), 2u);
+  std::vector<std::string> sh;
+  const auto summary = ReadCsv(out / "summary.csv", &sh);
+  ASSERT_EQ(summary.size(), 3u);
+  for (const auto& row : summary) EXPECT_EQ(row[Col(sh, "n")], "2");
+  EXPECT_EQ(ReadCsv(out / "paired.csv", &sh).size(), 3u);
+  for (const char* f : {"by_condition.csv", "manifest.json", "box_validate.gp"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+}
+
+TEST_F(FitBoxCli, BoxValidateBadInputIsOneLineAndExitTwo) {
+  for (const std::string& args : std::vector<std::string>{
+           "--sample 0", "--fitted " + (dir_ / "absent.yaml").string(), "--start warm",
+        "--budget -1"}) {
+    const CliRun r = Landkit("box-validate " + args + " --out " + (dir_ / "bad").string());
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "bad" / "validate.csv")) << args;
+  }
 }
 
 }  // namespace
