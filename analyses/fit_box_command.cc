@@ -1,5 +1,6 @@
 #include "analyses/fit_box_command.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -138,8 +139,10 @@ int RunFitBoxCommand(const FitBoxOptions& opt, const CliSession& session) {
   {
     common::CsvWriter w(ctx.OutputPath("box_curves.csv"),
                         {"speed", "b_x_fitted", "b_x_hand", "b_y_fitted", "b_y_hand"});
+    double v_hi = 3.0;  // the curves cover the data's speeds
+    for (const fit::FootSample& s : table.rows) v_hi = std::max({v_hi, std::abs(s.v_x), std::abs(s.v_y)});
     for (int i = 0; i <= 60; ++i) {
-      const double v = 3.0 * i / 60.0;
+      const double v = v_hi * i / 60.0;
       w.WriteRow({v, fit::WideningModel(0.0, fitted.b_max_x, fitted.v_max, v),
                   fit::WideningModel(0.0, base.b_max_x, base.v_max, v),
                   fit::WideningModel(0.0, fitted.b_max_y, fitted.v_max, v),
@@ -174,6 +177,7 @@ int RunFitBoxCommand(const FitBoxOptions& opt, const CliSession& session) {
 
   // Plots from the templates in reports/ (variables prepended, like `landkit drop`).
   report::GnuplotRenderer gp;
+  report::GnuplotRenderer gp_tall(report::GnuplotOptions{"gnuplot", 1000, 1000, false, nullptr});
   const std::string vars =
       "slope_front = " + Num(angle.Param("slope_front").value) +
       "\noffset_front = " + Num(angle.Param("offset_front").value) +
@@ -189,7 +193,9 @@ int RunFitBoxCommand(const FitBoxOptions& opt, const CliSession& session) {
       std::cerr << "landkit fit-box: warning: plot template " << rel << " not found; skipped\n";
       continue;
     }
-    const report::PlotResult pr = gp.RenderPng(
+    // Three stacked panels need the height (their y tics overlap at 600 px).
+    report::GnuplotRenderer& r = std::string(name) == "residuals" ? gp_tall : gp;
+    const report::PlotResult pr = r.RenderPng(
         ctx.OutputPath(std::string("fit_box_") + name + ".png"), "# Template: " + rel + "\n" + vars + body);
     if (pr.status == report::PlotStatus::kFailed)
       std::cerr << "landkit fit-box: warning: plot " << name << " failed: " << pr.message << "\n";
