@@ -43,7 +43,7 @@ struct Group {
   int n = 0;
   std::map<std::string, int> by_status;
   int checker_ok = 0, ok = 0;
-  std::vector<double> time, cpu, iters, time_per_iter, linear_share, eval_share, orient, pos;
+  std::vector<double> time, cpu, solver_cpu, cpu_per_iter, iters, time_per_iter, linear_share, eval_share, orient, pos;
   double linear = 0.0, evals = 0.0, total = 0.0;
 };
 
@@ -79,6 +79,96 @@ std::vector<solvers::FallCondition> SampleConditions(const ConditionRanges& rang
   return out;
 }
 
+void ApplyVariantSetting(const std::string& key, const std::string& value,
+                         solvers::LandingNlpOptions& nlp, solvers::IpoptOptions& ipopt) {
+  auto number = [&]() {
+    try {
+      size_t pos = 0;
+      const double v = std::stod(value, &pos);
+      if (pos != value.size() || !std::isfinite(v)) throw std::invalid_argument("");
+      return v;
+    } catch (const std::exception&) {
+      throw common::ConfigError("--variant", key + "=" + value, "expected a finite number");
+    }
+  };
+  auto boolean = [&]() {
+    if (value == "true" || value == "1" || value == "on") return true;
+    if (value == "false" || value == "0" || value == "off") return false;
+    throw common::ConfigError("--variant", key + "=" + value, "expected true or false");
+  };
+  if (key == "transcription") {
+    nlp.transcription = solvers::ParseTranscription(value);
+  } else if (key == "knee_constraint") {
+    nlp.knee_constraint = boolean();
+  } else if (key == "knee_min_height") {
+    nlp.knee_min_height = number();
+  } else if (key == "scale_forces") {
+    nlp.scale_forces = boolean();
+  } else if (key == "complementarity_eps") {
+    nlp.complementarity_eps = number();
+  } else if (key == "no_slip_eps") {
+    nlp.no_slip_eps = number();
+  } else if (key == "stage1_complementarity_eps") {
+    nlp.stage1_complementarity_eps = number();
+  } else if (key == "weight_omega_running") {
+    nlp.weight_omega_running = number();
+  } else if (key == "weight_force_rate") {
+    nlp.weight_force_rate = number();
+  } else if (key == "guess_joint_angles") {
+    if (value == "crouch") {
+      nlp.guess_joint_angles = solvers::GuessJointAngles::kCrouch;
+    } else if (value == "ik") {
+      nlp.guess_joint_angles = solvers::GuessJointAngles::kInverseKinematics;
+    } else {
+      throw common::ConfigError("--variant", key + "=" + value, "expected crouch or ik");
+    }
+  } else if (key == "mu_strategy") {
+    if (value != "adaptive" && value != "monotone")
+      throw common::ConfigError("--variant", key + "=" + value, "expected adaptive or monotone");
+    ipopt.mu_adaptive = value == "adaptive";
+  } else if (key == "mu_init") {
+    ipopt.mu_init = number();
+  } else if (key == "tol") {
+    ipopt.tol = number();
+  } else if (key == "nlp_scaling") {
+    if (value != "gradient-based" && value != "user-scaling")
+      throw common::ConfigError("--variant", key + "=" + value,
+                                "expected gradient-based or user-scaling");
+    ipopt.user_variable_scaling = value == "user-scaling";
+  } else if (key.rfind("ipopt.", 0) == 0 && key.size() > 6) {
+    ipopt.extra[key.substr(6)] = value;  // checked against Ipopt's registry at solve time
+  } else {
+    throw common::ConfigError("--variant", key,
+                              "unknown key (see landkit bench-solve --help / bench_solve_command.h)");
+  }
+  nlp.Validate();
+  ipopt.Validate();
+}
+
+BenchVariant ParseVariant(const std::string& spec, const solvers::LandingNlpOptions& nlp_base,
+                          const solvers::IpoptOptions& ipopt_base) {
+  BenchVariant v;
+  v.nlp = nlp_base;
+  v.ipopt = ipopt_base;
+  const size_t colon = spec.find(':');
+  v.name = spec.substr(0, colon);
+  if (v.name.empty() || v.name.find_first_of("/ ,=") != std::string::npos) {
+    throw common::ConfigError("--variant", spec,
+                              "expected NAME[:key=value,...] with a NAME without / , = or spaces");
+  }
+  if (colon != std::string::npos) {
+    v.spec = spec.substr(colon + 1);
+    for (const std::string& kv : SplitList(v.spec)) {
+      const size_t eq = kv.find('=');
+      if (eq == std::string::npos || eq == 0 || eq + 1 == kv.size()) {
+        throw common::ConfigError("--variant", kv, "expected key=value");
+      }
+      ApplyVariantSetting(kv.substr(0, eq), kv.substr(eq + 1), v.nlp, v.ipopt);
+    }
+  }
+  return v;
+}
+
 int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session) {
   if (opt.sample < 1) throw common::ConfigError("--sample", std::to_string(opt.sample), "must be >= 1");
   common::RunContext ctx = MakeRunContext("bench-solve", opt.common, session);
@@ -106,6 +196,16 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
   ipopt.budget_on_cpu_time = opt.cpu_budget;
   ipopt.Validate();
 
+  std::vector<BenchVariant> variants;
+  for (const std::string& spec : opt.variants) {
+    variants.push_back(ParseVariant(spec, base, ipopt));
+    for (size_t j = 0; j + 1 < variants.size(); ++j) {
+      if (variants[j].name == variants.back().name)
+        throw common::ConfigError("--variant", spec, "duplicate variant name");
+    }
+  }
+  if (variants.empty()) variants.push_back(ParseVariant("default", base, ipopt));
+
   const std::filesystem::path robot_dir =
       opt.robot_dir.empty() ? ResolveDefaultDataPath(kDefaultRobotDir) : std::filesystem::path(opt.robot_dir);
   const plant::RobotModel model = plant::LoadRobotModel(robot_dir.string());
@@ -126,7 +226,7 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
   const std::filesystem::path csv_path = ctx.OutputPath("solves.csv");
   common::CsvWriter csv(
       csv_path,
-      {"sample", "index", "group", "transcription", "start", "roll", "pitch", "yaw", "wx", "wy",
+      {"sample", "index", "group", "variant", "transcription", "start", "roll", "pitch", "yaw", "wx", "wy",
        "wz", "vx", "vy", "vz", "status", "ok", "checker_ok", "checker_message", "iterations",
        "stage1_iterations", "solve_time", "wall_time", "cpu_time", "time_per_iteration",
        "time_linear_solver", "time_function_evals", "time_jacobian", "time_hessian",
@@ -137,29 +237,44 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
        "first_contact_hl"});
 
   const size_t total = samples.size() * static_cast<size_t>(opt.sample) * starts.size() *
-                       transcriptions.size();
+                       transcriptions.size() * variants.size();
   common::Progress progress("bench-solve", total);
   std::map<std::string, Group> groups;
   std::vector<std::string> group_order;
   // best-start convergence: (sample/transcription) -> per condition ok by any start
   std::map<std::string, std::vector<int>> best;
 
-  for (const solvers::Transcription tr : transcriptions) {
-    solvers::LandingNlpOptions o = base;
-    o.transcription = tr;
-    solvers::LandingSolver solver(model, srbm, o, ipopt);
-    const std::string tr_name = solvers::TranscriptionName(tr);
-    for (const auto& [sample_name, conditions] : samples) {
-      const std::string best_key = sample_name + "/" + tr_name;
-      best[best_key].assign(conditions.size(), 0);
-      for (size_t i = 0; i < conditions.size(); ++i) {
+  // One solver per (variant, transcription), built once: re-solves reuse the structure.
+  struct Config {
+    const BenchVariant* variant;
+    solvers::Transcription tr;
+    std::unique_ptr<solvers::LandingSolver> solver;
+  };
+  std::vector<Config> configs;
+  for (const BenchVariant& v : variants) {
+    for (const solvers::Transcription tr : transcriptions) {
+      solvers::LandingNlpOptions o = v.nlp;
+      // An explicit --transcriptions list overrides; else the variant's (config's) own.
+      if (!opt.transcriptions.empty()) o.transcription = tr;
+      configs.push_back({&v, o.transcription,
+                         std::make_unique<solvers::LandingSolver>(model, srbm, o, v.ipopt)});
+      if (opt.transcriptions.empty()) break;
+    }
+  }
+
+  for (const auto& [sample_name, conditions] : samples) {
+    for (size_t i = 0; i < conditions.size(); ++i) {
+      for (Config& cfg : configs) {
+        const std::string tr_name = solvers::TranscriptionName(cfg.tr);
+        const std::string best_key = sample_name + "/" + cfg.variant->name + "/" + tr_name;
+        if (!best.count(best_key)) best[best_key].assign(conditions.size(), 0);
         for (const solvers::StartKind st : starts) {
           const solvers::FallCondition& c = conditions[i];
           const double cpu0 = ThreadCpuSeconds();
-          const solvers::LandingSolveResult r = solver.Solve(c, st);
+          const solvers::LandingSolveResult r = cfg.solver->Solve(c, st);
           const double cpu = ThreadCpuSeconds() - cpu0;
           const std::string group =
-              sample_name + "/" + tr_name + "/" + solvers::StartKindName(st);
+              best_key + "/" + solvers::StartKindName(st);
           if (!groups.count(group)) group_order.push_back(group);
           Group& g = groups[group];
           const bool ok = r.Ok();
@@ -180,6 +295,8 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
           g.linear += r.time_linear_solver;
           g.evals += r.time_function_evals;
           g.total += r.solve_time;
+          if (r.solve_cpu_time > 0) g.solver_cpu.push_back(r.solve_cpu_time);
+          if (r.iterations > 0) g.cpu_per_iter.push_back(r.solve_cpu_time / r.iterations);
           if (ok) {
             g.orient.push_back(r.check.max_interval_orientation_error);
             g.pos.push_back(r.check.max_interval_position_error);
@@ -194,7 +311,8 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
           const int stage1_iters = r.stages.size() > 1 ? r.stages.front().iterations : 0;
           const auto& k = r.check.first_contact_knot;
           csv.WriteRow(std::vector<common::CsvCell>{
-              sample_name, std::int64_t(i), group, tr_name, solvers::StartKindName(st),
+              sample_name, std::int64_t(i), group, cfg.variant->name, tr_name,
+              solvers::StartKindName(st),
               c.rpy.x(), c.rpy.y(), c.rpy.z(), c.omega_B.x(), c.omega_B.y(), c.omega_B.z(),
               c.v_W.x(), c.v_W.y(), c.v_W.z(), solvers::SolveStatusName(r.status),
               std::int64_t(ok), std::int64_t(r.check.ok), r.check.message,
@@ -219,13 +337,15 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
                         {"group", "n", "ok_rate", "converged", "acceptable", "budget_exceeded",
                          "infeasible", "failed", "checker_ok", "time_median", "time_p95",
                          "time_max", "cpu_time_median", "cpu_time_p95", "iterations_median", "iterations_p95",
-                         "time_per_iteration_median", "linear_solver_share", "evals_share",
+                         "time_per_iteration_median", "cpu_time_per_iteration_median", "linear_solver_share", "evals_share",
                          "orientation_error_median", "orientation_error_max",
                          "position_error_median"});
   nlohmann::json results = nlohmann::json::object();
-  std::printf("%-36s %5s %7s %5s %5s %5s %5s %5s %8s %8s %8s %8s %8s %6s %6s %8s %6s %6s %8s\n",
-              "group", "n", "ok%", "conv", "acc", "budg", "inf", "fail", "t_med", "t_p95",
-              "t_max", "cpu_med", "cpu_p95", "it_med", "it_p95", "ms/iter", "mumps", "evals",
+  int width = 36;
+  for (const std::string& name : group_order) width = std::max(width, static_cast<int>(name.size()));
+  std::printf("%-*s %5s %7s %5s %5s %5s %5s %5s %8s %8s %8s %8s %8s %6s %6s %8s %8s %6s %6s %8s\n",
+              width, "group", "n", "ok%", "conv", "acc", "budg", "inf", "fail", "t_med", "t_p95",
+              "t_max", "cpu_med", "cpu_p95", "it_med", "it_p95", "ms/iter", "cpu_ms/it", "mumps", "evals",
               "orient");
   for (const std::string& name : group_order) {
     const Group& g = groups[name];
@@ -239,13 +359,14 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
     const double orient_med = Percentile(g.orient, 50);
     const double orient_max = g.orient.empty() ? std::nan("") : *std::max_element(g.orient.begin(), g.orient.end());
     std::printf(
-        "%-36s %5d %6.1f%% %5d %5d %5d %5d %5d %8.3f %8.3f %8.3f %8.3f %8.3f %6.0f %6.0f %8.2f "
-        "%5.0f%% %5.0f%% %8.4f\n",
-        name.c_str(), g.n, 100.0 * ok_rate, st("converged"), st("acceptable"),
+        "%-*s %5d %6.1f%% %5d %5d %5d %5d %5d %8.3f %8.3f %8.3f %8.3f %8.3f %6.0f %6.0f %8.2f "
+        "%8.2f %5.0f%% %5.0f%% %8.4f\n",
+        width, name.c_str(), g.n, 100.0 * ok_rate, st("converged"), st("acceptable"),
         st("budget_exceeded"), st("infeasible"), st("failed"), Percentile(g.time, 50),
         Percentile(g.time, 95), Percentile(g.time, 100), Percentile(g.cpu, 50),
         Percentile(g.cpu, 95), Percentile(g.iters, 50),
-        Percentile(g.iters, 95), 1e3 * Percentile(g.time_per_iter, 50), 100.0 * lin_share,
+        Percentile(g.iters, 95), 1e3 * Percentile(g.time_per_iter, 50),
+        1e3 * Percentile(g.cpu_per_iter, 50), 100.0 * lin_share,
         100.0 * ev_share, orient_med);
     sum.WriteRow(std::vector<common::CsvCell>{
         name, std::int64_t(g.n), ok_rate, std::int64_t(st("converged")),
@@ -254,7 +375,7 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
         Percentile(g.time, 50), Percentile(g.time, 95), Percentile(g.time, 100),
         Percentile(g.cpu, 50), Percentile(g.cpu, 95),
         Percentile(g.iters, 50), Percentile(g.iters, 95), Percentile(g.time_per_iter, 50),
-        lin_share, ev_share, orient_med, orient_max, Percentile(g.pos, 50)});
+        Percentile(g.cpu_per_iter, 50), lin_share, ev_share, orient_med, orient_max, Percentile(g.pos, 50)});
     results[name] = {{"n", g.n},
                      {"ok_rate", ok_rate},
                      {"time_median_s", Percentile(g.time, 50)},
@@ -262,6 +383,12 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
                      {"cpu_time_median_s", Percentile(g.cpu, 50)},
                      {"iterations_median", Percentile(g.iters, 50)},
                      {"time_per_iteration_median_s", Percentile(g.time_per_iter, 50)},
+                     {"cpu_time_per_iteration_median_s", Percentile(g.cpu_per_iter, 50)},
+                     {"iterations_p95", Percentile(g.iters, 95)},
+                     {"cpu_time_p95_s", Percentile(g.cpu, 95)},
+                     {"cpu_time_max_s", Percentile(g.cpu, 100)},
+                     {"checker_ok", g.checker_ok},
+                     {"converged", st("converged")},
                      {"linear_solver_share", lin_share},
                      {"orientation_error_median", orient_med}};
   }
@@ -270,8 +397,8 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
     int n_ok = 0;
     for (int b : v) n_ok += b;
     const double rate = v.empty() ? 0.0 : static_cast<double>(n_ok) / v.size();
-    std::printf("best start per condition  %-24s %d/%zu = %.1f%% converged + checker clean\n",
-                key.c_str(), n_ok, v.size(), 100.0 * rate);
+    std::printf("best start per condition  %-*s %d/%zu = %.1f%% converged + checker clean\n",
+                width - 10, key.c_str(), n_ok, v.size(), 100.0 * rate);
     results["best_start/" + key] = rate;
   }
 
@@ -325,6 +452,13 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
     }
   }
 
+  nlohmann::json variant_json = nlohmann::json::array();
+  for (const BenchVariant& v : variants) {
+    variant_json.push_back({{"name", v.name},
+                            {"overrides", v.spec},
+                            {"nlp", NlpOptionsToJson(v.nlp)},
+                            {"ipopt", IpoptOptionsToJson(v.ipopt)}});
+  }
   nlohmann::json tr_names = nlohmann::json::array();
   for (auto t : transcriptions) tr_names.push_back(solvers::TranscriptionName(t));
   nlohmann::json st_names = nlohmann::json::array();
@@ -335,6 +469,7 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
                          {"only_beyond", opt.only_beyond},
                          {"starts", st_names},
                          {"transcriptions", tr_names},
+                         {"variants", variant_json},
                          {"robot_dir", robot_dir.string()},
                          {"nlp_source", nlp_source},
                          {"nlp", NlpOptionsToJson(base)},
@@ -361,6 +496,12 @@ void RegisterBenchSolveCommand(CLI::App& app, CliSession& session) {
   sub->add_flag("--cpu-budget", opt->cpu_budget,
                 "count the budget in solver-thread CPU time (shared, overloaded machines)");
   sub->add_option("--robot", opt->robot_dir, "robot directory (URDF + robot.yaml)");
+  sub->add_option("--variant", opt->variants,
+                  "NAME[:key=value,...] option overrides compared in one run (repeatable); keys: "
+                  "transcription, knee_constraint, knee_min_height, scale_forces, "
+                  "complementarity_eps, no_slip_eps, stage1_complementarity_eps, "
+                  "weight_omega_running, weight_force_rate, guess_joint_angles, mu_strategy, mu_init, tol, "
+                  "nlp_scaling, ipopt.<raw Ipopt option>");
   sub->callback([opt, &session]() { session.exit_code = RunBenchSolveCommand(*opt, session); });
 }
 

@@ -3,6 +3,7 @@
 //   landkit bench-solve [--sample N=200] [--seed S] [--beyond | --only-beyond]
 //                       [--starts two-stage,cold] [--transcriptions forward_euler,trapezoidal]
 //                       [--budget 2] [--cpu-budget] [--config F] [--out DIR]
+//                       [--variant NAME[:key=value,key=value...]]...
 //
 // Run it with OMP_NUM_THREADS=1 (Debian's MUMPS uses OpenMP). On a shared, overloaded
 // machine use --cpu-budget: the budget then counts solver-thread CPU time, and the CSV's
@@ -17,12 +18,24 @@
 // checker-clean rate, best-start rate, median / p95 / max time, iterations, time per
 // iteration, the MUMPS vs evaluation split, consistency errors), a box plot of solve times
 // and the manifest. Progress on stderr. Exit 0 (it measures; it does not gate).
+//
+// Variants (levers compared on the same sample in one run): every --variant adds one set of
+// overrides of the config's NLP options and of LandingIpoptDefaults(); groups are named
+// sample/variant/transcription/start. Keys (ApplyVariantSetting): the NLP options
+// transcription, knee_constraint, knee_min_height, scale_forces, complementarity_eps,
+// no_slip_eps, stage1_complementarity_eps, weight_omega_running, weight_force_rate,
+// guess_joint_angles; the Ipopt
+// fields mu_strategy (adaptive | monotone), mu_init, tol, nlp_scaling (gradient-based |
+// user-scaling); and any raw Ipopt option as ipopt.NAME=VALUE (e.g. ipopt.mumps_pivot_order=2).
+// Without --variant there is one variant, "default" (the config and the Ipopt defaults). The
+// conditions are the outer loop, so load changes on the shared machine hit all variants alike.
 #pragma once
 
 #include <string>
 #include <vector>
 
 #include "analyses/cli_common.h"
+#include "solvers/ipopt_solver.h"
 #include "solvers/landing_nlp.h"
 
 namespace landkit::analyses {
@@ -37,7 +50,22 @@ struct BenchSolveOptions {
   double budget = 2.0;
   bool cpu_budget = false;  // --cpu-budget: IpoptOptions::budget_on_cpu_time
   std::string robot_dir;
+  std::vector<std::string> variants;  // --variant specs, see above
 };
+
+// One variant: a name and the options it solves with.
+struct BenchVariant {
+  std::string name;
+  std::string spec;  // the overrides as given
+  solvers::LandingNlpOptions nlp;
+  solvers::IpoptOptions ipopt;
+};
+// Applies one key=value override (keys above). Throws common::ConfigError naming the key.
+void ApplyVariantSetting(const std::string& key, const std::string& value,
+                         solvers::LandingNlpOptions& nlp, solvers::IpoptOptions& ipopt);
+// Parses "NAME[:key=value,...]" over the given bases. Throws common::ConfigError.
+BenchVariant ParseVariant(const std::string& spec, const solvers::LandingNlpOptions& nlp_base,
+                          const solvers::IpoptOptions& ipopt_base);
 
 // Condition ranges of one sample (uniform, independent per component).
 struct ConditionRanges {

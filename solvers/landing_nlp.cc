@@ -602,8 +602,11 @@ void LandingNlpOptions::Validate() const {
   pos(terminal_roll_pitch_max, "terminal_roll_pitch_max");
   pos(terminal_omega_max, "terminal_omega_max");
   pos(z_ref, "z_ref");
-  for (double w : {weight_z, weight_roll_pitch, weight_omega, weight_velocity})
+  for (double w : {weight_z, weight_roll_pitch, weight_omega, weight_velocity, weight_omega_running,
+                   weight_force_rate})
     req(std::isfinite(w) && w >= 0, "cost weights must be finite and >= 0");
+  req(std::isfinite(stage1_complementarity_eps) && stage1_complementarity_eps >= 0,
+      "stage1_complementarity_eps must be finite and >= 0 (0 = same as complementarity_eps)");
   req(crouch_q.allFinite(), "crouch_q must be finite");
   req(std::isfinite(knee_min_height), "knee_min_height must be finite");
   box.Validate();
@@ -635,6 +638,9 @@ LandingNlpOptions LoadLandingNlpOptions(const std::string& yaml_path) {
   o.weight_roll_pitch = m.Double("weight_roll_pitch");
   o.weight_omega = m.Double("weight_omega");
   o.weight_velocity = m.Double("weight_velocity");
+  o.weight_omega_running = m.Double("weight_omega_running");
+  o.weight_force_rate = m.Double("weight_force_rate");
+  o.stage1_complementarity_eps = m.Double("stage1_complementarity_eps");
   const std::string gq = m.String("guess_joint_angles");
   if (gq == "crouch") {
     o.guess_joint_angles = GuessJointAngles::kCrouch;
@@ -701,6 +707,14 @@ struct LandingNlp::Impl {
   std::vector<int> obj_slot;  // Hessian slot of each weighted terminal state entry
   std::vector<int> obj_var;
   std::vector<double> obj_weight, obj_ref;
+  // Quadratic difference terms w (x_a - x_b)^2 of the regularization (force rate), with the
+  // Hessian slots of (a, a), (b, b) and (max, min).
+  struct DiffTerm {
+    int a, b;
+    double w;
+    int slot_aa = 0, slot_bb = 0, slot_ab = 0;
+  };
+  std::vector<DiffTerm> obj_diff;
   int m = 0;
 
   // Build-time helpers.
@@ -818,6 +832,11 @@ void LandingNlp::Impl::Finalize(int n) {
     }
   }
   for (int v : obj_var) hkeys.push_back(Key(v, v));
+  for (const DiffTerm& d : obj_diff) {
+    hkeys.push_back(Key(d.a, d.a));
+    hkeys.push_back(Key(d.b, d.b));
+    hkeys.push_back(Key(std::max(d.a, d.b), std::min(d.a, d.b)));
+  }
   std::sort(jkeys.begin(), jkeys.end());
   jkeys.erase(std::unique(jkeys.begin(), jkeys.end()), jkeys.end());
   std::sort(hkeys.begin(), hkeys.end());
@@ -855,6 +874,11 @@ void LandingNlp::Impl::Finalize(int n) {
   }
   obj_slot.clear();
   for (int v : obj_var) obj_slot.push_back(hslot(v, v));
+  for (DiffTerm& d : obj_diff) {
+    d.slot_aa = hslot(d.a, d.a);
+    d.slot_bb = hslot(d.b, d.b);
+    d.slot_ab = hslot(std::max(d.a, d.b), std::min(d.a, d.b));
+  }
   jac_rows.resize(jkeys.size());
   jac_cols.resize(jkeys.size());
   for (size_t i = 0; i < jkeys.size(); ++i) {
@@ -1072,6 +1096,21 @@ LandingNlp::LandingNlp(const plant::RobotModel& model, const plant::SrbmParams& 
     im.obj_weight.push_back(wts[i]);
     im.obj_ref.push_back(i == 2 ? options_.z_ref : 0.0);
   }
+  if (options_.weight_omega_running > 0.0) {
+    for (int k = 1; k + 1 < num_knots; ++k) {
+      for (int i = 0; i < 3; ++i) {
+        im.obj_var.push_back(L.Omega(k) + i);
+        im.obj_weight.push_back(options_.weight_omega_running * options_.dt[k]);
+        im.obj_ref.push_back(0.0);
+      }
+    }
+  }
+  if (options_.weight_force_rate > 0.0) {
+    // (ft_{k+1} - ft_k)^2 per leg and axis in the scaled forces (units of m g / 4).
+    for (int k = 0; k + 1 < ni; ++k)
+      for (int i = 0; i < 12; ++i)
+        im.obj_diff.push_back({L.Force(k + 1) + i, L.Force(k) + i, options_.weight_force_rate});
+  }
   im.Finalize(L.NumVariables());
 
   const int n = L.NumVariables();
@@ -1249,6 +1288,10 @@ double LandingNlp::Objective(std::span<const double> x) {
     const double e = x[im.obj_var[i]] - im.obj_ref[i];
     f += im.obj_weight[i] * e * e;
   }
+  for (const Impl::DiffTerm& d : im.obj_diff) {
+    const double e = x[d.a] - x[d.b];
+    f += d.w * e * e;
+  }
   return f;
 }
 
@@ -1257,6 +1300,11 @@ void LandingNlp::ObjectiveGradient(std::span<const double> x, std::span<double> 
   std::fill(grad.begin(), grad.end(), 0.0);
   for (size_t i = 0; i < im.obj_var.size(); ++i)
     grad[im.obj_var[i]] = 2.0 * im.obj_weight[i] * (x[im.obj_var[i]] - im.obj_ref[i]);
+  for (const Impl::DiffTerm& d : im.obj_diff) {
+    const double e = 2.0 * d.w * (x[d.a] - x[d.b]);
+    grad[d.a] += e;
+    grad[d.b] -= e;
+  }
 }
 
 void LandingNlp::Constraints(std::span<const double> x, std::span<double> g) {
@@ -1309,6 +1357,11 @@ void LandingNlp::HessianValues(std::span<const double> x, double sigma,
   im.FillRotations<Dual2<3>>(x, im.kc.rot2);
   std::fill(values.begin(), values.end(), 0.0);
   for (size_t i = 0; i < im.obj_var.size(); ++i) values[im.obj_slot[i]] += 2.0 * sigma * im.obj_weight[i];
+  for (const Impl::DiffTerm& d : im.obj_diff) {
+    values[d.slot_aa] += 2.0 * sigma * d.w;
+    values[d.slot_bb] += 2.0 * sigma * d.w;
+    values[d.slot_ab] -= 2.0 * sigma * d.w;
+  }
   im.AddHessian<EulerRateKernel>(kKindEulerRate, x, lambda, values);
   im.AddHessian<LegMomentKernel>(kKindLegMoment, x, lambda, values);
   im.AddHessian<GyroKernel>(kKindGyro, x, lambda, values);

@@ -33,7 +33,9 @@
 // pitch_max at k >= 1), terminal (z, roll, pitch, omega at k = N-1), contact_bounds (c_z >= 0,
 // f_z >= 0), joint_limits.
 //
-// Cost: terminal only, sum_i Q_i (x_{N-1,i} - x_ref,i)^2 with x_ref = 0 except z = z_ref.
+// Cost: terminal, sum_i Q_i (x_{N-1,i} - x_ref,i)^2 with x_ref = 0 except z = z_ref, plus the
+// optional running regularizations weight_omega_running * sum_{k=1}^{N-2} dt_k |omega_k|^2 and
+// weight_force_rate * sum_k |ft_{k+1} - ft_k|^2 (scaled forces).
 //
 // Derivatives: every nonlinear row is a sum of small element functions (<= 9 local inputs,
 // each local input a variable or a difference of two), evaluated with the forward-mode AD
@@ -126,6 +128,18 @@ struct LandingNlpOptions {
   double terminal_omega_max = 0.5;       // rad/s, per component
   double z_ref = 0.25;               // m, terminal COM height reference
   double weight_z = 100.0, weight_roll_pitch = 10.0, weight_omega = 10.0, weight_velocity = 10.0;
+  // Regularization (not the author's): running cost weight_omega_running * dt_k * |omega_k|^2
+  // over the free interior knots k = 1..N-2 (cost per rad^2/s). It makes the
+  // optimum unique-er and discourages the impulsive spin-ups of a terminal-only cost. 0 = off.
+  double weight_omega_running = 0.0;
+  // Regularization (not the author's): weight_force_rate * sum_k |ft_{k+1} - ft_k|^2 over
+  // consecutive intervals, in the scaled forces ft = f / (m g / 4) (dimensionless). It smooths
+  // the force history (the author's re-step rule rejects a leg whose f_z dips below 5 N after
+  // its touchdown). 0 = off.
+  double weight_force_rate = 0.0;
+  // Relax-then-tighten across the two-stage start: complementarity and no-slip eps of stage 1
+  // (stage 2 uses the values above). 0 = stage 1 uses the same eps as the full problem.
+  double stage1_complementarity_eps = 0.0;  // N m
   GuessJointAngles guess_joint_angles = GuessJointAngles::kCrouch;
   Eigen::Vector3d crouch_q = Eigen::Vector3d(0.0, -0.8, 1.6);  // rad, per leg
   BoxParams box;

@@ -100,6 +100,10 @@ LandingNlp& LandingSolver::Stage1() {
   if (!stage1_) {
     LandingNlpOptions o = nlp_options_;
     o.kinematics = false;
+    if (o.stage1_complementarity_eps > 0.0) {  // relax-then-tighten: stage 2 keeps the tight eps
+      o.complementarity_eps = o.stage1_complementarity_eps;
+      o.no_slip_eps = o.stage1_complementarity_eps;
+    }
     stage1_ = std::make_unique<LandingNlp>(model_, srbm_, o);
     stage1_solver_ = std::make_unique<IpoptSolver>(ipopt_options_);
   }

@@ -7,7 +7,9 @@
 //              (options.kinematics = false) from the physical guess; joint angles by IK of
 //              stage 1's feet (FillJointAnglesByIk); stage 2 = the full problem from that
 //              primal point. The paper's baseline and the measured reliable recipe
-//              (30/30 + 70/70 with mu_strategy adaptive and force scaling).
+//              (30/30 + 70/70 with mu_strategy adaptive and force scaling). With
+//              nlp_options.stage1_complementarity_eps > 0, stage 1 solves with that relaxed
+//              complementarity / no-slip eps and stage 2 tightens to the configured ones.
 // - warm:      the full problem from a given plan (and, if given, its multipliers).
 // With options.kinematics = false there is no stage 2: two-stage is the same as cold.
 //

@@ -20,3 +20,9 @@ landkit_add_test(euler_error_test
   LABELS integration)
 target_compile_definitions(euler_error_test PRIVATE LANDKIT_BINARY="$<TARGET_FILE:landkit>")
 add_dependencies(euler_error_test landkit)
+landkit_add_test(solve_test
+  SOURCES solve_test.cc
+  LIBS nlohmann_json::nlohmann_json
+  LABELS integration)
+target_compile_definitions(solve_test PRIVATE LANDKIT_BINARY="$<TARGET_FILE:landkit>")
+add_dependencies(solve_test landkit)

@@ -20,6 +20,7 @@ struct Case {
   Transcription transcription;
   bool kinematics;
   bool knee = false;
+  bool regularized = false;  // the running costs on omega and on force changes
 };
 
 class NlpDerivatives : public ::testing::TestWithParam<Case> {
@@ -30,6 +31,10 @@ class NlpDerivatives : public ::testing::TestWithParam<Case> {
     options_.transcription = GetParam().transcription;
     options_.kinematics = GetParam().kinematics;
     options_.knee_constraint = GetParam().knee;
+    if (GetParam().regularized) {
+      options_.weight_omega_running = 0.3;
+      options_.weight_force_rate = 0.2;
+    }
     nlp_ = std::make_unique<LandingNlp>(model_, srbm_, options_);
     FallCondition c;
     c.rpy = Eigen::Vector3d(0.3, -0.5, 0.4);
@@ -216,10 +221,12 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(Case{Transcription::kForwardEuler, true}, Case{Transcription::kTrapezoidal, true},
                       Case{Transcription::kTrapezoidalFull, true},
                       Case{Transcription::kForwardEuler, true, true},
+                      Case{Transcription::kTrapezoidalFull, true, true, true},
                       Case{Transcription::kForwardEuler, false}, Case{Transcription::kTrapezoidal, false}),
     [](const ::testing::TestParamInfo<Case>& info) {
       return std::string(TranscriptionName(info.param.transcription)) +
-             (info.param.kinematics ? "_full" : "_stage1") + (info.param.knee ? "_knee" : "");
+             (info.param.kinematics ? "_full" : "_stage1") + (info.param.knee ? "_knee" : "") +
+             (info.param.regularized ? "_regularized" : "");
     });
 
 // The AD types on their own: a function with known closed-form derivatives.

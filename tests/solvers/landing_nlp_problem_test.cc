@@ -80,6 +80,12 @@ TEST_F(LandingProblem, DefaultYamlMatchesTheBuiltInDefaults) {
   EXPECT_DOUBLE_EQ(o.box.b_max_y, options_.box.b_max_y);
   EXPECT_DOUBLE_EQ(o.box.y_outboard, options_.box.y_outboard);
   EXPECT_EQ(o.crouch_q, options_.crouch_q);
+  EXPECT_EQ(o.knee_constraint, options_.knee_constraint);
+  EXPECT_DOUBLE_EQ(o.knee_min_height, options_.knee_min_height);
+  EXPECT_EQ(o.scale_forces, options_.scale_forces);
+  EXPECT_DOUBLE_EQ(o.complementarity_eps, options_.complementarity_eps);
+  EXPECT_DOUBLE_EQ(o.weight_omega_running, options_.weight_omega_running);
+  EXPECT_DOUBLE_EQ(o.stage1_complementarity_eps, options_.stage1_complementarity_eps);
 }
 
 TEST_F(LandingProblem, StrictYamlRejectsUnknownAndMissingKeys) {
@@ -116,7 +122,9 @@ TEST_F(LandingProblem, StrictYamlRejectsUnknownAndMissingKeys) {
   {
     std::ofstream out(dir / "bad_transcription.yaml");
     std::string bad = text;
-    bad.replace(bad.find("forward_euler"), 13, "rk45");
+    const size_t key = bad.find("\ntranscription:");
+    ASSERT_NE(key, std::string::npos);
+    bad.replace(key, bad.find('\n', key + 1) - key, "\ntranscription: rk45");
     out << bad;
   }
   EXPECT_THROW(LoadLandingNlpOptions((dir / "bad_transcription.yaml").string()), common::ConfigError);
