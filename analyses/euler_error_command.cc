@@ -67,7 +67,10 @@ const std::vector<Variant> kVariants = {
 struct PlanAnalysis {
   std::vector<integrate::SrbmRolloutResult> srbm;  // per kVariants
   integrate::ConvergenceResult euler, rk4;
-  integrate::FullPlantRolloutResult full;
+  // full: the rollout (open loop, forces at the model's feet); full_interval: the same
+  // restarted from the plan's knot every interval (one-interval error, no accumulation);
+  // full_footholds: open loop with the forces at the plan's footholds (no foot feedback).
+  integrate::FullPlantRolloutResult full, full_interval, full_footholds;
   bool has_srbm = false, has_conv = false, has_full = false;
   double seconds_srbm = 0.0;
 };
@@ -232,6 +235,13 @@ int RunEulerErrorCommand(const EulerErrorOptions& opt, const CliSession& session
         }
         if (do_full && pc.plan.q.cols() > 0) {
           a.full = integrate::RolloutFullPlant(model, pc.plan, full_integrator);
+          integrate::FullPlantOptions fo;
+          fo.mode = RolloutMode::kPerInterval;
+          a.full_interval = integrate::RolloutFullPlant(model, pc.plan, full_integrator, fo);
+          fo = integrate::FullPlantOptions{};
+          fo.force_point = integrate::ForcePoint::kPlanFootholds;
+          fo.detect_events = false;
+          a.full_footholds = integrate::RolloutFullPlant(model, pc.plan, full_integrator, fo);
           a.has_full = true;
         }
       }
@@ -282,6 +292,10 @@ int RunEulerErrorCommand(const EulerErrorOptions& opt, const CliSession& session
     for (const char* q : {"position", "orientation", "velocity", "omega"})
       cols.push_back(std::string("full_") + q);
     for (const char* q : {"position", "orientation", "velocity", "omega"})
+      cols.push_back(std::string("full_interval_") + q);
+    for (const char* q : {"position", "orientation", "velocity", "omega"})
+      cols.push_back(std::string("full_footholds_") + q);
+    for (const char* q : {"position", "orientation", "velocity", "omega"})
       cols.push_back(std::string("euler_self_") + q);
     common::CsvWriter csv(ctx.OutputPath("knot_errors.csv"), cols);
     for (size_t i = 0; i < cases.size(); ++i) {
@@ -297,6 +311,8 @@ int RunEulerErrorCommand(const EulerErrorOptions& opt, const CliSession& session
         };
         for (const auto& s : a.srbm) push(s.error[k]);
         push(a.has_full ? a.full.error[k] : KnotError{NAN, NAN, NAN, NAN});
+        push(a.has_full ? a.full_interval.error[k] : KnotError{NAN, NAN, NAN, NAN});
+        push(a.has_full ? a.full_footholds.error[k] : KnotError{NAN, NAN, NAN, NAN});
         // One forward-Euler step from the plan's previous knot: zero for a forward-Euler plan
         // up to the NLP's constraint tolerance; the transcription's own gap for the others.
         if (k == 0) {
@@ -328,6 +344,8 @@ int RunEulerErrorCommand(const EulerErrorOptions& opt, const CliSession& session
       "final_position_linear_open", "final_orientation_linear_open",
       "max_orientation_linear_interval", "euler_order", "rk4_order",
       "final_position_full", "final_orientation_full", "max_orientation_full",
+      "max_position_full_interval", "max_orientation_full_interval",
+      "final_position_full_footholds", "final_orientation_full_footholds",
       "euler_self_max_orientation"};
   std::map<std::string, Metric> metrics;
   for (const auto& m : metric_names) metrics[m].name = m;
@@ -377,6 +395,11 @@ int RunEulerErrorCommand(const EulerErrorOptions& opt, const CliSession& session
         v["final_position_full"] = a.full.error[n - 1].position;
         v["final_orientation_full"] = a.full.error[n - 1].orientation;
         v["max_orientation_full"] = MaxOf(a.full.error, &KnotError::orientation);
+        v["max_position_full_interval"] = MaxOf(a.full_interval.error, &KnotError::position);
+        v["max_orientation_full_interval"] =
+            MaxOf(a.full_interval.error, &KnotError::orientation);
+        v["final_position_full_footholds"] = a.full_footholds.error[n - 1].position;
+        v["final_orientation_full_footholds"] = a.full_footholds.error[n - 1].orientation;
         for (const integrate::FootEvent& e : a.full.events)
           if (e.direction < 0 && std::isnan(td[e.leg])) td[e.leg] = e.t;
       }
@@ -450,14 +473,19 @@ int RunEulerErrorCommand(const EulerErrorOptions& opt, const CliSession& session
                             {"t", "srbm_euler_interval_position", "srbm_euler_interval_orientation",
                              "srbm_continuous_position", "srbm_continuous_orientation",
                              "srbm_linear_position", "srbm_linear_orientation",
-                             "full_plant_position", "full_plant_orientation"},
+                             "full_plant_position", "full_plant_orientation",
+                             "full_plant_interval_position", "full_plant_interval_orientation",
+                             "full_plant_footholds_position", "full_plant_footholds_orientation"},
                             common::CsvKind::kTimeSeries);
       for (int k = 0; k < pc.plan.NumKnots(); ++k) {
-        const KnotError f = a.has_full ? a.full.error[k] : KnotError{NAN, NAN, NAN, NAN};
+        const KnotError none{NAN, NAN, NAN, NAN};
+        const KnotError f = a.has_full ? a.full.error[k] : none;
+        const KnotError fi = a.has_full ? a.full_interval.error[k] : none;
+        const KnotError fh = a.has_full ? a.full_footholds.error[k] : none;
         csv.WriteRow({pc.plan.t[k], a.srbm[1].error[k].position, a.srbm[1].error[k].orientation,
                       a.srbm[0].error[k].position, a.srbm[0].error[k].orientation,
                       a.srbm[2].error[k].position, a.srbm[2].error[k].orientation, f.position,
-                      f.orientation});
+                      f.orientation, fi.position, fi.orientation, fh.position, fh.orientation});
       }
       csv.Close();
     }
@@ -469,11 +497,13 @@ int RunEulerErrorCommand(const EulerErrorOptions& opt, const CliSession& session
         "set xlabel 't [s]'\nset ylabel 'orientation error [rad]'\n"
         "plot 'error_vs_t.csv' u 1:3 w lp t 'SRBM one interval (Euler local)', "
         "'' u 1:5 w lp t 'SRBM continuous, open loop', '' u 1:7 w lp t 'SRBM linear inputs, open loop', "
-        "'' u 1:9 w lp t 'full plant, open loop'\n"
+        "'' u 1:9 w lp t 'full plant, open loop', '' u 1:11 w lp t 'full plant one interval', "
+        "'' u 1:13 w lp t 'full plant, forces at plan footholds'\n"
         "set ylabel 'position error [m]'\n"
         "plot 'error_vs_t.csv' u 1:2 w lp t 'SRBM one interval (Euler local)', "
         "'' u 1:4 w lp t 'SRBM continuous, open loop', '' u 1:6 w lp t 'SRBM linear inputs, open loop', "
-        "'' u 1:8 w lp t 'full plant, open loop'\nunset multiplot\n";
+        "'' u 1:8 w lp t 'full plant, open loop', '' u 1:10 w lp t 'full plant one interval', "
+        "'' u 1:12 w lp t 'full plant, forces at plan footholds'\nunset multiplot\n";
     note_plot(gnuplot.RenderPng(ctx.out_dir() / "error_vs_t.png", body), "error_vs_t");
 
     if (a.has_conv) {
@@ -595,12 +625,14 @@ int RunEulerErrorCommand(const EulerErrorOptions& opt, const CliSession& session
     std::printf(
         "%-17s %3d/%3d plans | SRBM open-loop final pos %.3g/%.3g m, orient %.3g/%.3g rad | "
         "1-interval orient %.3g/%.3g rad | full plant final pos %.3g/%.3g m, orient %.3g/%.3g rad "
-        "| Euler order %.3g (median/max)\n",
+        "(1-interval %.3g/%.3g rad, at footholds %.3g/%.3g rad) | Euler order %.3g (median/max)\n",
         tr.c_str(), n, total, med("final_position_zoh_open"), mx("final_position_zoh_open"),
         med("final_orientation_zoh_open"), mx("final_orientation_zoh_open"),
         med("max_orientation_zoh_interval"), mx("max_orientation_zoh_interval"),
         med("final_position_full"), mx("final_position_full"), med("final_orientation_full"),
-        mx("final_orientation_full"), med("euler_order"));
+        mx("final_orientation_full"), med("max_orientation_full_interval"),
+        mx("max_orientation_full_interval"), med("final_orientation_full_footholds"),
+        mx("final_orientation_full_footholds"), med("euler_order"));
   }
   summary["transcriptions"] = per_tr;
   summary["plots"] = plots;

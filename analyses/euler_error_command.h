@@ -16,7 +16,10 @@
 //   convergence  the plan's inputs re-discretized with dt/1, /2, /4, /8 forward Euler and RK4,
 //                error against the zero-order-hold continuous rollout, log-log order;
 //   full         18-DoF plant, joints following the plan, the plan's forces at the feet;
-//                foot-ground events by root finding.
+//                foot-ground events by root finding. Also per interval (restarted from the
+//                plan's knot: the one-interval error of leg inertia + COM offset) and open loop
+//                with the forces at the plan's footholds (no feedback through the feet, which
+//                move with the trunk when it deviates and make the open loop diverge).
 // Writes knot_errors.csv (one row per plan and knot), plans.csv (one row per plan),
 // convergence.csv, error_vs_t.csv / error_vs_dt.csv of the chosen plan, final_error_hist.csv,
 // summary.json (medians, p90, worst cases per transcription), plots (error_vs_t, error_vs_dt,

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
@@ -227,23 +228,14 @@ void JointSpline::Evaluate(double t, plant::JointVector* q, plant::JointVector* 
   *qdd = (e00 * p0 + e10 * m0 + e01 * p1 + e11 * m1) / (h * h);
 }
 
-namespace {
-
-// Fills a MultibodyState from the 13-entry base state and the joint spline at t.
-void MakeMultibodyState(const JointSpline& spline, double t, const ConstVectorRef& s,
-                        plant::MultibodyState* st, plant::JointVector* qdd) {
-  plant::JointVector qd;
-  st->p_W = s.segment<3>(0);
-  st->quat_WB = Eigen::Quaterniond(s(3), s(4), s(5), s(6));
-  spline.Evaluate(t, &st->q, &qd, qdd);
-  st->v.segment<3>(0) = s.segment<3>(7);
-  st->v.segment<3>(3) = s.segment<3>(10);
-  st->v.tail<plant::kNumJoints>() = qd;
+const char* ForcePointName(ForcePoint point) {
+  return point == ForcePoint::kModelFeet ? "feet" : "footholds";
 }
 
 Vector12 TrunkStateAsSrbm(const Eigen::VectorXd& s) {
   Vector12 x;
-  const Eigen::Matrix3d r = Eigen::Quaterniond(s(3), s(4), s(5), s(6)).normalized().toRotationMatrix();
+  const Eigen::Matrix3d r =
+      Eigen::Quaterniond(s(3), s(4), s(5), s(6)).normalized().toRotationMatrix();
   x.segment<3>(0) = s.segment<3>(0);
   x.segment<3>(3) = plant::EulerZYXFromRotation(r);
   x.segment<3>(6) = s.segment<3>(10);
@@ -251,30 +243,74 @@ Vector12 TrunkStateAsSrbm(const Eigen::VectorXd& s) {
   return x;
 }
 
+Eigen::VectorXd TrunkStateFromSrbm(const Vector12& x) {
+  Eigen::VectorXd s(kFullPlantStateSize);
+  const Eigen::Matrix3d r = plant::RotationFromEulerZYX<double>(x.segment<3>(3));
+  const Eigen::Quaterniond q(r);
+  s.segment<3>(0) = x.segment<3>(0);
+  s(3) = q.w(), s(4) = q.x(), s(5) = q.y(), s(6) = q.z();
+  s.segment<3>(7) = r.transpose() * x.segment<3>(9);
+  s.segment<3>(10) = x.segment<3>(6);
+  return s;
+}
+
+namespace {
+
+// Fills a MultibodyState from the 13-entry base state and the joint motion at t.
+void MakeMultibodyState(const JointSpline* spline, const FullPlantOptions& opt, double t,
+                        const ConstVectorRef& s, plant::MultibodyState* st,
+                        plant::JointVector* qdd) {
+  plant::JointVector qd;
+  st->p_W = s.segment<3>(0);
+  st->quat_WB = Eigen::Quaterniond(s(3), s(4), s(5), s(6));
+  if (opt.lock_joints) {
+    st->q = opt.locked_q;
+    qd.setZero();
+    qdd->setZero();
+  } else {
+    spline->Evaluate(t, &st->q, &qd, qdd);
+  }
+  st->v.segment<3>(0) = s.segment<3>(7);
+  st->v.segment<3>(3) = s.segment<3>(10);
+  st->v.tail<plant::kNumJoints>() = qd;
+}
+
 }  // namespace
 
 FullPlantRolloutResult RolloutFullPlant(const plant::RobotModel& model, const PlanArrays& plan,
-                                        Integrator& integrator) {
+                                        Integrator& integrator, const FullPlantOptions& opt) {
   plan.Validate();
   if (integrator.StateSize() != kFullPlantStateSize) {
     throw common::ConfigError("RolloutFullPlant: integrator size != 13");
   }
   const int n = plan.NumKnots();
-  const JointSpline spline(plan);
+  // Locked joints need no joint angles from the plan.
+  std::optional<JointSpline> spline_storage;
+  if (!opt.lock_joints) spline_storage.emplace(plan);
+  const JointSpline* spline = spline_storage ? &*spline_storage : nullptr;
   plant::RobotData data(model);
   plant::MultibodyState st;
 
   const SegmentRhsFunction rhs = [&](int k, double t, const ConstVectorRef& s, VectorRef sdot) {
     plant::JointVector qdd;
-    MakeMultibodyState(spline, t, s, &st, &qdd);
+    MakeMultibodyState(spline, opt, t, s, &st, &qdd);
     plant::ForwardKinematics(model, data, st);
     const plant::MassMatrixType& m = plant::MassMatrix(model, data);
     const plant::VelocityVector& b = plant::BiasForces(model, data);
     Eigen::Matrix<double, 6, 1> rhs_b = -m.block<6, plant::kNumJoints>(0, 6) * qdd - b.head<6>();
+    const Eigen::Matrix3d r = data.r_world[0];
     for (int leg = 0; leg < plant::kNumLegs; ++leg) {
-      const plant::ContactJacobianType j = plant::ContactJacobian(
-          model, data, plant::ContactIndex(leg, plant::ContactKind::kFoot));
-      rhs_b += j.leftCols<6>().transpose() * plan.f.col(k).segment<3>(3 * leg);
+      const Eigen::Vector3d f = plan.f.col(k).segment<3>(3 * leg);
+      if (opt.force_point == ForcePoint::kModelFeet) {
+        const plant::ContactJacobianType j = plant::ContactJacobian(
+            model, data, plant::ContactIndex(leg, plant::ContactKind::kFoot));
+        rhs_b += j.leftCols<6>().transpose() * f;
+      } else {
+        // Force on the trunk in B and its moment about the trunk origin in B.
+        const Eigen::Vector3d arm = plan.c.col(k).segment<3>(3 * leg) - st.p_W;
+        rhs_b.head<3>() += r.transpose() * f;
+        rhs_b.tail<3>() += r.transpose() * arm.cross(f);
+      }
     }
     const Eigen::Matrix<double, 6, 1> a = m.topLeftCorner<6, 6>().llt().solve(rhs_b);
     const Eigen::Quaterniond quat = st.quat_WB.normalized();
@@ -290,41 +326,55 @@ FullPlantRolloutResult RolloutFullPlant(const plant::RobotModel& model, const Pl
   };
 
   std::vector<Event> events;
-  for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+  for (int leg = 0; opt.detect_events && leg < plant::kNumLegs; ++leg) {
     Event e;
     e.name = "foot_" + std::to_string(leg);
     e.terminal = false;
     e.direction = EventDirection::kBoth;
     e.g = [&, leg](double t, const ConstVectorRef& s) {
       plant::JointVector qdd;
-      MakeMultibodyState(spline, t, s, &st, &qdd);
+      MakeMultibodyState(spline, opt, t, s, &st, &qdd);
       plant::ForwardKinematics(model, data, st);
       return plant::ContactPosition(data, plant::ContactIndex(leg, plant::ContactKind::kFoot)).z();
     };
     events.push_back(std::move(e));
   }
 
-  Eigen::VectorXd s0(kFullPlantStateSize);
-  const Vector12 x0 = plan.x.col(0);
-  const Eigen::Matrix3d r0 = plant::RotationFromEulerZYX<double>(x0.segment<3>(3));
-  const Eigen::Quaterniond q0(r0);
-  s0.segment<3>(0) = x0.segment<3>(0);
-  s0(3) = q0.w(), s0(4) = q0.x(), s0(5) = q0.y(), s0(6) = q0.z();
-  s0.segment<3>(7) = r0.transpose() * x0.segment<3>(9);
-  s0.segment<3>(10) = x0.segment<3>(6);
-
-  const IntegrationResult r = IntegrateSegments(integrator, rhs, plan.t, s0, 1, events);
   FullPlantRolloutResult out;
-  out.status = r.status;
-  out.message = r.message;
-  out.rhs_evals = r.stats.rhs_evals;
+  out.status = IntegrationStatus::kOk;
   out.x = Matrix12X::Constant(12, n, kNaN);
-  for (size_t i = 0; i < r.x.size() && static_cast<int>(i) < n; ++i) {
-    out.x.col(i) = TrunkStateAsSrbm(r.x[i]);
+  std::vector<RootHit> roots;
+  if (opt.mode == RolloutMode::kOpenLoop) {
+    const IntegrationResult r =
+        IntegrateSegments(integrator, rhs, plan.t, TrunkStateFromSrbm(plan.x.col(0)), 1, events);
+    out.status = r.status;
+    out.message = r.message;
+    out.rhs_evals = r.stats.rhs_evals;
+    for (size_t i = 0; i < r.x.size() && static_cast<int>(i) < n; ++i) {
+      out.x.col(i) = TrunkStateAsSrbm(r.x[i]);
+    }
+    roots = r.roots;
+  } else {
+    out.x.col(0) = plan.x.col(0);
+    for (int k = 0; k + 1 < n; ++k) {
+      const RhsFunction fk = [&, k](double t, const ConstVectorRef& s, VectorRef sdot) {
+        rhs(k, t, s, sdot);
+      };
+      const IntegrationResult r = integrator.Integrate(
+          fk, plan.t[k], TrunkStateFromSrbm(plan.x.col(k)), {plan.t[k + 1]}, events);
+      out.rhs_evals += r.stats.rhs_evals;
+      roots.insert(roots.end(), r.roots.begin(), r.roots.end());
+      if (r.status != IntegrationStatus::kOk) {
+        out.status = r.status;
+        out.message = "interval " + std::to_string(k) + ": " + r.message;
+        break;
+      }
+      out.x.col(k + 1) = TrunkStateAsSrbm(r.x.back());
+    }
   }
   out.error.resize(n);
   for (int k = 0; k < n; ++k) out.error[k] = StateError(plan.x.col(k), out.x.col(k));
-  for (const RootHit& h : r.roots) out.events.push_back({h.t, h.event, h.direction});
+  for (const RootHit& h : roots) out.events.push_back({h.t, h.event, h.direction});
   return out;
 }
 

@@ -142,18 +142,46 @@ struct FullPlantRolloutResult {
   bool ok() const { return status == IntegrationStatus::kOk; }
 };
 
+// Where the plan's forces f_k act on the full plant.
+enum class ForcePoint {
+  kModelFeet,      // at the model's foot points (joint angles from the spline, the true trunk
+                   // pose): what the issue asks. A foot moves with the trunk, so once the trunk
+                   // deviates the force acts where the plan never put it, which feeds back
+                   // (feet shifted ahead of the COM pitch the trunk further: open loop diverges).
+  kPlanFootholds,  // at the plan's world footholds c_k, as a wrench on the trunk: the forces
+                   // the SRBM sees; isolates leg inertia and the COM offset.
+};
+const char* ForcePointName(ForcePoint point);  // "feet", "footholds"
+
+struct FullPlantOptions {
+  RolloutMode mode = RolloutMode::kOpenLoop;  // per interval: each interval from the plan's knot
+  ForcePoint force_point = ForcePoint::kModelFeet;
+  // Joints held at locked_q (qdot = qddot = 0) instead of following the plan: the robot is then
+  // one rigid body (tests compare it with the SRBM of its composite inertia).
+  bool lock_joints = false;
+  plant::JointVector locked_q = plant::JointVector::Zero();
+  bool detect_events = true;  // foot-ground roots
+};
+
 // Integrates the 18-DoF floating-base dynamics (plant/multibody.h) with the joints following
 // JointSpline (their accelerations imposed) and the plan's forces f_k (zero-order hold)
-// applied at the model's foot points. Only the base is integrated: the 6 floating-base rows
+// applied at options.force_point. Only the base is integrated: the 6 floating-base rows
 // M_bb a_b = -M_bj qddot - b_b + (sum J^T f)_b give its acceleration (the joint torques that
 // would realize qddot follow from the other 12 rows and are not needed). State (13) =
 // [p_W, quat_WB (w, x, y, z), v_B, omega_B]; the trunk starts at the plan's x_0 (v_B =
-// R^T pdot). The SRBM's p is the trunk origin, as here, so the comparison includes the COM
-// offset of the legs that the SRBM neglects (srbm_params.h) as well as the leg inertia.
-// Foot-ground events: non-terminal roots of each foot's world height (reported, the forces
-// stay the plan's). `integrator` must have state size 13.
+// R^T pdot), or at every knot x_k in per-interval mode. The SRBM's p is the trunk origin, as
+// here, so the comparison includes the COM offset of the legs that the SRBM neglects
+// (srbm_params.h) as well as the leg inertia. Foot-ground events: non-terminal roots of each
+// foot's world height (reported, the forces stay the plan's). `integrator` must have state
+// size 13.
 FullPlantRolloutResult RolloutFullPlant(const plant::RobotModel& model, const PlanArrays& plan,
-                                        Integrator& integrator);
+                                        Integrator& integrator,
+                                        const FullPlantOptions& options = {});
+
+// The SRBM-layout state [p_W, Theta ZYX, omega_B, pdot_W] of the trunk from the 13-entry
+// full-plant state [p_W, quat_WB (w, x, y, z), v_B, omega_B], and back.
+Vector12 TrunkStateAsSrbm(const Eigen::VectorXd& s);
+Eigen::VectorXd TrunkStateFromSrbm(const Vector12& x);
 
 inline constexpr int kFullPlantStateSize = 13;
 

@@ -251,5 +251,131 @@ TEST(PlanRolloutTest, FullPlantBallisticFlightAndTouchdownRoot) {
   EXPECT_EQ(falling, 4);
 }
 
+// ---- Full plant against the SRBM where the two must agree ----
+
+// A smooth joint trajectory around the nominal pose (the legs swing while the trunk flies).
+void AddJointMotion(PlanArrays* plan) {
+  plan->q.resize(12, plan->NumKnots() - 1);
+  for (int k = 0; k < plan->q.cols(); ++k) {
+    const double t = plan->t[k];
+    for (int j = 0; j < 12; ++j)
+      plan->q(j, k) = Model().nominal_q(j) + 0.4 * std::sin(6.0 * t + 0.7 * j);
+  }
+}
+
+// Same states: position, velocity and omega entry by entry (velocities relative to their size),
+// attitude as the angle between the two rotations (ZYX angles may differ by 2 pi).
+void ExpectSameTrajectory(const Matrix12X& a, const Matrix12X& b, double tol, const char* what) {
+  ASSERT_EQ(a.cols(), b.cols());
+  for (int k = 0; k < a.cols(); ++k) {
+    const KnotError e = StateError(a.col(k), b.col(k));
+    EXPECT_LT((a.col(k).segment<3>(0) - b.col(k).segment<3>(0)).cwiseAbs().maxCoeff(), tol)
+        << what << " knot " << k;
+    const double scale = std::max(1.0, b.col(k).tail<6>().cwiseAbs().maxCoeff());
+    EXPECT_LT((a.col(k).tail<6>() - b.col(k).tail<6>()).cwiseAbs().maxCoeff(), tol * scale)
+        << what << " knot " << k << " scale " << scale;
+    EXPECT_LT(e.orientation, tol) << what << " knot " << k;
+  }
+}
+
+// Legs without mass: the joints' motion cannot move the trunk, so the 18-DoF plant with the
+// plan's forces at the plan's footholds is the SRBM of the trunk alone (trunk COM at its
+// origin): the same states, hence the same errors against the plan, open loop and per
+// interval, to the integration tolerance.
+TEST(PlanRolloutTest, FullPlantWithMasslessLegsEqualsTheSrbmOfTheTrunk) {
+  plant::RobotModel massless = Model();
+  for (int i = 1; i < plant::kNumLinks; ++i) massless.links[i].inertia = plant::LinkInertia{};
+  const plant::LinkInertia& trunk = massless.links[0].inertia;
+  ASSERT_LT(trunk.com.norm(), 1e-12);
+  plant::SrbmParams srbm = Srbm();
+  srbm.mass = trunk.mass;
+  srbm.inertia_B = trunk.inertia_com;
+  srbm.inertia_B_inv = trunk.inertia_com.inverse();
+  PlanArrays plan = RandomInputs(21, 3.0, 0.3);  // trunk-sized forces (3.5 kg)
+  AddJointMotion(&plan);
+  plan.x = DiscretizeSrbm(srbm, plan, FixedStepMethod::kForwardEuler, 1);
+  Integrator srbm_int(12, Tight());
+  Integrator full_int(kFullPlantStateSize, Tight(Method::kCvodeBdf));
+  for (const RolloutMode mode : {RolloutMode::kOpenLoop, RolloutMode::kPerInterval}) {
+    const SrbmRolloutResult s = RolloutSrbm(srbm, plan, InputHold::kZeroOrder, mode, srbm_int);
+    FullPlantOptions o;
+    o.mode = mode;
+    o.force_point = ForcePoint::kPlanFootholds;
+    const FullPlantRolloutResult f = RolloutFullPlant(massless, plan, full_int, o);
+    ASSERT_TRUE(s.ok() && f.ok()) << s.message << f.message;
+    ExpectSameTrajectory(f.x, s.x, 1e-6, RolloutModeName(mode));
+    double largest = 0.0;
+    for (int k = 0; k < plan.NumKnots(); ++k) {
+      EXPECT_NEAR(f.error[k].orientation, s.error[k].orientation, 1e-6) << k;
+      EXPECT_NEAR(f.error[k].position, s.error[k].position, 1e-6) << k;
+      largest = std::max(largest, s.error[k].orientation);
+    }
+    EXPECT_GT(largest, 1e-3) << "the case must have a real error to compare";
+  }
+}
+
+// Real legs locked at a fixed pose: the robot is one rigid body, i.e. the SRBM with the
+// composite mass and inertia at that pose, whose reference point is the whole-robot COM (the
+// trunk origin is offset by d = com_B). With the forces at the plan's footholds the trunk
+// rollout, moved to the COM (p + R d, pdot + R (omega x d)), equals the SRBM rollout of the
+// same plan moved to the COM. Starts spinning about all three axes (torque-free part checks
+// the body-frame omega and quaternion conventions against the SRBM's ZYX angles).
+TEST(PlanRolloutTest, FullPlantWithLockedLegsEqualsTheSrbmOfTheCompositeBody) {
+  plant::JointVector q_lock = Model().nominal_q;
+  q_lock.segment<3>(0) += Eigen::Vector3d(0.2, 0.5, -0.6);  // asymmetric: COM off in x, y, z
+  plant::RobotData data(Model());
+  const plant::CompositeInertiaResult ci = plant::CompositeInertia(Model(), data, q_lock);
+  const Eigen::Vector3d d = ci.com_B;
+  ASSERT_GT(d.norm(), 5e-3);
+  plant::SrbmParams srbm = Srbm();
+  srbm.mass = ci.mass;
+  srbm.inertia_B = ci.inertia_com_B;
+  srbm.inertia_B_inv = ci.inertia_com_B.inverse();
+
+  PlanArrays plan = RandomInputs(23, 10.0);
+  plan.x.col(0).segment<3>(6) = Eigen::Vector3d(2.0, -3.0, 1.5);
+  plan.x = DiscretizeSrbm(srbm, plan, FixedStepMethod::kForwardEuler, 1);
+  const auto to_com = [&d](const Vector12& x) {
+    Vector12 y = x;
+    const Eigen::Matrix3d r = plant::RotationFromEulerZYX<double>(x.segment<3>(3));
+    y.segment<3>(0) += r * d;
+    y.segment<3>(9) += r * Eigen::Vector3d(x.segment<3>(6)).cross(d);
+    return y;
+  };
+  PlanArrays com_plan = plan;
+  for (int k = 0; k < plan.NumKnots(); ++k) com_plan.x.col(k) = to_com(plan.x.col(k));
+
+  Integrator srbm_int(12, Tight());
+  Integrator full_int(kFullPlantStateSize, Tight(Method::kCvodeBdf));
+  for (const RolloutMode mode : {RolloutMode::kOpenLoop, RolloutMode::kPerInterval}) {
+    const SrbmRolloutResult s =
+        RolloutSrbm(srbm, com_plan, InputHold::kZeroOrder, mode, srbm_int);
+    FullPlantOptions o;
+    o.mode = mode;
+    o.force_point = ForcePoint::kPlanFootholds;
+    o.lock_joints = true;
+    o.locked_q = q_lock;
+    const FullPlantRolloutResult f = RolloutFullPlant(Model(), plan, full_int, o);
+    ASSERT_TRUE(s.ok() && f.ok()) << s.message << f.message;
+    Matrix12X f_com = f.x;
+    for (int k = 0; k < plan.NumKnots(); ++k) f_com.col(k) = to_com(f.x.col(k));
+    ExpectSameTrajectory(f_com, s.x, 1e-6, RolloutModeName(mode));
+    for (int k = 0; k < plan.NumKnots(); ++k) {
+      // Orientation and omega errors do not depend on the reference point.
+      EXPECT_NEAR(f.error[k].orientation, s.error[k].orientation, 1e-6) << k;
+      EXPECT_NEAR(f.error[k].omega, s.error[k].omega, 1e-6 * (1.0 + s.error[k].omega)) << k;
+    }
+    EXPECT_GT(s.error.back().orientation, 1e-3);
+  }
+}
+
+// The trunk-state conversions are inverse to each other.
+TEST(PlanRolloutTest, TrunkStateConversionsRoundTrip) {
+  Vector12 x;
+  x << 0.1, -0.2, 0.4, 0.3, -1.2, 2.5, 0.7, -0.4, 1.1, 0.2, 0.5, -3.0;
+  const Vector12 y = TrunkStateAsSrbm(TrunkStateFromSrbm(x));
+  EXPECT_LT((x - y).cwiseAbs().maxCoeff(), 1e-12);
+}
+
 }  // namespace
 }  // namespace landkit::integrate
