@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <sstream>
 
@@ -97,6 +98,31 @@ int RunFitBoxCommand(const FitBoxOptions& opt, const CliSession& session) {
   const fit::FitResult angle = fit::FitFootAngle(table.rows, fo);
   const fit::FitResult bx = fit::FitBoxWidening(table.rows, 'x', fo);
   const fit::FitResult by = fit::FitBoxWidening(table.rows, 'y', fo);
+  if (opt.bootstrap < 0 || opt.bootstrap == 1)
+    throw common::ConfigError("--bootstrap", std::to_string(opt.bootstrap), "must be 0 (off) or >= 2");
+  // Condition-level bootstrap standard errors, one independent seeded stream per fit.
+  std::map<std::string, fit::BootstrapResult> boot;
+  if (opt.bootstrap > 0) {
+    boot["foot_angle"] = fit::BootstrapFit(
+        table.rows, [&](const std::vector<fit::FootSample>& r) { return fit::FitFootAngle(r, fo); },
+        opt.bootstrap, opt.common.seed * 3 + 0);
+    boot["box_x"] = fit::BootstrapFit(
+        table.rows, [&](const std::vector<fit::FootSample>& r) { return fit::FitBoxWidening(r, 'x', fo); },
+        opt.bootstrap, opt.common.seed * 3 + 1);
+    boot["box_y"] = fit::BootstrapFit(
+        table.rows, [&](const std::vector<fit::FootSample>& r) { return fit::FitBoxWidening(r, 'y', fo); },
+        opt.bootstrap, opt.common.seed * 3 + 2);
+  }
+  auto boot_se = [&](const fit::FitResult& r, size_t k) {
+    auto it = boot.find(r.problem);
+    return it == boot.end() ? std::nan("") : it->second.std_error[k];
+  };
+  auto boot_text = [&](const fit::FitResult& r, const std::string& name) {
+    for (size_t k = 0; k < r.params.size(); ++k)
+      if (r.params[k].name == name && !r.params[k].fixed && std::isfinite(boot_se(r, k)))
+        return " (bootstrap +- " + Num(boot_se(r, k)) + ")";
+    return std::string();
+  };
 
   common::RunContext ctx = MakeRunContext("fit-box", opt.common, session);
   ctx.EnsureOutDir();
@@ -110,9 +136,11 @@ int RunFitBoxCommand(const FitBoxOptions& opt, const CliSession& session) {
   prov << "# Kinematic box fitted by `landkit fit-box` (toolkit/fit/box_fit.h) from "
        << opt.data_path << "\n# (" << table.rows.size() << " usable rows of " << table.rows_read
        << "), loss " << fit::LossName(fo.loss) << "; base box " << base_path.string() << ".\n"
-       << "# b_max_x = " << PmText(bx.Param("b_max")) << " m (base " << PmText(bx.Param("base"))
+       << "# b_max_x = " << PmText(bx.Param("b_max")) << boot_text(bx, "b_max") << " m (base "
+       << PmText(bx.Param("base"))
        << ", residual RMS " << Num(bx.rms) << " m)\n"
-       << "# b_max_y = " << PmText(by.Param("b_max")) << " m (base " << PmText(by.Param("base"))
+       << "# b_max_y = " << PmText(by.Param("b_max")) << boot_text(by, "b_max") << " m (base "
+       << PmText(by.Param("base"))
        << ", residual RMS " << Num(by.rms) << " m)\n"
        << "# v_max = " << PmText(bx.Param("v_max")) << " m/s. Other keys copied from the base box.\n";
   const std::filesystem::path yaml_path = ctx.OutputPath("box_fitted.yaml");
@@ -122,13 +150,14 @@ int RunFitBoxCommand(const FitBoxOptions& opt, const CliSession& session) {
   {
     common::CsvWriter w(ctx.OutputPath("fit_params.csv"),
                         {"problem", "param", "value", "std_error", "lower", "upper", "fixed",
-                         "at_bound", "rms", "sigma_hat", "num_residuals"});
+                         "at_bound", "rms", "sigma_hat", "num_residuals", "bootstrap_std_error"});
     for (const fit::FitResult* r : {&angle, &bx, &by}) {
-      for (const fit::FitParam& p : r->params) {
+      for (size_t k = 0; k < r->params.size(); ++k) {
+        const fit::FitParam& p = r->params[k];
         w.WriteRow(std::vector<common::CsvCell>{
             r->problem, p.name, p.value, p.std_error, p.lower, p.upper,
             std::int64_t{p.fixed ? 1 : 0}, std::int64_t{p.at_bound ? 1 : 0}, r->rms,
-            r->sigma_hat, static_cast<std::int64_t>(r->residuals.size())});
+            r->sigma_hat, static_cast<std::int64_t>(r->residuals.size()), boot_se(*r, k)});
       }
     }
     w.Close();
@@ -154,13 +183,21 @@ int RunFitBoxCommand(const FitBoxOptions& opt, const CliSession& session) {
   std::ostringstream rep;
   rep << "# fit-box report\n\nData: " << opt.data_path << " (" << table.rows.size()
       << " usable rows, " << table.rows_skipped << " skipped). Loss: " << fit::LossName(fo.loss)
-      << ". Standard errors: Ceres covariance (DENSE_SVD) x sigma_hat^2.\n\n"
-      << "| problem | parameter | value | std. error | note |\n|---|---|---|---|---|\n";
+      << ". Standard errors: Ceres covariance (DENSE_SVD) x sigma_hat^2 (assumes independent "
+         "rows); bootstrap: "
+      << (boot.empty() ? std::string("off")
+                       : std::to_string(opt.bootstrap) + " condition-level resamples (" +
+                             std::to_string(boot.begin()->second.clusters) +
+                             " conditions; the legs of a condition stay together)")
+      << ".\n\n| problem | parameter | value | std. error | bootstrap std. error | note |\n"
+         "|---|---|---|---|---|---|\n";
   for (const fit::FitResult* r : {&angle, &bx, &by}) {
-    for (const fit::FitParam& p : r->params) {
+    for (size_t k = 0; k < r->params.size(); ++k) {
+      const fit::FitParam& p = r->params[k];
       rep << "| " << r->problem << " | " << p.name << " | " << Num(p.value) << " | "
           << (p.fixed ? std::string("fixed") : Num(p.std_error)) << " | "
-          << (p.at_bound ? "at bound" : "") << " |\n";
+          << (p.fixed || !std::isfinite(boot_se(*r, k)) ? std::string("") : Num(boot_se(*r, k)))
+          << " | " << (p.at_bound ? "at bound" : "") << " |\n";
     }
   }
   rep << "\n| problem | residuals | RMS | sigma_hat | converged |\n|---|---|---|---|---|\n";
@@ -203,17 +240,20 @@ int RunFitBoxCommand(const FitBoxOptions& opt, const CliSession& session) {
 
   nlohmann::json config = {{"data", opt.data_path},    {"loss", fit::LossName(fo.loss)},
                            {"loss_scale", opt.loss_scale}, {"fit_v_max", opt.fit_v_max},
-                           {"base_box", base_path.string()}};
+                           {"base_box", base_path.string()}, {"bootstrap", opt.bootstrap},
+                           {"seed", opt.common.seed}};
   ctx.WriteManifestFile(config);
 
   std::cout << "fit-box: " << table.rows.size() << " rows, loss " << fit::LossName(fo.loss) << "\n"
-            << "  foot angle front: slope " << PmText(angle.Param("slope_front")) << ", offset "
+            << "  foot angle front: slope " << PmText(angle.Param("slope_front"))
+            << boot_text(angle, "slope_front") << ", offset "
             << PmText(angle.Param("offset_front")) << " rad\n"
-            << "  foot angle hind:  slope " << PmText(angle.Param("slope_hind")) << ", offset "
+            << "  foot angle hind:  slope " << PmText(angle.Param("slope_hind"))
+            << boot_text(angle, "slope_hind") << ", offset "
             << PmText(angle.Param("offset_hind")) << " rad (RMS " << Num(angle.rms) << ")\n"
-            << "  box x: b_max " << PmText(bx.Param("b_max")) << " m, base "
+            << "  box x: b_max " << PmText(bx.Param("b_max")) << boot_text(bx, "b_max") << " m, base "
             << PmText(bx.Param("base")) << " m (RMS " << Num(bx.rms) << ")\n"
-            << "  box y: b_max " << PmText(by.Param("b_max")) << " m, base "
+            << "  box y: b_max " << PmText(by.Param("b_max")) << boot_text(by, "b_max") << " m, base "
             << PmText(by.Param("base")) << " m (RMS " << Num(by.rms) << ")\n"
             << "  wrote " << yaml_path.string() << "\n";
   return common::kExitOk;
@@ -230,6 +270,9 @@ void RegisterFitBoxCommand(CLI::App& app, CliSession& session) {
   sub->add_option("--loss-scale", opt->loss_scale,
                   "loss scale in residual units (default 0: tuned from the data)");
   sub->add_flag("--fit-v-max", opt->fit_v_max, "also fit v_max (needs data beyond the kink)");
+  sub->add_option("--bootstrap", opt->bootstrap,
+                  "condition-level bootstrap replicates for standard errors (0: off)")
+      ->capture_default_str();
   sub->add_option("--base-box", opt->base_box,
                   "box YAML whose other keys are kept (default data/nlp/box_hand_tuned.yaml)");
   AddCommonOptions(*sub, opt->common);

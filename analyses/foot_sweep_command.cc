@@ -71,6 +71,7 @@ int RunFootSweepCommand(const FootSweepOptions& opt, const CliSession& session) 
   nlp.box.y_inboard = 0.4;
   solvers::IpoptOptions ipopt = solvers::LandingIpoptDefaults();
   ipopt.wall_time_budget = opt.budget;
+  ipopt.budget_on_cpu_time = opt.cpu_budget;
   ipopt.Validate();
   solvers::LandingSolver solver(model, srbm, nlp, ipopt);
 
@@ -119,6 +120,7 @@ int RunFootSweepCommand(const FootSweepOptions& opt, const CliSession& session) 
   ctx.WriteManifestFile({{"pitch_step_deg", opt.pitch_step_deg},
                          {"quick", opt.quick},
                          {"budget", opt.budget},
+                         {"cpu_budget", opt.cpu_budget},
                          {"robot_dir", robot_dir.string()},
                          {"nlp_source", nlp_source},
                          {"nlp", NlpOptionsToJson(nlp)}});
@@ -135,6 +137,8 @@ void RegisterFootSweepCommand(CLI::App& app, CliSession& session) {
       ->capture_default_str();
   sub->add_flag("--quick", opt->quick, "5 solves only (tests)");
   sub->add_option("--budget", opt->budget, "wall-clock budget per solve, s")->capture_default_str();
+  sub->add_flag("--cpu-budget", opt->cpu_budget,
+                "count the budget in solver-thread CPU time (reproducible on a loaded machine)");
   sub->add_option("--robot", opt->robot_dir, "robot directory (URDF + robot.yaml)");
   AddCommonOptions(*sub, opt->common);
   sub->callback([opt, &session] { session.exit_code = RunFootSweepCommand(*opt, session); });

@@ -1,7 +1,8 @@
 // `landkit foot-sweep`: touchdown foot placements chosen freely by the landing NLP, the data of
 // the kinematic-box calibration (issue 6; table format in toolkit/fit/box_fit.h).
 //
-//   landkit foot-sweep [--pitch-step DEG] [--quick] [--budget S] [--robot DIR] [--out DIR]
+//   landkit foot-sweep [--pitch-step DEG] [--quick] [--budget S] [--cpu-budget] [--robot DIR]
+//                      [--out DIR]
 //
 // Sweeps (conditions in the world frame, yaw 0, omega 0):
 //   pitch   v_x over [-1.5, 1.5] step 0.25 at v_z = -3, pitch 0..60 deg step --pitch-step (5);
@@ -13,6 +14,10 @@
 // and leg; touchdown = first interval k >= 1 with normal force > 5 N; p_rel = c - (p + R
 // p_hip) as the NLP's box, velocity in the body frame) and manifest.json. Exit 0 if at least
 // one solve converged or was acceptable, 1 otherwise.
+// On a loaded machine a wall-clock budget makes the slow solves (large pitch) differ run to run
+// (measured: 4 of 93 conditions changed status between two runs, the other rows were
+// bit-identical); --cpu-budget counts only the solver's own CPU time (a solve near the budget
+// can still flip).
 #pragma once
 
 #include <string>
@@ -26,6 +31,7 @@ struct FootSweepOptions {
   double pitch_step_deg = 5.0;
   bool quick = false;
   double budget = 2.0;  // s per solve
+  bool cpu_budget = false;  // --cpu-budget: the budget counts solver-thread CPU time
   std::string robot_dir;
 };
 

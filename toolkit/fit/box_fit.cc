@@ -5,6 +5,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <random>
 #include <set>
 #include <stdexcept>
 
@@ -319,6 +320,52 @@ const FitParam& FitResult::Param(const std::string& name) const {
   for (const FitParam& p : params)
     if (p.name == name) return p;
   throw std::out_of_range("FitResult: no parameter " + name);
+}
+
+BootstrapResult BootstrapFit(const std::vector<FootSample>& rows,
+                             const std::function<FitResult(const std::vector<FootSample>&)>& fit,
+                             int replicates, std::uint64_t seed) {
+  if (replicates < 2) throw ConfigError("--bootstrap", std::to_string(replicates), "must be >= 2");
+  const FitResult full = fit(rows);
+  std::map<int, std::vector<size_t>> by_id;
+  std::vector<std::vector<size_t>> clusters;
+  for (size_t i = 0; i < rows.size(); ++i) {
+    if (rows[i].condition_id >= 0) by_id[rows[i].condition_id].push_back(i);
+    else clusters.push_back({i});
+  }
+  for (auto& [id, members] : by_id) clusters.push_back(std::move(members));
+  BootstrapResult out;
+  out.clusters = static_cast<int>(clusters.size());
+  const size_t np = full.params.size();
+  std::vector<std::vector<double>> values(np);  // per parameter, per replicate
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<size_t> pick(0, clusters.size() - 1);
+  std::vector<FootSample> sample;
+  for (int b = 0; b < replicates; ++b) {
+    sample.clear();
+    for (size_t c = 0; c < clusters.size(); ++c)
+      for (size_t i : clusters[pick(rng)]) sample.push_back(rows[i]);
+    FitResult r;
+    try {
+      r = fit(sample);
+    } catch (const ConfigError&) {
+      continue;  // degenerate resample (e.g. one velocity only)
+    }
+    ++out.replicates;
+    for (size_t k = 0; k < np; ++k) values[k].push_back(r.params[k].value);
+  }
+  out.std_error.assign(np, 0.0);
+  if (out.replicates >= 2) {
+    for (size_t k = 0; k < np; ++k) {
+      if (full.params[k].fixed) continue;
+      double mean = 0.0, ss = 0.0;
+      for (double v : values[k]) mean += v;
+      mean /= static_cast<double>(values[k].size());
+      for (double v : values[k]) ss += (v - mean) * (v - mean);
+      out.std_error[k] = std::sqrt(ss / static_cast<double>(values[k].size() - 1));
+    }
+  }
+  return out;
 }
 
 double WideningModel(double base, double b_max, double v_max, double v) {

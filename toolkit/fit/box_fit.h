@@ -40,7 +40,9 @@
 // fewer rows than parameters, unidentifiable parameters) throw common::ConfigError.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -112,6 +114,22 @@ FitResult FitFootAngle(const std::vector<FootSample>& rows, const FitOptions& op
 // Fit (2) for axis 'x' or 'y'. Params: base (m), b_max (m), v_max (m/s, fixed unless asked).
 FitResult FitBoxWidening(const std::vector<FootSample>& rows, char axis,
                          const FitOptions& options);
+
+// Condition-level (cluster) bootstrap of a fit: draws whole conditions with replacement (all
+// rows of one condition_id together; rows with condition_id < 0 are their own cluster), refits
+// with `fit` and returns the standard deviation of each parameter over the replicates, in the
+// order of the full fit's params (0 for fixed ones). The covariance standard errors assume
+// independent residuals; the legs of one condition are not independent and the models are
+// only approximate, so this is the more honest figure for foot tables. Replicates whose fit
+// throws (a degenerate resample) are skipped and not counted. Deterministic for a seed.
+struct BootstrapResult {
+  std::vector<double> std_error;
+  int replicates = 0;   // successful replicates
+  int clusters = 0;     // conditions resampled
+};
+BootstrapResult BootstrapFit(const std::vector<FootSample>& rows,
+                             const std::function<FitResult(const std::vector<FootSample>&)>& fit,
+                             int replicates, std::uint64_t seed);
 
 // Model values, for plots and synthetic data.
 double WideningModel(double base, double b_max, double v_max, double v);

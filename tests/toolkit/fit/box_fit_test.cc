@@ -151,6 +151,46 @@ TEST(BoxFit, FreeVmaxIsIdentifiedOnlyWithDataBeyondTheKink) {
   ExpectWithin3Se(bx, "b_max", t.b_max_x);
 }
 
+// Cluster bootstrap: with independent noise it agrees with the covariance standard error; when
+// the legs of one condition share their noise (the foot tables' case) the covariance standard
+// error is too small by ~sqrt(legs per pair) = sqrt(2) and the bootstrap sees it.
+TEST(BoxFit, ClusterBootstrapSeesNoiseSharedWithinAConditionAndAgreesOtherwise) {
+  const Truth t;
+  const auto fit = [](const std::vector<FootSample>& r) {
+    return FitFootAngle(r, FitOptions{LossKind::kNone});
+  };
+  const std::vector<FootSample> indep = MakeSamples(t, 0.03, 0.01, 21);
+  const FitResult a = fit(indep);
+  const BootstrapResult bi = BootstrapFit(indep, fit, 400, 3);
+  EXPECT_EQ(bi.replicates, 400);
+  EXPECT_EQ(bi.clusters, 39);  // 13 v_x x 3 v_y conditions
+  ASSERT_EQ(bi.std_error.size(), a.params.size());
+  for (size_t k = 0; k < a.params.size(); ++k) {
+    const double ratio = bi.std_error[k] / a.params[k].std_error;
+    EXPECT_GT(ratio, 0.7) << a.params[k].name;
+    EXPECT_LT(ratio, 1.35) << a.params[k].name;
+  }
+  // Same truth, but one noise draw per (condition, leg pair): both legs of a pair move together.
+  std::vector<FootSample> shared = MakeSamples(t, 0.0, 0.01, 21);
+  std::mt19937 rng(8);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  for (size_t i = 0; i < shared.size(); i += 2) {
+    const double e = 0.03 * n01(rng);
+    shared[i].foot_angle_x += e;      // legs 0, 1 (front) and 2, 3 (hind) are adjacent rows
+    shared[i + 1].foot_angle_x += e;
+  }
+  const FitResult c = fit(shared);
+  const BootstrapResult bs = BootstrapFit(shared, fit, 400, 3);
+  for (const char* name : {"slope_front", "slope_hind"}) {
+    size_t k = 0;
+    while (c.params[k].name != name) ++k;
+    EXPECT_GT(bs.std_error[k] / c.params[k].std_error, 1.2) << name;
+  }
+  // Deterministic for a seed.
+  EXPECT_EQ(BootstrapFit(shared, fit, 50, 9).std_error, BootstrapFit(shared, fit, 50, 9).std_error);
+  EXPECT_THROW(BootstrapFit(shared, fit, 1, 9), common::ConfigError);
+}
+
 TEST(BoxFit, DegenerateDataThrows) {
   const Truth t;
   std::vector<FootSample> one_velocity;

@@ -94,6 +94,28 @@ TEST_F(FitBoxCli, FitsSyntheticTableAndWritesABoxTheSolverReads) {
   EXPECT_NEAR(YamlNumber(yaml, "b_max_x"), 0.18, 0.01) << yaml;
   EXPECT_NEAR(YamlNumber(yaml, "b_max_y"), 0.22, 0.01) << yaml;
   EXPECT_EQ(YamlNumber(yaml, "x_half"), 0.125);  // copied from the hand-tuned base box
+  // Condition-level bootstrap standard errors beside the covariance ones (independent rows
+  // here: the two agree within a factor ~1.5).
+  EXPECT_NE(yaml.find("(bootstrap +- "), std::string::npos) << yaml;
+  {
+    std::ifstream in(out / "fit_params.csv");
+    std::string header, line;
+    std::getline(in, header);
+    EXPECT_NE(header.find(",bootstrap_std_error"), std::string::npos) << header;
+    int checked = 0;
+    while (std::getline(in, line)) {
+      if (line.rfind("box_x,b_max,", 0) != 0) continue;
+      std::vector<double> v;
+      std::stringstream ss(line);
+      std::string cell;
+      while (std::getline(ss, cell, ',')) v.push_back(std::strtod(cell.c_str(), nullptr));
+      const double se = v[3], boot = v.back();
+      EXPECT_GT(boot, se / 1.5) << line;
+      EXPECT_LT(boot, se * 1.5) << line;
+      ++checked;
+    }
+    EXPECT_EQ(checked, 1);
+  }
   for (const char* f : {"fit_params.csv", "foot_angle.csv", "box_x.csv", "box_y.csv",
                         "box_curves.csv", "report.md", "manifest.json", "fit_box_foot_angle.gp"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
@@ -126,6 +148,7 @@ TEST_F(FitBoxCli, BadDataIsOneLineAndExitTwo) {
     EXPECT_FALSE(fs::exists(dir_ / "bad" / "box_fitted.yaml")) << f;
   }
   EXPECT_EQ(Landkit("fit-box --data " + WriteSynthetic().string() + " --loss l1").exit_code, 2);
+  EXPECT_EQ(Landkit("fit-box --data " + WriteSynthetic().string() + " --bootstrap 1").exit_code, 2);
 }
 
 }  // namespace
