@@ -10,6 +10,7 @@
 
 #include "plant/leg_kinematics.h"
 #include "plant/rotation.h"
+#include "plant/srbm_params.h"
 #include "toolkit/common/error.h"
 #include "toolkit/common/yaml_config.h"
 
@@ -286,6 +287,7 @@ LandingController::LandingController(const plant::RobotModel& model,
     : model_(model),
       options_((options.Validate(), options)),
       mass_(model.TotalMass()),
+      srbm_inertia_B_(plant::MakeSrbmParams(model).inertia_B),
       worker_(std::make_unique<PlanWorker>(std::move(source), options.worker)),
       wbc_(model_, options.wbc) {
   for (int j = 0; j < plant::kNumJoints; ++j) {
@@ -632,14 +634,35 @@ bool LandingController::FinalCommand(const plant::ControllerInput& in,
   wbc_cmd_.SetOrientationRpy(Eigen::Vector3d(0.0, 0.0, final_yaw_));
   wbc_cmd_.omega_W.setZero();
   wbc_cmd_.omegadot_W.setZero();
-  const double fz = mass_ * model_.gravity / n;
+  // f_plan: the forces that produce the body wrench the WBC's body tasks ask for (their PD on
+  // the measured pose), distributed over the measured stance feet. An even split of m g (the
+  // earlier choice) ignores where the COM is over the feet: its moment error then goes into
+  // the QP, which (δ_fb weighted 10× cheaper than δ_f) absorbs it as floating-base
+  // acceleration error instead of correcting the forces, and the body drifted in pitch.
+  std::array<Eigen::Vector3d, plant::kNumLegs> feet;
   for (int leg = 0; leg < plant::kNumLegs; ++leg) {
-    wbc_cmd_.f_plan_W[leg] = Eigen::Vector3d(0.0, 0.0, stance_[leg] ? fz : 0.0);
+    feet[leg] = FootWorld(in, leg);
     if (!stance_[leg]) {
-      wbc_cmd_.p_W_foot[leg] = FootWorld(in, leg);
+      wbc_cmd_.p_W_foot[leg] = feet[leg];
       wbc_cmd_.v_W_foot[leg].setZero();
       wbc_cmd_.a_W_foot[leg].setZero();
     }
+  }
+  const WbcTaskGains& gp = options_.wbc.body_position;
+  const WbcTaskGains& gr = options_.wbc.body_orientation;
+  const Eigen::Vector3d a_des = wbc_cmd_.a_W + gp.kp * (wbc_cmd_.p_W - in.body.p_W) +
+                                gp.kd * (wbc_cmd_.v_W - in.body.v_W);
+  const Eigen::AngleAxisd err(wbc_cmd_.R_WB * in.body.R_WB.transpose());
+  const Eigen::Vector3d omega_W = in.body.R_WB * in.body.omega_B;
+  const Eigen::Vector3d alpha_des = wbc_cmd_.omegadot_W + gr.kp * (err.angle() * err.axis()) +
+                                    gr.kd * (wbc_cmd_.omega_W - omega_W);
+  const Eigen::Vector3d force = mass_ * (a_des + Eigen::Vector3d(0.0, 0.0, model_.gravity));
+  const Eigen::Vector3d moment =
+      in.body.R_WB * (srbm_inertia_B_ * (in.body.R_WB.transpose() * alpha_des));
+  if (!DistributeWrench(in.body.p_W, feet, stance_, force, moment, &wbc_cmd_.f_plan_W)) {
+    const double fz = mass_ * model_.gravity / n;
+    for (int leg = 0; leg < plant::kNumLegs; ++leg)
+      wbc_cmd_.f_plan_W[leg] = Eigen::Vector3d(0.0, 0.0, stance_[leg] ? fz : 0.0);
   }
   return RunWbc(in, cmd);
 }

@@ -18,8 +18,10 @@
 //              sampled time (the plan rejects re-steps, so a leg stays down once it touched).
 //   kFinal     after the plan's horizon: the WBC holds all legs that touched in stance and
 //              raises / lowers the body to stand_height above the ground estimate over
-//              stand_ramp_time, level, at the plan's final x, y and yaw, with the weight split
-//              evenly as f_plan.
+//              stand_ramp_time, level, at the plan's final x, y and yaw. f_plan is the body
+//              wrench the WBC's body tasks ask for (m (a_des + g), I ω̇_des from their PD on the
+//              measured pose) distributed over the measured stance feet (DistributeWrench,
+//              wbc.h), so that it is consistent with where the COM is over the feet.
 //   kFallback  touchdown without a feasible plan, or the WBC failing for
 //              max_wbc_failures consecutive ticks: joint PD holding the fallback pose (the PD
 //              landing crouch, gains of plant::PdHoldOptions). Never left.
@@ -257,6 +259,7 @@ class LandingController final : public plant::Controller {
   plant::RobotModel model_;  // owned copy: the WBC keeps a reference to it
   LandingControllerOptions options_;
   double mass_ = 0.0;
+  Eigen::Matrix3d srbm_inertia_B_ = Eigen::Matrix3d::Identity();  // SRBM, about the COM
   std::unique_ptr<PlanWorker> worker_;
   WholeBodyController wbc_;
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
 #include "plant/rotation.h"
@@ -91,6 +92,59 @@ plant::MultibodyState MultibodyStateFromInput(const plant::ControllerInput& in) 
   s.v.segment<3>(3) = in.body.omega_B;
   s.v.tail<kNumJoints>() = in.qd;
   return s;
+}
+
+bool DistributeWrench(const Eigen::Vector3d& point_W,
+                      const std::array<Eigen::Vector3d, kNumLegs>& p_foot_W,
+                      const std::array<bool, kNumLegs>& stance, const Eigen::Vector3d& force_W,
+                      const Eigen::Vector3d& moment_W, std::array<Eigen::Vector3d, kNumLegs>* f,
+                      double moment_arm, double regularization) noexcept {
+  for (auto& fi : *f) fi.setZero();
+  int legs[kNumLegs];
+  int n = 0;
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    if (!stance[leg]) continue;
+    if (!p_foot_W[leg].allFinite()) return false;
+    legs[n++] = leg;
+  }
+  if (n == 0 || !point_W.allFinite() || !force_W.allFinite() || !moment_W.allFinite() ||
+      !(moment_arm > 0.0) || !(regularization > 0.0)) {
+    return false;
+  }
+  using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, 12, 12>;
+  using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, 12, 1>;
+  using Wrench = Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::ColMajor, 6, 12>;
+  const int m = 3 * n;
+  Wrench A(6, m);
+  const double s = 1.0 / moment_arm;  // moment rows scaled to force units
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d r = p_foot_W[legs[i]] - point_W;
+    A.block<3, 3>(0, 3 * i).setIdentity();
+    Eigen::Matrix3d rx;
+    rx << 0.0, -r.z(), r.y(), r.z(), 0.0, -r.x(), -r.y(), r.x(), 0.0;
+    A.block<3, 3>(3, 3 * i) = s * rx;
+  }
+  Eigen::Matrix<double, 6, 1> w;
+  w.head<3>() = force_W;
+  w.tail<3>() = s * moment_W;
+  Vec f_even(m);
+  for (int i = 0; i < n; ++i) f_even.segment<3>(3 * i) = force_W / n;
+  // (AᵀA + λI) f = Aᵀw + λ f_even.
+  Mat H(m, m);
+  H.noalias() = A.transpose() * A;
+  H.diagonal().array() += regularization;
+  Vec rhs(m);
+  rhs.noalias() = A.transpose() * w;
+  rhs += regularization * f_even;
+  const Eigen::LDLT<Mat> ldlt(H);
+  const Vec sol = ldlt.solve(rhs);
+  if (!sol.allFinite()) return false;
+  for (int i = 0; i < n; ++i) {
+    Eigen::Vector3d fi = sol.segment<3>(3 * i);
+    fi.z() = std::max(fi.z(), 0.0);
+    (*f)[legs[i]] = fi;
+  }
+  return true;
 }
 
 WholeBodyController::WholeBodyController(const plant::RobotModel& model, const WbcOptions& options)

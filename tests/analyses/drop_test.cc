@@ -4,8 +4,9 @@
 // - end to end through the binary: the PD baseline lands a 0.5 m level drop; a 1 m drop with
 //   0.3 rad roll under the PD baseline (DESIGN.md §6: plain joint PD flipped at >= 0.3 rad);
 //   the output files and their headers; bad inputs exit 2 with one line;
-// - the landing controller: 0.5 m level and 1 m / 0.3 rad roll succeed, 2 m and 30 deg
-//   nose-down land upright, an injected solver failure takes the PD fallback.
+// - the landing controller: 0.5 m, 1 m (the default scenario) and 2 m level and 1 m / 0.3 rad
+//   roll succeed, 30 deg nose-down lands upright, an injected solver failure takes the PD
+//   fallback.
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -255,11 +256,11 @@ TEST_F(DropCli, PdBaselineOneMetreWithRoll) {
   EXPECT_EQ(cls, "tipped") << o["message"];
 }
 
-// The landing controller (deterministic 100 ms plan latency, real Ipopt plans). Measured at
-// commit time on the loaded 2-core machine: 0.5 m level success; 1 m with 0.3 rad roll success
-// (where the PD baseline flips, above); 2 m level and 1 m at 30 deg nose-down landed upright
-// with the trunk clear but a knee touched in the stand phase (knee_contact), so those two
-// assert "landed upright, trunk clear" and print the class instead of `success`.
+// The landing controller (deterministic 100 ms plan latency, real Ipopt plans). The stand
+// phase used to split m g evenly over the feet, whatever the COM's position over them; the QP
+// then absorbed the moment error as floating-base acceleration error and the body pitched
+// until a knee touched (the default 1 m drop and 2 m ended knee_contact). With the stand
+// phase's forces from the body tasks' wrench (DistributeWrench) they end `success`.
 TEST_F(DropCli, LandingControllerHalfMetreLevelDropSucceeds) {
   const RunResult r = Landkit("drop --controller landing --height 0.5 --no-plots --out run");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -268,6 +269,23 @@ TEST_F(DropCli, LandingControllerHalfMetreLevelDropSucceeds) {
   EXPECT_NE(r.out.find("phases airborne -> stance -> final"), std::string::npos) << r.out;
 }
 
+// The README's main job: the default scenario (1 m level, landing controller).
+TEST_F(DropCli, LandingControllerDefaultDropSucceeds) {
+  const RunResult r = Landkit("drop --no-plots --out run");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json o = Outcome("run");
+  EXPECT_EQ(o["class"], "success") << o["message"];
+  EXPECT_NE(r.out.find("phases airborne -> stance -> final"), std::string::npos) << r.out;
+}
+
+TEST_F(DropCli, LandingControllerTwoMetreLevelDropSucceeds) {
+  const RunResult r = Landkit("drop --controller landing --height 2.0 --no-plots --out run");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json o = Outcome("run");
+  EXPECT_EQ(o["class"], "success") << o["message"];
+}
+
+// Where the PD baseline tips (PdBaselineOneMetreWithRoll above).
 TEST_F(DropCli, LandingControllerOneMetreWithRollLands) {
   const RunResult r =
       Landkit("drop --controller landing --height 1.0 --roll 0.3 --no-plots --out run");
@@ -276,19 +294,22 @@ TEST_F(DropCli, LandingControllerOneMetreWithRollLands) {
   EXPECT_EQ(o["class"], "success") << o["message"];
 }
 
-TEST_F(DropCli, LandingControllerTwoMetreAndNoseDownLandUpright) {
-  for (const std::string& args : {std::string("--height 2.0"),
-                                  std::string("--height 1.0 --pitch 0.5235987755982988")}) {
-    const RunResult r = Landkit("drop --controller landing " + args + " --no-plots --out run");
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-    const nlohmann::json o = Outcome("run");
-    std::printf("[ landing %s ] %s\n", args.c_str(), o["message"].get<std::string>().c_str());
-    RecordProperty("outcome " + args, o["class"].get<std::string>());
-    EXPECT_FALSE(o["flags"]["tipped"].get<bool>()) << args << ": " << o["message"];
-    EXPECT_FALSE(o["flags"]["body_contact"].get<bool>()) << args << ": " << o["message"];
-    EXPECT_FALSE(o["flags"]["no_plan"].get<bool>()) << args << ": " << o["message"];
-    EXPECT_GT(o["metrics"]["min_trunk_clearance_m"].get<double>(), 0.05) << args;
-  }
+// 30 deg nose-down from 1 m (the PD baseline tips over). Measured at commit time: the landing
+// controller lands upright with the trunk clear, but a hind knee touches in stance (the plan
+// puts the hind thighs nearly vertical), so the class is knee_contact: asserted is "landed
+// upright, trunk clear, a plan used"; the class is printed.
+TEST_F(DropCli, LandingControllerNoseDownLandsUpright) {
+  const RunResult r = Landkit(
+      "drop --controller landing --height 1.0 --pitch 0.5235987755982988 --no-plots --out run");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json o = Outcome("run");
+  std::printf("[ landing 1 m, pitch 30 deg ] %s\n", o["message"].get<std::string>().c_str());
+  RecordProperty("outcome", o["class"].get<std::string>());
+  EXPECT_FALSE(o["flags"]["tipped"].get<bool>()) << o["message"];
+  EXPECT_FALSE(o["flags"]["body_contact"].get<bool>()) << o["message"];
+  EXPECT_FALSE(o["flags"]["no_plan"].get<bool>()) << o["message"];
+  EXPECT_GT(o["metrics"]["min_trunk_clearance_m"].get<double>(), 0.05);
+  EXPECT_NE(r.out.find("phases airborne -> stance -> final"), std::string::npos) << r.out;
 }
 
 TEST_F(DropCli, LandingControllerInjectedSolverFailureTakesTheFallback) {

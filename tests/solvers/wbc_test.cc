@@ -382,5 +382,66 @@ TEST(WbcTest, InvalidOptionsThrow) {
   EXPECT_THROW(o.Validate(), common::ConfigError);
 }
 
+// ---------------------------------------------------------------------------------------------
+// DistributeWrench (the stand phase's f_plan): the forces reproduce the asked wrench exactly
+// when the feet can (4 feet, 12 unknowns, 6 equations), an off-centre COM shifts load to the
+// nearer feet (an even split would leave a moment), swing legs get nothing.
+namespace wrench_test {
+
+std::array<Eigen::Vector3d, plant::kNumLegs> Feet() {
+  return {Eigen::Vector3d(0.19, -0.15, 0.0), Eigen::Vector3d(0.19, 0.15, 0.0),
+          Eigen::Vector3d(-0.19, -0.15, 0.0), Eigen::Vector3d(-0.19, 0.15, 0.0)};
+}
+
+void Wrench(const Eigen::Vector3d& point, const std::array<Eigen::Vector3d, plant::kNumLegs>& p,
+            const std::array<Eigen::Vector3d, plant::kNumLegs>& f, Eigen::Vector3d* force,
+            Eigen::Vector3d* moment) {
+  force->setZero();
+  moment->setZero();
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+    *force += f[leg];
+    *moment += (p[leg] - point).cross(f[leg]);
+  }
+}
+
+}  // namespace wrench_test
+
+TEST(DistributeWrench, ReproducesTheWrenchAndShiftsLoadToTheNearerFeet) {
+  using wrench_test::Feet;
+  const auto feet = Feet();
+  const StanceMask all{true, true, true, true};
+  std::array<Eigen::Vector3d, plant::kNumLegs> f;
+  // Centred COM, weight only: the even split.
+  const Eigen::Vector3d weight(0.0, 0.0, 9.0 * 9.81);
+  ASSERT_TRUE(DistributeWrench(Eigen::Vector3d(0.0, 0.0, 0.25), feet, all, weight,
+                               Eigen::Vector3d::Zero(), &f));
+  for (int leg = 0; leg < plant::kNumLegs; ++leg)
+    EXPECT_NEAR((f[leg] - weight / 4).norm(), 0.0, 1e-6) << leg;
+  // COM 3 cm ahead of the centre and a pitch moment: the wrench is met (to the Tikhonov
+  // term's bias, < 0.1 %), the front feet carry more than the hind ones.
+  const Eigen::Vector3d com(0.03, 0.0, 0.25);
+  const Eigen::Vector3d moment(0.0, 2.0, 0.5);
+  ASSERT_TRUE(DistributeWrench(com, feet, all, weight, moment, &f));
+  Eigen::Vector3d fw, mw;
+  wrench_test::Wrench(com, feet, f, &fw, &mw);
+  EXPECT_LT((fw - weight).norm(), 1e-3 * weight.norm());
+  EXPECT_LT((mw - moment).norm(), 1e-2);
+  // Without the moment, the COM 3 cm ahead: the front feet carry more (by 2 m g 0.03 / 0.38).
+  ASSERT_TRUE(DistributeWrench(com, feet, all, weight, Eigen::Vector3d::Zero(), &f));
+  EXPECT_NEAR(f[0].z() + f[1].z() - f[2].z() - f[3].z(), 2.0 * weight.z() * 0.03 / 0.38, 0.1);
+  // Three feet (one swing): still the wrench, zero on the swing leg.
+  const StanceMask three{true, true, false, true};
+  ASSERT_TRUE(DistributeWrench(com, feet, three, weight, Eigen::Vector3d::Zero(), &f));
+  EXPECT_EQ(f[2].norm(), 0.0);
+  wrench_test::Wrench(com, feet, f, &fw, &mw);
+  EXPECT_LT((fw - weight).norm(), 1e-3 * weight.norm());
+  EXPECT_LT(mw.norm(), 1e-2);
+  // No stance foot or a non-finite input: false and zero forces.
+  const StanceMask none{false, false, false, false};
+  EXPECT_FALSE(DistributeWrench(com, feet, none, weight, moment, &f));
+  EXPECT_FALSE(DistributeWrench(Eigen::Vector3d(std::nan(""), 0, 0), feet, all, weight, moment, &f));
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) EXPECT_EQ(f[leg].norm(), 0.0);
+}
+
 }  // namespace
 }  // namespace landkit::solvers
