@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -258,6 +259,7 @@ int RunEulerErrorCommand(const EulerErrorOptions& opt, const CliSession& session
     if (opt.repeat > 0 && analysed > 0) {
       common::Progress progress("euler-error repeat", static_cast<size_t>(opt.repeat) * analysed);
       const double t0 = Now();
+      const std::clock_t cpu0 = std::clock();
       long count = 0;
       for (int r = 0; r < opt.repeat; ++r) {
         for (const PlanCase& pc : cases) {
@@ -274,11 +276,15 @@ int RunEulerErrorCommand(const EulerErrorOptions& opt, const CliSession& session
       }
       progress.Finish();
       const double dt = Now() - t0;
+      // Process CPU time as well: on a shared machine the wall clock includes waiting.
+      const double cpu = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
       timing = {{"plans_analysed", count}, {"seconds", dt}, {"plans_per_second", count / dt},
-                {"seconds_per_1000_plans", 1000.0 * dt / count}};
+                {"seconds_per_1000_plans", 1000.0 * dt / count}, {"cpu_seconds", cpu},
+                {"cpu_seconds_per_1000_plans", 1000.0 * cpu / count}};
       ctx.AddTiming("repeat_srbm_analysis", dt);
       std::cout << "SRBM analysis (4 rollouts + Euler/RK4 convergence): " << count
-                << " plans in " << dt << " s (" << 1000.0 * dt / count << " s per 1000 plans)\n";
+                << " plans in " << dt << " s wall, " << cpu << " s CPU (" << 1000.0 * dt / count
+                << " s wall, " << 1000.0 * cpu / count << " s CPU per 1000 plans)\n";
     }
   }
 
@@ -491,8 +497,9 @@ int RunEulerErrorCommand(const EulerErrorOptions& opt, const CliSession& session
     }
     const std::string title = "plan " + std::to_string(pc.id) + " (" + pc.transcription + ")";
     std::string body =
-        "set datafile separator ','\nset key autotitle columnhead left top\nset grid\n"
-        "set multiplot layout 1,2 title " + report::GnuplotQuote("SRBM plan " + title +
+        "set datafile separator ','\nset key autotitle columnhead left top opaque box font ',8'\n"
+        "set grid\n"
+        "set multiplot layout 1,2 title " + report::GnuplotQuote("SRBM " + title +
         ": true dynamics vs plan knots") + "\n"
         "set xlabel 't [s]'\nset ylabel 'orientation error [rad]'\n"
         "plot 'error_vs_t.csv' u 1:3 w lp t 'SRBM one interval (Euler local)', "
@@ -519,6 +526,7 @@ int RunEulerErrorCommand(const EulerErrorOptions& opt, const CliSession& session
       }
       std::ostringstream t;
       t << "set datafile separator ','\nset logscale xy\nset grid\nset key left top\n"
+        << "set format y '%.0e'\n"
         << "set title " << report::GnuplotQuote(title + ": Euler order " +
                                                std::to_string(a.euler.order) + ", RK4 order " +
                                                std::to_string(a.rk4.order)) << "\n"
@@ -566,7 +574,7 @@ int RunEulerErrorCommand(const EulerErrorOptions& opt, const CliSession& session
       const double shift = (static_cast<double>(j) - 0.5 * (transcription_names.size() - 1)) *
                            0.9 * top / bins / transcription_names.size();
       t << (j ? ", " : "") << "'final_error_hist.csv' u ($1+" << shift << "):" << j + 2
-        << " w boxes";
+        << " w boxes t " << report::GnuplotQuote(transcription_names[j]);
     }
     t << "\n";
     note_plot(gnuplot.RenderPng(ctx.out_dir() / "final_error_hist.png", t.str()), "final_error_hist");
