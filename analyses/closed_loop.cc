@@ -143,6 +143,7 @@ ClosedLoopResult RunClosedLoop(const plant::RobotModel& model, sim::World& world
   plant::JointCommand command;
   std::array<Eigen::Vector3d, plant::kNumLegs> f_des{};
   bool has_f_des = false;
+  double last_tick_wall = 0.0;
 
   const Clock::time_point loop_start = Clock::now();
   for (int i = 0; i < steps; ++i) {
@@ -153,6 +154,7 @@ ClosedLoopResult RunClosedLoop(const plant::RobotModel& model, sim::World& world
       const Clock::time_point t0 = Clock::now();
       const plant::ControllerOutput out = controller.Tick(in);
       const double dt = Seconds(Clock::now() - t0);
+      last_tick_wall = dt;
       res.tick_wall_time += dt;
       res.max_tick_wall_time = std::max(res.max_tick_wall_time, dt);
       ++res.ticks;
@@ -185,6 +187,7 @@ ClosedLoopResult RunClosedLoop(const plant::RobotModel& model, sim::World& world
     log.phase = pr.Phase();
     log.status = last_status;
     log.ticked = tick;
+    log.tick_wall_time = tick ? last_tick_wall : 0.0;
 
     if (world.Step(tau_cmd) != sim::StepStatus::kOk) {
       res.record.diverged = true;

@@ -124,6 +124,7 @@ struct StepLog {
   int phase = 0;                                            // index into phase_names
   plant::ControllerStatus status = plant::ControllerStatus::kOk;
   bool ticked = false;                                      // the controller ticked at this step
+  double tick_wall_time = 0.0;  // s, wall time of that Tick() (0 if not ticked; includes waits)
 };
 
 struct ClosedLoopResult {

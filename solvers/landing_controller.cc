@@ -111,6 +111,7 @@ void LandingControllerOptions::Validate() const {
   RequirePositive("target_max_acceleration", target_max_acceleration);
   RequirePositive("replan_period", replan_period);
   RequirePositive("request_timeout", request_timeout);
+  RequireNonNegative("replan_tolerance", replan_tolerance);
   worker.Validate();
   RequirePositive("touchdown_qd_threshold", touchdown_qd_threshold);
   RequireFinite("touchdown_foot_height", touchdown_foot_height);
@@ -148,6 +149,8 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
     common::YamlReader p = r.Child("planning");
     o.replan_period = p.PositiveDouble("replan_period");
     o.request_timeout = p.PositiveDouble("request_timeout");
+    o.predict_touchdown = p.Bool("predict_touchdown");
+    o.replan_tolerance = p.DoubleInRange("replan_tolerance", 0.0, 10.0);
     o.worker.mode = ParseLatencyMode(p.String("latency_mode"));
     o.worker.latency = p.DoubleInRange("latency", 0.0, 10.0);
     o.worker.inject_failure_after = p.Int("inject_failure_after");
@@ -370,6 +373,7 @@ void LandingController::Reset(const plant::ControllerInput& first) {
   alignment_ = PlanAlignment();
   ground_z_ = 0.0;
   wbc_failures_ = 0;
+  has_requested_ = false;
   invalid_streak_ = false;
   stance_.fill(false);
   reset_done_ = true;
@@ -428,8 +432,32 @@ void LandingController::MaybeRequest(const plant::ControllerInput& in) noexcept 
   c.rpy = in.body.rpy;
   c.omega_B = in.body.omega_B;
   c.v_W = in.body.v_W;
+  if (options_.predict_touchdown) {
+    // Lowest foot sphere above the ground; time until it reaches it in free fall.
+    double h = std::numeric_limits<double>::infinity();
+    for (int leg = 0; leg < plant::kNumLegs; ++leg)
+      h = std::min(h, FootWorld(in, leg).z() - model_.contact.foot_radius);
+    h = std::max(0.0, h - options_.ground_height);
+    const double g = model_.gravity;
+    const double vz = in.body.v_W.z();
+    const double t_td = (vz + std::sqrt(vz * vz + 2.0 * g * h)) / g;
+    c.v_W.z() = vz - g * t_td;
+    c.rpy = plant::EulerZYXFromRotation(in.body.R_WB * plant::ExpSO3(in.body.omega_B * t_td));
+  }
   c.v_W.z() = std::min(c.v_W.z(), 0.0);  // the NLP takes falling conditions only
   if (!(std::abs(c.rpy.y()) < 0.5 * kPi - 1e-6)) return;  // ZYX singularity: not representable
+  if (options_.predict_touchdown && has_requested_) {
+    const double tol = options_.replan_tolerance;
+    const bool same = (c.v_W - last_condition_.v_W).cwiseAbs().maxCoeff() <= tol &&
+                      (c.rpy - last_condition_.rpy).cwiseAbs().maxCoeff() <= tol &&
+                      (c.omega_B - last_condition_.omega_B).cwiseAbs().maxCoeff() <= tol;
+    if (same) {
+      next_request_t_ = in.t + options_.replan_period;
+      return;  // the last request's prediction still holds
+    }
+  }
+  has_requested_ = true;
+  last_condition_ = c;
   const int id = worker_->Request(in.t, c);
   next_request_t_ = in.t + options_.replan_period;
   ControllerEvent e;

@@ -104,6 +104,13 @@ struct LandingControllerOptions {
   double target_max_acceleration = 100.0;        // rad/s^2
   // Planning.
   double replan_period = 0.1;    // s between requests while airborne
+  // Condition of a request. false (the paper's): the current estimate (rpy, ω_B, v_W). true:
+  // the estimate propagated ballistically to the predicted touchdown of the lowest foot on
+  // the ground at ground_height (v_W + g t_td, attitude rotated by ω_B t_td, ω_B kept), and a
+  // re-plan only when that prediction moved by more than replan_tolerance since the last
+  // request (a free fall is predictable: one plan, instead of one per replan_period).
+  bool predict_touchdown = false;
+  double replan_tolerance = 0.05;  // max |Δv_W| (m/s), |Δrpy| (rad), |Δω_B| (rad/s) to skip
   double request_timeout = 0.3;  // s, an unanswered request is abandoned and re-issued
   PlanWorkerOptions worker;      // latency mode, deterministic latency, failure injection
   // Touchdown.
@@ -275,6 +282,8 @@ class LandingController final : public plant::Controller {
   bool has_plan_ = false;
   PlanResponse incoming_, active_;
   int plan_first_contact_ = -1;  // earliest first-contact interval of the active plan
+  bool has_requested_ = false;   // a request was issued since Reset (predict_touchdown)
+  FallCondition last_condition_;  // its condition
   plant::JointVector target_q_, target_qd_;  // airborne PD profile
   plant::JointVector last_qd_des_;           // q̇_des of the previous command (detector)
   std::array<bool, plant::kNumLegs> leg_touched_{};

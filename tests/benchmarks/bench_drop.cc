@@ -4,6 +4,10 @@
 // real Ipopt plans in deterministic latency mode (the simulation waits for each solve, so its
 // RTF is bounded by the solves: ~4 plans of 0.3-0.7 s for a 1 m drop). Run e.g.
 //   build/tests/benchmarks/bench_drop --benchmark_repetitions=3
+#include <sys/resource.h>
+#include <time.h>
+
+#include <cmath>
 #include <cstdlib>
 
 #include <benchmark/benchmark.h>
@@ -18,6 +22,18 @@
 namespace {
 
 using namespace landkit;
+
+double ProcessCpu() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+double ThreadCpu() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
 
 const plant::RobotModel& Model() {
   static const plant::RobotModel m =
@@ -55,7 +71,9 @@ void BM_DropLandingDeterministic(benchmark::State& state) {
   const analyses::DropScenario s = OneMetre();
   const solvers::LandingControllerConfig cfg =
       solvers::LoadLandingControllerConfig(LANDKIT_SOURCE_DIR "/data/controllers/landing.yaml");
-  double sim = 0.0, wall = 0.0;
+  double sim = 0.0, wall = 0.0, cpu_process = 0.0, cpu_main = 0.0, solve_wall = 0.0,
+         wbc_ticks = 0.0, waits = 0.0;
+  int solves = 0;
   for (auto _ : state) {
     sim::OdeWorld world(Model());
     world.Reset(analyses::MakeInitialState(Model(), s));
@@ -64,11 +82,41 @@ void BM_DropLandingDeterministic(benchmark::State& state) {
     analyses::ClosedLoopOptions o;
     o.control_divider = s.ControlDivider();
     o.duration = s.duration;
+    const double p0 = ProcessCpu(), m0 = ThreadCpu();
     const analyses::ClosedLoopResult r = analyses::RunClosedLoop(Model(), world, c, &probe, o);
+    cpu_process += ProcessCpu() - p0;
+    cpu_main += ThreadCpu() - m0;
     sim += r.record.samples.back().t;
     wall += r.loop_wall_time;
+    for (const analyses::LoopEvent& e : r.events) {
+      if (e.type == "plan_released" && std::isfinite(e.solve_wall_time)) {
+        solve_wall += e.solve_wall_time;
+        ++solves;
+      }
+    }
+    const int airborne = 0;  // LandingControllerProbe phase index of kAirborne
+    for (const analyses::StepLog& st : r.steps) {
+      if (!st.ticked) continue;
+      if (st.phase == airborne) {
+        waits += st.tick_wall_time;  // airborne ticks: the deterministic-mode waits dominate
+      } else {
+        wbc_ticks += st.tick_wall_time;  // stance / final: WBC ticks (no plan waits then)
+      }
+    }
   }
+  const double n = static_cast<double>(state.iterations());
   state.counters["rtf"] = sim / wall;
+  // Per drop, s: process CPU, the worker's CPU (= process - main thread: the Ipopt solves),
+  // the main thread's CPU (ODE + controller ticks + recorder), of which the WBC ticks; the
+  // released solves' summed wall time, and the airborne ticks' wall time (mostly the
+  // deterministic-mode waits for those solves).
+  state.counters["cpu_process_s"] = cpu_process / n;
+  state.counters["cpu_worker_s"] = (cpu_process - cpu_main) / n;
+  state.counters["cpu_main_s"] = cpu_main / n;
+  state.counters["wbc_ticks_s"] = wbc_ticks / n;
+  state.counters["solve_wall_s"] = solve_wall / n;
+  state.counters["solves"] = solves / n;
+  state.counters["airborne_ticks_wall_s"] = waits / n;
 }
 BENCHMARK(BM_DropLandingDeterministic)->Unit(benchmark::kMillisecond)->Iterations(1);
 

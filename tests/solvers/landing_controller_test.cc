@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "plant/leg_kinematics.h"
 #include "plant/rotation.h"
 #include "toolkit/common/error.h"
 #include "tests/solvers/controller_test_util.h"
@@ -146,6 +147,42 @@ TEST(LandingController, DeterministicLatencyPlanNeverUsedEarly) {
       EXPECT_TRUE(c.HasPlan());
     }
   }
+}
+
+// predict_touchdown: the request is for the ballistic touchdown state of the lowest foot, and a
+// steady fall (the test input does not change) is planned once; a changed estimate (here a
+// sideways push) re-plans.
+TEST(LandingController, PredictedTouchdownRequestsOnceForASteadyFall) {
+  const plant::RobotModel model = ControllerTestModel();
+  LandingControllerOptions o = FastOptions();
+  o.touchdown_arm_time = 10.0;
+  o.predict_touchdown = true;
+  LandingController c(model, o, std::make_unique<GuessSource>(model, 0.0));
+  c.Reset(FallingInput(0.0));
+  TickFalling(c, 0.0, 0.55, 0.002);
+  std::vector<ControllerEvent> requests;
+  for (const ControllerEvent& e : Events(c))
+    if (e.type == ControllerEventType::kPlanRequest) requests.push_back(e);
+  ASSERT_EQ(requests.size(), 1u);
+  const plant::ControllerInput in = FallingInput(0.0);
+  double h = 1e9;
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+    const Eigen::Vector3d q = in.q.segment<3>(3 * leg);
+    h = std::min(h, in.body.p_W.z() + plant::FootPositionInBody<double>(model.legs, leg, q).z() -
+                        model.contact.foot_radius);
+  }
+  const double vz = in.body.v_W.z();
+  EXPECT_NEAR(requests[0].v_W.z(), -std::sqrt(vz * vz + 2.0 * model.gravity * h), 1e-9);
+  EXPECT_NEAR(requests[0].rpy.norm(), 0.0, 1e-12);
+  // A lateral push: the prediction moved by more than the tolerance, a new request follows.
+  for (double t = 0.55; t < 0.8; t += 0.002) {
+    plant::ControllerInput pushed = FallingInput(t);
+    pushed.body.v_W.x() = 0.5;
+    c.Tick(pushed);
+  }
+  int more = 0;
+  for (const ControllerEvent& e : Events(c)) more += e.type == ControllerEventType::kPlanRequest;
+  EXPECT_EQ(more, 1);
 }
 
 TEST(LandingController, DeterministicModeIsReproducible) {
