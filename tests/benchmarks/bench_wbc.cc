@@ -5,6 +5,8 @@
 // (dynamics terms + task priority) and QP (assembly + solve) times measured inside Compute
 // are reported as counters in µs, with the mean QP iteration count. Run e.g.
 //   build/tests/benchmarks/bench_wbc --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <time.h>
+
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -27,6 +29,12 @@ using landkit::solvers::WbcStatus;
 using landkit::solvers::WholeBodyController;
 
 constexpr int kPoolSize = 64;
+
+double ThreadCpuUs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e6 * t.tv_sec + 1e-3 * t.tv_nsec;
+}
 
 double Percentile(std::vector<double>& v, double p) {
   if (v.empty()) return 0.0;
@@ -52,24 +60,54 @@ void BM_WbcCompute(benchmark::State& state) {
     commands.push_back(
         landkit::solvers::testing::RandomCommand(model, data, states.back(), mask, rng));
   }
-  std::vector<double> total, kin, qp;
+  std::vector<double> total, kin, qp, cpu;
+  std::vector<int> iters;
+  cpu.reserve(1 << 20);
+  iters.reserve(1 << 20);
   total.reserve(1 << 20);
   kin.reserve(1 << 20);
   qp.reserve(1 << 20);
   long iterations_sum = 0, failures = 0, calls = 0;
   int k = 0;
   for (auto _ : state) {
+    const double c0 = ThreadCpuUs();
     const WbcOutput out = wbc.Compute(states[k], mask, commands[k]);
+    const double c1 = ThreadCpuUs();
     benchmark::DoNotOptimize(out.tau.data());
     if (total.size() < total.capacity()) {
       total.push_back(out.time_total * 1e6);
       kin.push_back(out.time_kinematics * 1e6);
       qp.push_back(out.time_qp * 1e6);
+      cpu.push_back(c1 - c0);
+      iters.push_back(out.qp_iterations);
     }
     iterations_sum += out.qp_iterations;
     failures += out.status == WbcStatus::kOk ? 0 : 1;
     ++calls;
     k = (k + 1) % kPoolSize;
+  }
+  // What makes the tail: the calls above the wall-time p99, their QP iterations and thread
+  // CPU time against all calls (CPU ≈ median while wall is far above: preemption by the
+  // loaded machine, not work), and the first call (cold caches).
+  if (!total.empty()) {
+    state.counters["first_call_us"] = total.front();
+    std::vector<double> sorted = total;
+    const double p99 = Percentile(sorted, 0.99);
+    double tail_cpu = 0.0, tail_iters = 0.0, all_iters = 0.0;
+    int tail_n = 0;
+    for (size_t i = 0; i < total.size(); ++i) {
+      all_iters += iters[i];
+      if (total[i] < p99) continue;
+      tail_cpu += cpu[i];
+      tail_iters += iters[i];
+      ++tail_n;
+    }
+    state.counters["tail_cpu_mean_us"] = tail_n > 0 ? tail_cpu / tail_n : 0.0;
+    state.counters["tail_qp_iters"] = tail_n > 0 ? tail_iters / tail_n : 0.0;
+    state.counters["all_qp_iters"] = all_iters / total.size();
+    std::vector<double> c = cpu;
+    state.counters["cpu_p50_us"] = Percentile(c, 0.5);
+    state.counters["cpu_p99_us"] = Percentile(c, 0.99);
   }
   state.counters["total_p50_us"] = Percentile(total, 0.5);
   state.counters["total_p90_us"] = Percentile(total, 0.9);
