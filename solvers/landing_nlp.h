@@ -109,10 +109,16 @@ struct LandingNlpOptions {
   // N-1 interval lengths, s (N = dt.size() + 1). Author: 0.05, 0.02 x 15, 0.05, 0.05, 0.1, 0.2.
   std::vector<double> dt = {0.05, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02,
                             0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.05, 0.05, 0.1,  0.2};
-  Transcription transcription = Transcription::kForwardEuler;
+  // Default trapezoidal_full: bench-solve (reports/solve_benchmark.md) measured no loss of
+  // convergence against the paper's forward Euler and a 20x smaller per-interval orientation
+  // error of the plan (median 0.004 vs 0.09 rad).
+  Transcription transcription = Transcription::kTrapezoidalFull;
   bool kinematics = true;            // false = stage 1: no q, FK, torque, joint limits
   bool scale_forces = true;          // optimize ft with f = (m g / 4) ft
-  bool knee_constraint = false;      // add the knee_height family (ignored in stage 1: no q)
+  // Add the knee_height family (ignored in stage 1: no q). Default on: the author's validity
+  // rule (knee >= -2.5 cm) rejected most converged forward-Euler plans without it
+  // (reports/solve_benchmark.md).
+  bool knee_constraint = true;
   double knee_min_height = 0.0;      // m, knee height bound of that family
   double complementarity_eps = 1e-3; // N m
   double no_slip_eps = 1e-3;         // N m

@@ -2,10 +2,12 @@
 # Values: the author's final formulation (DESIGN.md §4) unless noted.
 dt: [0.05, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02,
      0.02, 0.05, 0.05, 0.1, 0.2]     # s, N - 1 = 20 intervals, 0.75 s horizon
-transcription: forward_euler        # forward_euler | trapezoidal | trapezoidal_full
+transcription: trapezoidal_full     # forward_euler (the paper's) | trapezoidal | trapezoidal_full
+                                    # (measured: same convergence, 20x smaller orientation error)
 kinematics: true                    # false = stage 1 (no joint angles, FK, torque, joint limits)
 scale_forces: true                  # optimize f / (m g / 4) (measured to remove restorations)
-knee_constraint: false              # add knee height >= knee_min_height (not the author's)
+knee_constraint: true               # knee height >= knee_min_height (not the author's NLP; her
+                                    # validity rule knee >= -2.5 cm rejected most plans without it)
 knee_min_height: 0.0                # m
 complementarity_eps: 1.0e-3         # N m, f_z c_z <= eps
 no_slip_eps: 1.0e-3                 # N m, |f_z (c_{k+1} - c_k)| <= eps per axis
