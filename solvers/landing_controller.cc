@@ -151,6 +151,7 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
     o.request_timeout = p.PositiveDouble("request_timeout");
     o.predict_touchdown = p.Bool("predict_touchdown");
     o.replan_tolerance = p.DoubleInRange("replan_tolerance", 0.0, 10.0);
+    o.skip_late_replans = p.Bool("skip_late_replans");
     o.worker.mode = ParseLatencyMode(p.String("latency_mode"));
     o.worker.latency = p.DoubleInRange("latency", 0.0, 10.0);
     o.worker.inject_failure_after = p.Int("inject_failure_after");
@@ -432,15 +433,20 @@ void LandingController::MaybeRequest(const plant::ControllerInput& in) noexcept 
   c.rpy = in.body.rpy;
   c.omega_B = in.body.omega_B;
   c.v_W = in.body.v_W;
+  // Lowest foot sphere above the ground; time until it reaches it in free fall.
+  double h = std::numeric_limits<double>::infinity();
+  for (int leg = 0; leg < plant::kNumLegs; ++leg)
+    h = std::min(h, FootWorld(in, leg).z() - model_.contact.foot_radius);
+  h = std::max(0.0, h - options_.ground_height);
+  const double g = model_.gravity;
+  const double vz = in.body.v_W.z();
+  const double t_td = (vz + std::sqrt(vz * vz + 2.0 * g * h)) / g;
+  if (options_.skip_late_replans && has_plan_ &&
+      options_.worker.mode == LatencyMode::kDeterministic && t_td < options_.worker.latency) {
+    next_request_t_ = in.t + options_.replan_period;
+    return;  // released after touchdown: never used
+  }
   if (options_.predict_touchdown) {
-    // Lowest foot sphere above the ground; time until it reaches it in free fall.
-    double h = std::numeric_limits<double>::infinity();
-    for (int leg = 0; leg < plant::kNumLegs; ++leg)
-      h = std::min(h, FootWorld(in, leg).z() - model_.contact.foot_radius);
-    h = std::max(0.0, h - options_.ground_height);
-    const double g = model_.gravity;
-    const double vz = in.body.v_W.z();
-    const double t_td = (vz + std::sqrt(vz * vz + 2.0 * g * h)) / g;
     c.v_W.z() = vz - g * t_td;
     c.rpy = plant::EulerZYXFromRotation(in.body.R_WB * plant::ExpSO3(in.body.omega_B * t_td));
   }

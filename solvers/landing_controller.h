@@ -111,6 +111,11 @@ struct LandingControllerOptions {
   // request (a free fall is predictable: one plan, instead of one per replan_period).
   bool predict_touchdown = false;
   double replan_tolerance = 0.05;  // max |Δv_W| (m/s), |Δrpy| (rad), |Δω_B| (rad/s) to skip
+  // Deterministic latency mode only: once a plan is in use, no re-plan is requested whose
+  // release (request + latency) would come after the ballistically predicted touchdown of the
+  // lowest foot on ground_height (it could never be used; its solve only takes CPU from the
+  // loop). A ground lower than ground_height only loses such a late refinement.
+  bool skip_late_replans = true;
   double request_timeout = 0.3;  // s, an unanswered request is abandoned and re-issued
   PlanWorkerOptions worker;      // latency mode, deterministic latency, failure injection
   // Touchdown.

@@ -12,6 +12,7 @@ planning:
   request_timeout: 0.3          # s, unanswered requests are restarted (paper)
   predict_touchdown: false      # true: request for the ballistically predicted touchdown state
   replan_tolerance: 0.05        #   and re-plan only when it moved by more (m/s, rad, rad/s)
+  skip_late_replans: true       # deterministic mode: no re-plan released after the predicted touchdown
   latency_mode: deterministic   # deterministic | measured
   latency: 0.1                  # s, deterministic mode: plan released at request + latency
   inject_failure_after: -1      # tests: request index from which solves fail; -1 never

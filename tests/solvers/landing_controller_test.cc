@@ -185,6 +185,34 @@ TEST(LandingController, PredictedTouchdownRequestsOnceForASteadyFall) {
   EXPECT_EQ(more, 1);
 }
 
+// skip_late_replans: close to the ground (predicted touchdown sooner than the 100 ms latency)
+// and with a plan in use, no re-plan is requested; with the option off, requests go on.
+TEST(LandingController, NoReplanThatWouldArriveAfterThePredictedTouchdown) {
+  const plant::RobotModel model = ControllerTestModel();
+  for (bool skip : {true, false}) {
+    LandingControllerOptions o = FastOptions();
+    o.touchdown_arm_time = 10.0;
+    o.skip_late_replans = skip;
+    LandingController c(model, o, std::make_unique<GuessSource>(model, 0.0));
+    c.Reset(FallingInput(0.0));
+    TickFalling(c, 0.0, 0.15, 0.002);  // first plan released at 0.1 s, a re-plan requested
+    ASSERT_TRUE(c.HasPlan());
+    Events(c);
+    for (double t = 0.15; t < 0.45; t += 0.002) {
+      plant::ControllerInput low = FallingInput(t);
+      low.body.p_W.z() = 0.5;  // lowest foot ~0.2 m up at 3 m/s: touchdown in < 0.1 s
+      c.Tick(low);
+    }
+    int requests = 0;
+    for (const ControllerEvent& e : Events(c)) requests += e.type == ControllerEventType::kPlanRequest;
+    if (skip) {
+      EXPECT_EQ(requests, 0);
+    } else {
+      EXPECT_GE(requests, 2);
+    }
+  }
+}
+
 TEST(LandingController, DeterministicModeIsReproducible) {
   const plant::RobotModel model = ControllerTestModel();
   std::vector<std::vector<double>> runs;
