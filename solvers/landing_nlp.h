@@ -145,7 +145,9 @@ struct LandingNlpOptions {
   double weight_force_rate = 0.0;
   // Relax-then-tighten across the two-stage start: complementarity and no-slip eps of stage 1
   // (stage 2 uses the values above). 0 = stage 1 uses the same eps as the full problem.
-  double stage1_complementarity_eps = 0.0;  // N m
+  // Default 1e-2: measured on the Table 1 sample (reports/solve_benchmark.md) fewer iterations
+  // (55 vs 69 median) and more converged, checker-clean plans than 0.
+  double stage1_complementarity_eps = 1e-2;  // N m
   GuessJointAngles guess_joint_angles = GuessJointAngles::kCrouch;
   Eigen::Vector3d crouch_q = Eigen::Vector3d(0.0, -0.8, 1.6);  // rad, per leg
   BoxParams box;

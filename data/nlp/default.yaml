@@ -28,7 +28,8 @@ weight_omega: 10.0
 weight_velocity: 10.0
 weight_omega_running: 0.0           # running cost w dt_k |omega_k|^2, k = 1..N-2 (0 = off)
 weight_force_rate: 0.0             # w sum_k |ft_{k+1} - ft_k|^2, ft = f / (m g / 4) (0 = off)
-stage1_complementarity_eps: 0.0     # N m, two-stage: stage 1 eps (relax-then-tighten; 0 = off)
+stage1_complementarity_eps: 1.0e-2  # N m, two-stage: stage 1 eps (relax-then-tighten; 0 = off;
+                                    # measured: 55 vs 69 iterations, more plans clean)
 guess_joint_angles: crouch          # crouch | ik (crouch measured better single-stage)
 crouch_q: [0.0, -0.8, 1.6]          # rad, ab/ad, hip, knee
 box: box_hand_tuned.yaml            # relative to this file
