@@ -168,6 +168,7 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
   {
     common::YamlReader s = r.Child("stance");
     o.stand_height = s.PositiveDouble("stand_height");
+    o.stance_force_feedback = s.Bool("force_feedback");
     o.stand_ramp_time = s.DoubleInRange("stand_ramp_time", 0.0, 10.0);
     o.max_wbc_failures = s.IntInRange("max_wbc_failures", 1, 1000000);
   }
@@ -195,6 +196,9 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
     common::YamlReader p = r.Child("planner");
     const std::filesystem::path dir = std::filesystem::path(yaml_path).parent_path();
     cfg.planner.nlp = LoadLandingNlpOptions((dir / p.String("nlp")).string());
+    // The knee bound of the controller's plans (the NLP file's bounds the knee joint centre;
+    // the world's knee is a sphere, so the controller asks for its radius plus a margin).
+    cfg.planner.nlp.knee_min_height = p.DoubleInRange("knee_min_height", -1.0, 1.0);
     cfg.planner.cold_start = ParseStartKind(p.String("cold_start"));
     cfg.planner.warm_start = p.Bool("warm_start");
     cfg.planner.cold_retry_after_warm_failure = p.Bool("cold_retry_after_warm_failure");
@@ -644,6 +648,16 @@ bool LandingController::StanceCommand(const plant::ControllerInput& in,
     const int k = active_.result.first_contact_knot[leg];
     stance_[leg] = k >= 0 && sample_.interval >= k;
   }
+  if (options_.stance_force_feedback) {
+    Eigen::Vector3d force, moment;
+    TaskWrench(in, false, &force, &moment);
+    std::array<Eigen::Vector3d, plant::kNumLegs> feet, df;
+    for (int leg = 0; leg < plant::kNumLegs; ++leg) feet[leg] = FootWorld(in, leg);
+    if (DistributeWrench(in.body.p_W, feet, stance_, force, moment, &df, 0.2, 1e-3, false)) {
+      for (int leg = 0; leg < plant::kNumLegs; ++leg)
+        if (stance_[leg]) wbc_cmd_.f_plan_W[leg] += df[leg];
+    }
+  }
   return RunWbc(in, cmd);
 }
 
@@ -682,23 +696,32 @@ bool LandingController::FinalCommand(const plant::ControllerInput& in,
       wbc_cmd_.a_W_foot[leg].setZero();
     }
   }
-  const WbcTaskGains& gp = options_.wbc.body_position;
-  const WbcTaskGains& gr = options_.wbc.body_orientation;
-  const Eigen::Vector3d a_des = wbc_cmd_.a_W + gp.kp * (wbc_cmd_.p_W - in.body.p_W) +
-                                gp.kd * (wbc_cmd_.v_W - in.body.v_W);
-  const Eigen::AngleAxisd err(wbc_cmd_.R_WB * in.body.R_WB.transpose());
-  const Eigen::Vector3d omega_W = in.body.R_WB * in.body.omega_B;
-  const Eigen::Vector3d alpha_des = wbc_cmd_.omegadot_W + gr.kp * (err.angle() * err.axis()) +
-                                    gr.kd * (wbc_cmd_.omega_W - omega_W);
-  const Eigen::Vector3d force = mass_ * (a_des + Eigen::Vector3d(0.0, 0.0, model_.gravity));
-  const Eigen::Vector3d moment =
-      in.body.R_WB * (srbm_inertia_B_ * (in.body.R_WB.transpose() * alpha_des));
+  Eigen::Vector3d force, moment;
+  TaskWrench(in, true, &force, &moment);
   if (!DistributeWrench(in.body.p_W, feet, stance_, force, moment, &wbc_cmd_.f_plan_W)) {
     const double fz = mass_ * model_.gravity / n;
     for (int leg = 0; leg < plant::kNumLegs; ++leg)
       wbc_cmd_.f_plan_W[leg] = Eigen::Vector3d(0.0, 0.0, stance_[leg] ? fz : 0.0);
   }
   return RunWbc(in, cmd);
+}
+
+void LandingController::TaskWrench(const plant::ControllerInput& in, bool with_feedforward,
+                                   Eigen::Vector3d* force, Eigen::Vector3d* moment) const noexcept {
+  const WbcTaskGains& gp = options_.wbc.body_position;
+  const WbcTaskGains& gr = options_.wbc.body_orientation;
+  Eigen::Vector3d a_des =
+      gp.kp * (wbc_cmd_.p_W - in.body.p_W) + gp.kd * (wbc_cmd_.v_W - in.body.v_W);
+  const Eigen::AngleAxisd err(wbc_cmd_.R_WB * in.body.R_WB.transpose());
+  const Eigen::Vector3d omega_W = in.body.R_WB * in.body.omega_B;
+  Eigen::Vector3d alpha_des =
+      gr.kp * (err.angle() * err.axis()) + gr.kd * (wbc_cmd_.omega_W - omega_W);
+  if (with_feedforward) {
+    a_des += wbc_cmd_.a_W + Eigen::Vector3d(0.0, 0.0, model_.gravity);
+    alpha_des += wbc_cmd_.omegadot_W;
+  }
+  *force = mass_ * a_des;
+  *moment = in.body.R_WB * (srbm_inertia_B_ * (in.body.R_WB.transpose() * alpha_des));
 }
 
 bool LandingController::DesiredForces(

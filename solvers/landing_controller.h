@@ -14,7 +14,10 @@
 //   kStance    entered at the detected touchdown with a feasible plan: the plan is time-aligned
 //              (its first-contact knot ↔ the detection time, plus detection_delay) and placed
 //              in the world (below), sampled every tick (SamplePlan) and tracked by the WBC with
-//              the plan's forces as f_plan. Stance legs are those the plan has in contact at the
+//              the plan's forces as f_plan (with stance_force_feedback, plus the body tasks'
+//              PD wrench on the tracking error distributed over the stance feet: the plan is
+//              open loop, and the QP alone lets its errors go into floating-base acceleration
+//              error). Stance legs are those the plan has in contact at the
 //              sampled time (the plan rejects re-steps, so a leg stays down once it touched).
 //   kFinal     after the plan's horizon: the WBC holds all legs that touched in stance and
 //              raises / lowers the body to stand_height above the ground estimate over
@@ -128,6 +131,10 @@ struct LandingControllerOptions {
   // Stance / final.
   WbcOptions wbc;
   double stand_height = 0.25;     // m, body above the ground estimate in kFinal
+  // Stance: add to the plan's forces the body tasks' PD wrench on the tracking error (pose and
+  // twist vs the plan), distributed over the stance feet (DistributeWrench). Off: the plan's
+  // forces alone, the tracking feedback only through the WBC's task accelerations.
+  bool stance_force_feedback = true;
   double stand_ramp_time = 0.5;   // s to move from the plan's final height to stand_height
   int max_wbc_failures = 10;      // consecutive invalid WBC outputs before kFallback
   // Fallback joint PD (plant::PdHoldOptions defaults: measured on ODE drops).
@@ -264,6 +271,10 @@ class LandingController final : public plant::Controller {
   // Returns false if the WBC output was invalid (the command is then the fallback one).
   bool StanceCommand(const plant::ControllerInput& in, plant::JointCommand* cmd) noexcept;
   bool FinalCommand(const plant::ControllerInput& in, plant::JointCommand* cmd) noexcept;
+  // The body tasks' PD wrench on the error of the measured body vs wbc_cmd_ (W, about p_W):
+  // force m (a_des + ff_gravity g ẑ), moment I_W ω̇_des.
+  void TaskWrench(const plant::ControllerInput& in, bool with_feedforward, Eigen::Vector3d* force,
+                  Eigen::Vector3d* moment) const noexcept;
   bool RunWbc(const plant::ControllerInput& in, plant::JointCommand* cmd) noexcept;
   void Sanitize(plant::JointCommand* cmd) const noexcept;
   Eigen::Vector3d FootWorld(const plant::ControllerInput& in, int leg) const noexcept;

@@ -98,7 +98,7 @@ bool DistributeWrench(const Eigen::Vector3d& point_W,
                       const std::array<Eigen::Vector3d, kNumLegs>& p_foot_W,
                       const std::array<bool, kNumLegs>& stance, const Eigen::Vector3d& force_W,
                       const Eigen::Vector3d& moment_W, std::array<Eigen::Vector3d, kNumLegs>* f,
-                      double moment_arm, double regularization) noexcept {
+                      double moment_arm, double regularization, bool clamp_normal) noexcept {
   for (auto& fi : *f) fi.setZero();
   int legs[kNumLegs];
   int n = 0;
@@ -141,7 +141,7 @@ bool DistributeWrench(const Eigen::Vector3d& point_W,
   if (!sol.allFinite()) return false;
   for (int i = 0; i < n; ++i) {
     Eigen::Vector3d fi = sol.segment<3>(3 * i);
-    fi.z() = std::max(fi.z(), 0.0);
+    if (clamp_normal) fi.z() = std::max(fi.z(), 0.0);
     (*f)[legs[i]] = fi;
   }
   return true;

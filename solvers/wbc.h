@@ -170,15 +170,17 @@ plant::MultibodyState MultibodyStateFromInput(const plant::ControllerInput& in);
 // in the least-squares sense (moment rows weighted by 1/moment_arm² so that N and N m rows
 // compare at the body's size) with a small Tikhonov term λ‖f − f_even‖², f_even = force_W / n,
 // which picks the most even split among the exact solutions (a 4-foot stance has 6 of 12
-// directions free). Swing legs get zero. Normal forces are then clamped to >= 0 (the WBIC QP
-// enforces the friction pyramid on its correction in any case). No allocation, no throw;
+// directions free). Swing legs get zero. Normal forces are then clamped to >= 0 unless
+// clamp_normal is false (for a correction added to other forces, which may be negative); the
+// WBIC QP enforces the friction pyramid on the sum in any case. No allocation, no throw;
 // returns false (and *f zeroed) if there is no stance foot or a non-finite input.
 bool DistributeWrench(const Eigen::Vector3d& point_W,
                       const std::array<Eigen::Vector3d, plant::kNumLegs>& p_foot_W,
                       const std::array<bool, plant::kNumLegs>& stance,
                       const Eigen::Vector3d& force_W, const Eigen::Vector3d& moment_W,
                       std::array<Eigen::Vector3d, plant::kNumLegs>* f,
-                      double moment_arm = 0.2, double regularization = 1e-3) noexcept;
+                      double moment_arm = 0.2, double regularization = 1e-3,
+                      bool clamp_normal = true) noexcept;
 
 class WholeBodyController {
  public:

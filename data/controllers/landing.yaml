@@ -26,6 +26,8 @@ touchdown:
 stance:
   stand_height: 0.25            # m above the ground estimate in the final phase (NLP z_ref)
   stand_ramp_time: 0.5          # s
+  force_feedback: true          # stance: plan forces + the body tasks' PD wrench on the tracking
+                                # error, distributed (measured: needed for the 30 deg nose-down drop)
   max_wbc_failures: 10          # consecutive invalid WBC outputs before the fallback PD
 wbc:                            # solvers/wbc.h WbcOptions (Cheetah-Software WBIC values)
   body_position: {kp: 100.0, kd: 10.0}
@@ -45,6 +47,10 @@ fallback:                       # PD landing pose (plant/pd_controller.h default
 event_capacity: 4096
 planner:
   nlp: ../nlp/default.yaml      # relative to this file
+  knee_min_height: 0.04         # m, replaces the NLP file's knee bound (it bounds the knee joint
+                                # centre; the world's knee sphere is KR, so KR + ~2 cm;
+                                # measured: 0.0 let a hind knee touch in the 30 deg nose-down drop)
+  # (the bound acts only with the NLP file's knee_constraint: true)
   cold_start: two-stage         # without a previous plan (the measured reliable recipe)
   warm_start: true              # re-plans warm-start from the last released plan
   cold_retry_after_warm_failure: true

@@ -4,9 +4,8 @@
 // - end to end through the binary: the PD baseline lands a 0.5 m level drop; a 1 m drop with
 //   0.3 rad roll under the PD baseline (DESIGN.md §6: plain joint PD flipped at >= 0.3 rad);
 //   the output files and their headers; bad inputs exit 2 with one line;
-// - the landing controller: 0.5 m, 1 m (the default scenario) and 2 m level and 1 m / 0.3 rad
-//   roll succeed, 30 deg nose-down lands upright, an injected solver failure takes the PD
-//   fallback.
+// - the landing controller: 0.5 m, 1 m (the default scenario) and 2 m level, 1 m / 0.3 rad
+//   roll and 1 m / 30 deg nose-down succeed, an injected solver failure takes the PD fallback.
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -261,6 +260,8 @@ TEST_F(DropCli, PdBaselineOneMetreWithRoll) {
 // then absorbed the moment error as floating-base acceleration error and the body pitched
 // until a knee touched (the default 1 m drop and 2 m ended knee_contact). With the stand
 // phase's forces from the body tasks' wrench (DistributeWrench) they end `success`.
+// PD vs landing at commit time: 0.5 m success / success, 1 m success / success, 2 m
+// body_contact / success, 1 m roll 0.3 tipped / success, 1 m 30 deg nose-down tipped / success.
 TEST_F(DropCli, LandingControllerHalfMetreLevelDropSucceeds) {
   const RunResult r = Landkit("drop --controller landing --height 0.5 --no-plots --out run");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -294,21 +295,15 @@ TEST_F(DropCli, LandingControllerOneMetreWithRollLands) {
   EXPECT_EQ(o["class"], "success") << o["message"];
 }
 
-// 30 deg nose-down from 1 m (the PD baseline tips over). Measured at commit time: the landing
-// controller lands upright with the trunk clear, but a hind knee touches in stance (the plan
-// puts the hind thighs nearly vertical), so the class is knee_contact: asserted is "landed
-// upright, trunk clear, a plan used"; the class is printed.
-TEST_F(DropCli, LandingControllerNoseDownLandsUpright) {
+// 30 deg nose-down from 1 m (the PD baseline tips over). Before the stance force feedback and
+// the knee bound of data/controllers/landing.yaml a hind knee touched in stance (the plan put
+// the hind thighs nearly vertical, knee joint centre bounded at 0 m while the knee is a sphere).
+TEST_F(DropCli, LandingControllerNoseDownSucceeds) {
   const RunResult r = Landkit(
       "drop --controller landing --height 1.0 --pitch 0.5235987755982988 --no-plots --out run");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json o = Outcome("run");
-  std::printf("[ landing 1 m, pitch 30 deg ] %s\n", o["message"].get<std::string>().c_str());
-  RecordProperty("outcome", o["class"].get<std::string>());
-  EXPECT_FALSE(o["flags"]["tipped"].get<bool>()) << o["message"];
-  EXPECT_FALSE(o["flags"]["body_contact"].get<bool>()) << o["message"];
-  EXPECT_FALSE(o["flags"]["no_plan"].get<bool>()) << o["message"];
-  EXPECT_GT(o["metrics"]["min_trunk_clearance_m"].get<double>(), 0.05);
+  EXPECT_EQ(o["class"], "success") << o["message"];
   EXPECT_NE(r.out.find("phases airborne -> stance -> final"), std::string::npos) << r.out;
 }
 
