@@ -474,9 +474,7 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
                          {"nlp_source", nlp_source},
                          {"nlp", NlpOptionsToJson(base)},
                          {"ipopt", IpoptOptionsToJson(ipopt)},
-                         {"omp_num_threads", std::getenv("OMP_NUM_THREADS")
-                                                 ? std::getenv("OMP_NUM_THREADS")
-                                                 : "unset"}});
+                         {"omp_num_threads", OmpNumThreadsText()}});
   std::cout << "wrote " << ctx.out_dir().string() << "\n";
   return common::kExitOk;
 }

@@ -374,9 +374,7 @@ int RunBoxValidateCommand(const BoxValidateOptions& opt, const CliSession& sessi
                          {"nlp_source", nlp_source},
                          {"nlp", NlpOptionsToJson(base)},
                          {"ipopt", IpoptOptionsToJson(ipopt)},
-                         {"omp_num_threads", std::getenv("OMP_NUM_THREADS")
-                                                 ? std::getenv("OMP_NUM_THREADS")
-                                                 : "unset"}});
+                         {"omp_num_threads", OmpNumThreadsText()}});
   std::cout << "wrote " << ctx.out_dir().string() << "\n";
   return common::kExitOk;
 }

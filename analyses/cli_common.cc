@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 #include <system_error>
 
@@ -68,6 +69,11 @@ std::vector<std::string> SplitList(const std::string& s) {
     if (!item.empty()) out.push_back(item);
   }
   return out;
+}
+
+std::string OmpNumThreadsText() {
+  const char* v = std::getenv("OMP_NUM_THREADS");
+  return v ? std::string(v) : std::string("unset");
 }
 
 double Percentile(std::vector<double> v, double p) {

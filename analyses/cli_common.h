@@ -52,6 +52,9 @@ std::vector<std::string> SplitList(const std::string& s);
 // Linear-interpolated percentile (p in [0, 100]) of the finite entries of v; NaN if none.
 double Percentile(std::vector<double> v, double p);
 
+// The OMP_NUM_THREADS this process runs with, for the manifest ("unset" if it is not set).
+std::string OmpNumThreadsText();
+
 // Throws ConfigError("--config", ...) if a config file was given to a command that has none.
 void RejectConfigFile(const std::string& command, const CommonOptions& options);
 

@@ -390,7 +390,7 @@ int RunDropCommand(const DropCommandOptions& opt, const CliSession& session) {
                          {"warm_start", cfg.planner.warm_start},
                          {"nlp", NlpOptionsToJson(cfg.planner.nlp)},
                          {"ipopt", IpoptOptionsToJson(cfg.planner.ipopt)}}},
-                       {"omp_num_threads", std::getenv("OMP_NUM_THREADS")}};
+                       {"omp_num_threads", OmpNumThreadsText()}};
   }
 
   sim::OdeWorld world(model, world_options);

@@ -11,42 +11,18 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/analyses/cli_run.h"
 #include "tests/toolkit/common/test_dir.h"
 
 namespace {
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-std::string ReadAll(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-// Runs `landkit <args>` through the shell in `cwd`, capturing stdout and stderr separately.
-RunResult Landkit(const std::string& args, const std::filesystem::path& cwd,
-            const std::filesystem::path& scratch) {
-  const auto out = scratch / "stdout.txt";
-  const auto err = scratch / "stderr.txt";
-  const std::string cmd = "cd '" + cwd.string() + "' && '" + std::string(LANDKIT_BINARY) + "' " +
-                          args + " >'" + out.string() + "' 2>'" + err.string() + "'";
-  const int status = std::system(cmd.c_str());
-  RunResult r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = ReadAll(out);
-  r.err = ReadAll(err);
-  return r;
-}
-
-int Lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+using landkit::testing::Lines;
+using landkit::testing::ReadAll;
+using landkit::testing::RunResult;
 
 class Cli : public ::testing::Test {
  protected:
-  RunResult Landkit(const std::string& args) { return ::Landkit(args, dir_.path(), dir_.path()); }
+  RunResult Landkit(const std::string& args) { return landkit::testing::RunLandkit(args, dir_.path(), dir_.path()); }
   landkit::testing::TempDir dir_;
 };
 

@@ -26,6 +26,7 @@
 #include "plant/pd_controller.h"
 #include "plant/robot_loader.h"
 #include "plant/rotation.h"
+#include "tests/analyses/cli_run.h"
 #include "tests/toolkit/common/test_dir.h"
 #include "toolkit/common/error.h"
 #include "toolkit/sim/ode_world.h"
@@ -39,20 +40,9 @@ const plant::RobotModel& Model() {
   return model;
 }
 
-std::string ReadAll(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::vector<std::string> Split(const std::string& line) {
-  std::vector<std::string> cells;
-  std::stringstream ss(line);
-  std::string c;
-  while (std::getline(ss, c, ',')) cells.push_back(c);
-  return cells;
-}
+using landkit::testing::ReadAll;
+using landkit::testing::RunResult;
+using landkit::testing::SplitCsvLine;
 
 // ---------------------------------------------------------------------------------------------
 // Harness
@@ -200,25 +190,11 @@ TEST_F(DropConfigFile, BadValuesAreRejected) {
 // ---------------------------------------------------------------------------------------------
 // End to end
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out, err;
-};
 
 class DropCli : public ::testing::Test {
  protected:
   RunResult Landkit(const std::string& args) {
-    const auto out = dir_.path() / "stdout.txt";
-    const auto err = dir_.path() / "stderr.txt";
-    const std::string cmd = "cd '" + dir_.path().string() + "' && '" +
-                            std::string(LANDKIT_BINARY) + "' " + args + " >'" + out.string() +
-                            "' 2>'" + err.string() + "'";
-    const int status = std::system(cmd.c_str());
-    RunResult r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = ReadAll(out);
-    r.err = ReadAll(err);
-    return r;
+    return landkit::testing::RunLandkit(args, dir_.path(), dir_.path());
   }
   nlohmann::json Outcome(const std::string& run) {
     return nlohmann::json::parse(ReadAll(dir_.path() / run / "outcome.json"));
@@ -335,7 +311,7 @@ TEST_F(DropCli, WritesOutputsWithHeadersAndIncreasingTime) {
   std::ifstream ts(run / "timeseries.csv");
   std::string line;
   ASSERT_TRUE(std::getline(ts, line));
-  const std::vector<std::string> header = Split(line);
+  const std::vector<std::string> header = SplitCsvLine(line);
   ASSERT_FALSE(header.empty());
   EXPECT_EQ(header[0], "t");
   for (const char* col : {"pz", "roll", "pitch", "yaw", "wx", "vz", "fr_q_abad", "hl_qd_knee",
@@ -348,7 +324,7 @@ TEST_F(DropCli, WritesOutputsWithHeadersAndIncreasingTime) {
   int rows = 0;
   double last_t = -1.0;
   while (std::getline(ts, line)) {
-    const std::vector<std::string> cells = Split(line);
+    const std::vector<std::string> cells = SplitCsvLine(line);
     ASSERT_EQ(cells.size(), header.size()) << "row " << rows;
     const double t = std::strtod(cells[0].c_str(), nullptr);
     ASSERT_GT(t, last_t) << "row " << rows;

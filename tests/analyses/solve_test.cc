@@ -17,49 +17,23 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/analyses/cli_run.h"
 #include "tests/toolkit/common/test_dir.h"
 
 namespace {
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-std::string ReadAll(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-int Lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+using landkit::testing::Lines;
+using landkit::testing::ReadAll;
+using landkit::testing::RunResult;
+using landkit::testing::SplitCsvLine;
 
 bool HaveGnuplot() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
-
-std::vector<std::string> SplitCsvLine(const std::string& line) {
-  std::vector<std::string> cells;
-  std::stringstream ss(line);
-  std::string cell;
-  while (std::getline(ss, cell, ',')) cells.push_back(cell);
-  return cells;
-}
 
 class SolveCli : public ::testing::Test {
  protected:
   // Runs `landkit <args>` from the source directory (default data files), single-threaded MUMPS.
   RunResult Landkit(const std::string& args) {
-    const auto out = dir_.path() / "stdout.txt";
-    const auto err = dir_.path() / "stderr.txt";
-    const std::string cmd = std::string("cd '") + LANDKIT_SOURCE_DIR + "' && OMP_NUM_THREADS=1 '" +
-                            LANDKIT_BINARY + "' " + args + " >'" + out.string() + "' 2>'" +
-                            err.string() + "'";
-    const int status = std::system(cmd.c_str());
-    RunResult r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = ReadAll(out);
-    r.err = ReadAll(err);
-    return r;
+    return landkit::testing::RunLandkit(args, LANDKIT_SOURCE_DIR, dir_.path(), "OMP_NUM_THREADS=1 ");
   }
   // Expects exit 2 with exactly one line on stderr that mentions `what`.
   void ExpectUsageError(const std::string& args, const std::string& what) {
