@@ -135,6 +135,8 @@ void ApplyVariantSetting(const std::string& key, const std::string& value,
       throw common::ConfigError("--variant", key + "=" + value,
                                 "expected gradient-based or user-scaling");
     ipopt.user_variable_scaling = value == "user-scaling";
+  } else if (key == "linear_solver") {
+    ipopt.linear_solver = value;  // mumps | structured (checked by ipopt.Validate() below)
   } else if (key.rfind("ipopt.", 0) == 0 && key.size() > 6) {
     ipopt.extra[key.substr(6)] = value;  // checked against Ipopt's registry at solve time
   } else {
@@ -499,7 +501,7 @@ void RegisterBenchSolveCommand(CLI::App& app, CliSession& session) {
                   "transcription, knee_constraint, knee_min_height, scale_forces, "
                   "complementarity_eps, no_slip_eps, stage1_complementarity_eps, "
                   "weight_omega_running, weight_force_rate, guess_joint_angles, mu_strategy, mu_init, tol, "
-                  "nlp_scaling, ipopt.<raw Ipopt option>");
+                  "nlp_scaling, linear_solver, ipopt.<raw Ipopt option>");
   sub->callback([opt, &session]() { session.exit_code = RunBenchSolveCommand(*opt, session); });
 }
 

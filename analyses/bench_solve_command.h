@@ -26,7 +26,9 @@
 // no_slip_eps, stage1_complementarity_eps, weight_omega_running, weight_force_rate,
 // guess_joint_angles; the Ipopt
 // fields mu_strategy (adaptive | monotone), mu_init, tol, nlp_scaling (gradient-based |
-// user-scaling); and any raw Ipopt option as ipopt.NAME=VALUE (e.g. ipopt.mumps_pivot_order=2).
+// user-scaling), linear_solver (mumps | structured: e.g. --variant mumps:linear_solver=mumps
+// --variant structured:linear_solver=structured compares the two on the same conditions);
+// and any raw Ipopt option as ipopt.NAME=VALUE (e.g. ipopt.mumps_pivot_order=2).
 // Without --variant there is one variant, "default" (the config and the Ipopt defaults). The
 // conditions are the outer loop, so load changes on the shared machine hit all variants alike.
 #pragma once

@@ -343,6 +343,7 @@ int RunSolveCommand(const SolveCommandOptions& opt, const CliSession& session) {
   solvers::IpoptOptions ipopt = solvers::LandingIpoptDefaults();
   ipopt.wall_time_budget = opt.budget;
   ipopt.print_level = opt.print_level;
+  ipopt.linear_solver = opt.linear_solver;
   ipopt.Validate();
 
   std::filesystem::path robot_dir =
@@ -488,6 +489,9 @@ void RegisterSolveCommand(CLI::App& app, CliSession& session) {
   sub->add_option("--budget", opt->budget, "wall-clock budget of the whole solve, s")
       ->capture_default_str();
   sub->add_option("--print-level", opt->print_level, "Ipopt console output 0..12");
+  sub->add_option("--linear-solver", opt->linear_solver,
+                  "mumps (reference) | structured (stage-wise KKT factorization)")
+      ->capture_default_str();
   sub->add_option("--robot", opt->robot_dir, "robot directory (URDF + robot.yaml)");
   sub->callback([opt, &session]() { session.exit_code = RunSolveCommand(*opt, session); });
 }

@@ -3,7 +3,7 @@
 //   landkit solve --roll R --pitch P --yaw Y --wx .. --wy .. --wz .. --vx .. --vy .. --vz ..
 //                 [--start cold|two-stage|warm] [--warm-from knots.csv] [--config NLP.yaml]
 //                 [--scenario S.yaml] [--box-params BOX.yaml] [--transcription NAME]
-//                 [--budget S] [--robot DIR] [--out DIR]
+//                 [--budget S] [--linear-solver mumps|structured] [--robot DIR] [--out DIR]
 //
 // The condition comes from the scenario file (if given) and the flags override single values.
 // Writes to --out (default out/solve/): knots.csv (one row per knot: t, state, and the
@@ -35,6 +35,7 @@ struct SolveCommandOptions {
   std::string transcription;   // empty: the config's
   double budget = 2.0;         // s, whole solve
   int print_level = 0;         // Ipopt console output
+  std::string linear_solver = "mumps";  // --linear-solver: mumps | structured
   // Condition flags; NaN = not given (scenario value or 0; v_z default -3).
   double roll, pitch, yaw, wx, wy, wz, vx, vy, vz;
   SolveCommandOptions();

@@ -24,6 +24,7 @@
 #include <coin/IpTNLPAdapter.hpp>
 #include <coin/IpTimingStatistics.hpp>
 
+#include "solvers/kkt/structured_solver.h"
 #include "toolkit/common/error.h"
 
 namespace landkit::solvers {
@@ -118,6 +119,7 @@ class Tnlp : public Ipopt::TNLP {
     last_iter_ = 0;
     best_inf_pr_ = std::numeric_limits<double>::infinity();
     best_x_.clear();
+    iteration_cpu_.clear();
     x_.clear();
     z_l_.clear();
     z_u_.clear();
@@ -256,6 +258,7 @@ class Tnlp : public Ipopt::TNLP {
                              const Ipopt::IpoptData* ip_data,
                              Ipopt::IpoptCalculatedQuantities* ip_cq) override {
     last_iter_ = iter;
+    iteration_cpu_.push_back(ThreadCpuSeconds() - start_cpu_);
     if (first_callback_) {
       first_callback_ = false;
       // Ipopt's timing statistics may live on across ReOptimizeTNLP: subtract what the
@@ -307,6 +310,7 @@ class Tnlp : public Ipopt::TNLP {
   int last_iter_ = 0;
   double best_inf_pr_ = 0.0;
   std::vector<double> best_x_;
+  std::vector<double> iteration_cpu_;  // CPU time since Begin() at each iteration callback
   std::vector<double> x_, z_l_, z_u_, g_, lambda_;
   std::vector<double> x_l_, x_u_, g_l_, g_u_;
   double obj_ = 0.0;
@@ -385,6 +389,28 @@ int ParseDerivativeCheckErrors(const std::string& text) {
   return total;
 }
 
+// Tells the structured linear solver the stage of every augmented-system index, in Ipopt's
+// order: free variables (fixed ones, x_l == x_u, are removed), equality rows (g_l == g_u),
+// inequality rows, each in the NLP's order. No stage structure: the solver uses MUMPS.
+void DescribeStages(const SparseNlp& nlp, const Tnlp& tnlp) {
+  const NlpSizes sizes = nlp.Sizes();
+  std::vector<int> var_stage(sizes.n), row_stage(sizes.m);
+  if (!nlp.StageStructure(var_stage, row_stage)) {
+    landkit_kkt_clear_structure();
+    return;
+  }
+  std::vector<int> x_stage, eq_stage, ineq_stage;
+  for (int i = 0; i < sizes.n; ++i) {
+    if (tnlp.x_l_[i] != tnlp.x_u_[i]) x_stage.push_back(var_stage[i]);
+  }
+  for (int j = 0; j < sizes.m; ++j) {
+    (tnlp.g_l_[j] == tnlp.g_u_[j] ? eq_stage : ineq_stage).push_back(row_stage[j]);
+  }
+  landkit_kkt_set_structure(x_stage.data(), static_cast<int>(x_stage.size()), eq_stage.data(),
+                            static_cast<int>(eq_stage.size()), ineq_stage.data(),
+                            static_cast<int>(ineq_stage.size()));
+}
+
 }  // namespace
 
 const char* SolveStatusName(SolveStatus status) {
@@ -417,9 +443,8 @@ void IpoptOptions::Validate() const {
   }
   if (max_iter < 0) fail("max_iter", "must be >= 0");
   if (print_level < 0 || print_level > 12) fail("print_level", "must be in 0..12");
-  if (linear_solver != "mumps") {
-    fail("linear_solver", "only \"mumps\" is available in Debian's Ipopt 3.11, got \"" +
-                              linear_solver + "\"");
+  if (linear_solver != "mumps" && linear_solver != "structured") {
+    fail("linear_solver", "expected \"mumps\" or \"structured\", got \"" + linear_solver + "\"");
   }
 }
 
@@ -492,7 +517,8 @@ SolveResult IpoptSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
   opts["max_iter"] = Int(options_.max_iter);
   opts["max_cpu_time"] = Num(1e9);  // accumulates across re-solves in 3.11: budget is ours
   opts["mu_strategy"] = Str(options_.mu_adaptive ? "adaptive" : "monotone");
-  opts["linear_solver"] = Str(options_.linear_solver);
+  // "structured": Ipopt's run-time PARDISO slot, filled by landkit's libpardiso.so.
+  opts["linear_solver"] = Str(options_.linear_solver == "structured" ? "pardiso" : options_.linear_solver);
   opts["print_level"] = Int(options_.print_level);
   opts["hessian_approximation"] = Str("exact");
   opts["nlp_scaling_method"] = Str(options_.user_variable_scaling ? "user-scaling" : "gradient-based");
@@ -562,6 +588,7 @@ SolveResult IpoptSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
   Tnlp& tnlp = *impl_->tnlp;
   tnlp.Begin(&nlp, warm, options_.wall_time_budget, options_.budget_on_cpu_time,
              options_.user_variable_scaling);
+  if (options_.linear_solver == "structured") DescribeStages(nlp, tnlp);
   Ipopt::ApplicationReturnStatus status;
   if (reopt) {
     status = impl_->app->ReOptimizeTNLP(Ipopt::GetRawPtr(impl_->tnlp));
@@ -576,6 +603,7 @@ SolveResult IpoptSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
 
   SolveResult r;
   r.reoptimized = reopt;
+  r.iteration_cpu = tnlp.iteration_cpu_;
   r.iterations = tnlp.last_iter_;
   r.message = ReturnStatusName(status);
   switch (status) {

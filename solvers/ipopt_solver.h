@@ -49,6 +49,9 @@ struct IpoptOptions {
   int max_iter = 3000;             // Ipopt "max_iter"
   bool mu_adaptive = true;         // mu_strategy adaptive (else monotone)
   double mu_init = 0.1;            // Ipopt "mu_init" (used by monotone mu and cold starts)
+  // "mumps" (Ipopt's MUMPS, the reference) or "structured" (landkit's stage-wise KKT
+  // factorization behind Ipopt's PARDISO interface, solvers/kkt/; it needs the NLP's
+  // StageStructure() and falls back to MUMPS where that does not fit).
   std::string linear_solver = "mumps";
   int print_level = 0;             // Ipopt console output, 0..12
   // Use the NLP's VariableScaling() hints (nlp_scaling_method user-scaling) instead of
@@ -100,6 +103,9 @@ struct SolveResult {
   int num_hessian_evals = 0;
   int num_jacobian_evals = 0;
   bool reoptimized = false;       // this solve reused the structure (ReOptimizeTNLP)
+  // CPU time of the solving thread since the start of Solve() at each iteration callback
+  // (iteration 0 first): differences are the CPU cost of single iterations.
+  std::vector<double> iteration_cpu;
   int derivative_test_errors = -1;  // -1 = not run; else entries flagged by Ipopt's checker
   std::string derivative_test_report;  // the checker's output when it ran
 };

@@ -1375,3 +1375,20 @@ void LandingNlp::HessianValues(std::span<const double> x, double sigma,
 }
 
 }  // namespace landkit::solvers
+
+namespace landkit::solvers {
+
+bool LandingNlp::StageStructure(std::span<int> var_stage, std::span<int> row_stage) const {
+  const int n = layout_.NumVariables();
+  const int last = layout_.NumKnots() - 1;
+  const int block = layout_.NumKnots() > 1 ? layout_.State(1) : n;
+  for (int v = 0; v < n; ++v) var_stage[v] = std::min(v / block, last);
+  std::fill(row_stage.begin(), row_stage.end(), 0);
+  for (size_t k = 0; k < impl_->jac_rows.size(); ++k) {
+    int& s = row_stage[impl_->jac_rows[k]];
+    s = std::max(s, var_stage[impl_->jac_cols[k]]);
+  }
+  return true;
+}
+
+}  // namespace landkit::solvers

@@ -247,6 +247,12 @@ class LandingNlp : public SparseNlp {
   void HessianStructure(std::span<int> rows, std::span<int> cols) const override;
   void HessianValues(std::span<const double> x, double sigma, std::span<const double> lambda,
                      std::span<double> values) override;
+  // Stage = knot: variables by their knot block (x_k, c_k, ft_k, q_k in knot k; x_{N-1} in
+  // the last), a row by the latest knot among its variables: a dynamics row of interval k
+  // goes with x_{k+1}, which it contains with an identity block, so every stage block of the
+  // KKT matrix is regular on its own (with the earliest knot, the rows of interval 0 would
+  // see only fixed x_0 and the forces in knot 0: a singular first block).
+  bool StageStructure(std::span<int> var_stage, std::span<int> row_stage) const override;
 
  private:
   struct Impl;  // element lists, slot maps, kernel constants (landing_nlp.cc)

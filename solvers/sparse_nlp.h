@@ -42,6 +42,15 @@ class SparseNlp {
   virtual void VariableScaling(std::span<double> s) const {
     for (double& v : s) v = 1.0;
   }
+  // Optional stage structure, for structure-exploiting linear solvers: the stage (e.g. knot
+  // of an optimal control problem, numbered in time order) of every variable (size n) and of
+  // every constraint row (size m), such that rows and Hessian entries couple only the same or
+  // neighbouring stages. Returns false (the default) if the problem has no such structure.
+  virtual bool StageStructure(std::span<int> var_stage, std::span<int> row_stage) const {
+    (void)var_stage;
+    (void)row_stage;
+    return false;
+  }
 };
 
 }  // namespace landkit::solvers

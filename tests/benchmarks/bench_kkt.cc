@@ -1,0 +1,194 @@
+// Linear-solver benchmark of the landing NLP: Ipopt + MUMPS (the reference) against the
+// structured KKT solver (solvers/kkt/), the same seeded conditions solved by both in one run.
+//
+//   OMP_NUM_THREADS=1 build/tests/benchmarks/bench_kkt [--sample 40] [--seed 1]
+//       [--start two-stage|cold] [--budget 2] [--beyond] [--csv FILE]
+//
+// Conditions: uniform over Table 1 of the paper (roll +-pi/4, pitch +-pi/3, yaw +-pi/2,
+// omega +-1 rad/s, v_x,y +-1.5 m/s, v_z in [-6, -2] m/s), or with --beyond over the wider
+// range (v_z in [-8, -0.5], |pitch| <= 1.3, |roll| <= 1.0). The budget counts solver CPU time
+// (the machine is shared). Per solver it prints: ok rate (converged and plan checker clean),
+// converged rate, CPU per solve (median, p95), CPU per iteration over all iterations of all
+// solves (median, p99; from the adapter's per-iteration CPU stamps), the structured solver's
+// path counters, and the plan agreement on conditions both converged (max |x_a - x_b| over
+// the decision vector relative to max |x_a|). Exit 0: it measures, it does not gate.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "plant/robot_loader.h"
+#include "plant/srbm_params.h"
+#include "solvers/kkt/structured_solver.h"
+#include "solvers/landing_solver.h"
+
+namespace {
+
+using landkit::solvers::FallCondition;
+using landkit::solvers::LandingSolveResult;
+using landkit::solvers::LandingSolver;
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(pos));
+  const size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+struct Tally {
+  std::string name;
+  int ok = 0, converged = 0;
+  std::vector<double> solve_cpu, iter_cpu, iterations;
+  LandkitKktStats kkt{};
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int sample = 40;
+  unsigned long long seed = 1;
+  double budget = 2.0;
+  bool beyond = false;
+  std::string start = "two-stage", csv_path;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "bench_kkt: error: %s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--sample") sample = std::stoi(next());
+    else if (a == "--seed") seed = std::stoull(next());
+    else if (a == "--budget") budget = std::stod(next());
+    else if (a == "--start") start = next();
+    else if (a == "--csv") csv_path = next();
+    else if (a == "--beyond") beyond = true;
+    else {
+      std::fprintf(stderr, "bench_kkt: error: unknown argument %s\n", a.c_str());
+      return 2;
+    }
+  }
+  const landkit::plant::RobotModel model =
+      landkit::plant::LoadRobotModel(LANDKIT_SOURCE_DIR "/data/robots/mini_cheetah");
+  const landkit::plant::SrbmParams srbm = landkit::plant::MakeSrbmParams(model);
+  const landkit::solvers::StartKind kind = landkit::solvers::ParseStartKind(start);
+
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double roll_max = beyond ? 1.0 : M_PI / 4, pitch_max = beyond ? 1.3 : M_PI / 3;
+  std::uniform_real_distribution<double> uz(beyond ? -8.0 : -6.0, beyond ? -0.5 : -2.0);
+  std::vector<FallCondition> conditions(sample);
+  for (FallCondition& c : conditions) {
+    c.rpy = Eigen::Vector3d(roll_max * u(rng), pitch_max * u(rng), M_PI / 2 * u(rng));
+    c.omega_B = Eigen::Vector3d(u(rng), u(rng), u(rng));
+    c.v_W = Eigen::Vector3d(1.5 * u(rng), 1.5 * u(rng), uz(rng));
+  }
+
+  const std::vector<std::string> names = {"mumps", "structured"};
+  std::vector<std::unique_ptr<LandingSolver>> solvers;
+  std::vector<Tally> tallies;
+  for (const std::string& n : names) {
+    landkit::solvers::IpoptOptions o = landkit::solvers::LandingIpoptDefaults();
+    o.wall_time_budget = budget;
+    o.budget_on_cpu_time = true;
+    o.linear_solver = n;
+    solvers.push_back(std::make_unique<LandingSolver>(model, srbm, landkit::solvers::LandingNlpOptions{}, o));
+    tallies.push_back(Tally{n});
+  }
+  std::ofstream csv;
+  if (!csv_path.empty()) {
+    csv.open(csv_path);
+    csv << "index,solver,status,ok,iterations,cpu_time,cpu_per_iteration,plan_diff_rel\n";
+  }
+  int both = 0, same_plan = 0;
+  std::vector<double> diffs;
+  for (int i = 0; i < sample; ++i) {
+    std::vector<LandingSolveResult> res;
+    for (size_t s = 0; s < names.size(); ++s) {
+      landkit_kkt_reset_stats();
+      res.push_back(solvers[s]->Solve(conditions[i], kind));
+      LandkitKktStats st{};
+      landkit_kkt_get_stats(&st);
+      Tally& t = tallies[s];
+      t.kkt.factorizations += st.factorizations;
+      t.kkt.structured += st.structured;
+      t.kkt.fallback_no_structure += st.fallback_no_structure;
+      t.kkt.fallback_pivot += st.fallback_pivot;
+      t.kkt.fallback_probe += st.fallback_probe;
+      t.kkt.fallback_solve += st.fallback_solve;
+      t.kkt.solves += st.solves;
+      t.kkt.refinement_steps += st.refinement_steps;
+      t.kkt.factor_cpu += st.factor_cpu;
+      t.kkt.solve_cpu += st.solve_cpu;
+      t.kkt.max_backward_error = std::max(t.kkt.max_backward_error, st.max_backward_error);
+      const LandingSolveResult& r = res.back();
+      t.ok += r.Ok();
+      t.converged += r.status == landkit::solvers::SolveStatus::kConverged;
+      t.solve_cpu.push_back(r.solve_cpu_time);
+      t.iterations.push_back(r.iterations);
+      for (const landkit::solvers::SolveResult& stage : r.stages) {
+        double prev = 0.0;
+        for (size_t k = 0; k < stage.iteration_cpu.size(); ++k) {
+          if (k > 0) t.iter_cpu.push_back(stage.iteration_cpu[k] - prev);
+          prev = stage.iteration_cpu[k];
+        }
+      }
+    }
+    double rel = std::nan("");
+    const bool conv = res[0].status == landkit::solvers::SolveStatus::kConverged &&
+                      res[1].status == landkit::solvers::SolveStatus::kConverged;
+    if (conv) {
+      double worst = 0.0, scale = 0.0;
+      for (size_t k = 0; k < res[0].x.size(); ++k) {
+        worst = std::max(worst, std::abs(res[0].x[k] - res[1].x[k]));
+        scale = std::max(scale, std::abs(res[0].x[k]));
+      }
+      rel = worst / std::max(scale, 1e-12);
+      diffs.push_back(rel);
+      ++both;
+      same_plan += rel <= 1e-3;
+    }
+    for (size_t s = 0; s < names.size(); ++s) {
+      const LandingSolveResult& r = res[s];
+      if (csv.is_open()) {
+        csv << i << ',' << names[s] << ',' << landkit::solvers::SolveStatusName(r.status) << ','
+            << r.Ok() << ',' << r.iterations << ',' << r.solve_cpu_time << ','
+            << r.solve_cpu_time / std::max(1, r.iterations) << ',' << rel << '\n';
+      }
+    }
+    std::fprintf(stderr, "bench_kkt: %d/%d  mumps %s %d it %.3f s | structured %s %d it %.3f s | diff %.1e\n",
+                 i + 1, sample, landkit::solvers::SolveStatusName(res[0].status), res[0].iterations,
+                 res[0].solve_cpu_time, landkit::solvers::SolveStatusName(res[1].status),
+                 res[1].iterations, res[1].solve_cpu_time, rel);
+  }
+  std::printf("bench_kkt: %d %s conditions (seed %llu), start %s, CPU budget %.2f s\n", sample,
+              beyond ? "beyond-Table-1" : "Table 1", seed, start.c_str(), budget);
+  std::printf("%-11s %6s %6s %9s %9s %8s %10s %10s %7s\n", "solver", "ok", "conv", "cpu_med_s",
+              "cpu_p95_s", "it_med", "ms/it_med", "ms/it_p99", "p99/med");
+  for (const Tally& t : tallies) {
+    const double med = 1e3 * Quantile(t.iter_cpu, 0.5), p99 = 1e3 * Quantile(t.iter_cpu, 0.99);
+    std::printf("%-11s %5.1f%% %5.1f%% %9.3f %9.3f %8.1f %10.2f %10.2f %7.2f\n", t.name.c_str(),
+                100.0 * t.ok / sample, 100.0 * t.converged / sample, Quantile(t.solve_cpu, 0.5),
+                Quantile(t.solve_cpu, 0.95), Quantile(t.iterations, 0.5), med, p99, p99 / med);
+  }
+  const LandkitKktStats& k = tallies[1].kkt;
+  std::printf("structured path: %ld factorizations, %ld structured (%.1f%%), MUMPS fallbacks: "
+              "%ld no structure, %ld pivot, %ld probe, %ld at solve; %ld solves, %.2f refinement "
+              "steps/solve, max backward error %.1e; CPU %.3f ms/factorization, %.3f ms/solve\n",
+              k.factorizations, k.structured, 100.0 * k.structured / std::max(1L, k.factorizations),
+              k.fallback_no_structure, k.fallback_pivot, k.fallback_probe, k.fallback_solve, k.solves,
+              static_cast<double>(k.refinement_steps) / std::max(1L, k.solves), k.max_backward_error,
+              1e3 * k.factor_cpu / std::max(1L, k.factorizations), 1e3 * k.solve_cpu / std::max(1L, k.solves));
+  std::printf("plans: both converged on %d; same plan (max rel diff <= 1e-3) on %d; rel diff median %.1e, max %.1e\n",
+              both, same_plan, Quantile(diffs, 0.5), diffs.empty() ? std::nan("") : *std::max_element(diffs.begin(), diffs.end()));
+  return 0;
+}
