@@ -10,10 +10,13 @@
 
 extern "C" {
 // LAPACK (Fortran ABI; the trailing size_t is the hidden length of the character argument).
-void dsytrf_(const char* uplo, const int* n, double* a, const int* lda, int* ipiv, double* work,
-             const int* lwork, int* info, std::size_t uplo_len);
-void dsytrs_(const char* uplo, const int* n, const int* nrhs, const double* a, const int* lda,
-             const int* ipiv, double* b, const int* ldb, int* info, std::size_t uplo_len);
+// Bounded Bunch-Kaufman in the "rook-kernel" storage (D's off-diagonal in e, L in plain
+// triangular form): its solve, dsytrs_3, works with BLAS-3 triangular solves.
+void dsytrf_rk_(const char* uplo, const int* n, double* a, const int* lda, double* e, int* ipiv,
+                double* work, const int* lwork, int* info, std::size_t uplo_len);
+void dsytrs_3_(const char* uplo, const int* n, const int* nrhs, const double* a, const int* lda,
+               const double* e, const int* ipiv, double* b, const int* ldb, int* info,
+               std::size_t uplo_len);
 }
 
 namespace landkit::solvers::kkt {
@@ -69,9 +72,12 @@ void BlockTridiagonalLdlt::Setup(const std::vector<int>& sizes,
   b_.assign(b_total, 0.0);
   z_.assign(z_total, 0.0);
   ipiv_.assign(ipiv_total, 0);
+  e_.assign(ipiv_total, 0.0);
   work_.assign(static_cast<size_t>(max_n_) * 2, 0.0);
   work2_.assign(static_cast<size_t>(max_n_) * std::max<size_t>(1, max_n_), 0.0);
   lwork_.assign(static_cast<size_t>(max_n_) * 64, 0.0);
+  work3_.assign(static_cast<size_t>(max_n_) * max_n_, 0.0);
+  work4_.assign(static_cast<size_t>(max_n_) * max_n_, 0.0);
 }
 
 void BlockTridiagonalLdlt::Zero() {
@@ -95,8 +101,9 @@ BlockTridiagonalLdlt::Status BlockTridiagonalLdlt::Factor(double pivot_tol) {
       for (int i = j; i < n; ++i) max_abs = std::max(max_abs, std::abs(a[i + j * n]));
     }
     int info = 0;
-    dsytrf_(&uplo, &n, a, &n, ipiv, lwork_.data(), &lwork, &info, 1);
-    if (info < 0) throw std::logic_error("dsytrf: invalid argument");
+    double* e = e_.data() + ipiv_off_[s];
+    dsytrf_rk_(&uplo, &n, a, &n, e, ipiv, lwork_.data(), &lwork, &info, 1);
+    if (info < 0) throw std::logic_error("dsytrf_rk: invalid argument");
     const double scale = max_abs > 0.0 ? max_abs : 1.0;
     // Inertia of the block diagonal D: 1x1 pivots by sign, 2x2 pivots by their eigenvalues.
     for (int k = 0; k < n;) {
@@ -114,7 +121,7 @@ BlockTridiagonalLdlt::Status BlockTridiagonalLdlt::Factor(double pivot_tol) {
         if (!(rel > pivot_tol)) status = Status::kTinyPivot;
         k += 1;
       } else {
-        const double p = a[k + k * n], q = a[(k + 1) + k * n], r = a[(k + 1) + (k + 1) * n];
+        const double p = a[k + k * n], q = e[k], r = a[(k + 1) + (k + 1) * n];
         const double mean = 0.5 * (p + r);
         const double radius = std::hypot(0.5 * (p - r), q);
         const double l1 = mean + radius, l2 = mean - radius;
@@ -151,14 +158,17 @@ BlockTridiagonalLdlt::Status BlockTridiagonalLdlt::Factor(double pivot_tol) {
     double* z = z_.data() + z_off_[s];
     std::fill(z, z + static_cast<size_t>(n) * nc, 0.0);
     for (int j = 0; j < nc; ++j) z[cols[j] + static_cast<size_t>(j) * n] = 1.0;
-    dsytrs_(&uplo, &n, &nc, a, &n, ipiv, z, &n, &info, 1);
+    dsytrs_3_(&uplo, &n, &nc, a, &n, e, ipiv, z, &n, &info, 1);
     // Zc = Z(J, :), T = B_s Zc, U = T B_s^T; A_{s+1}(R, R) -= U (lower triangle).
     MatMap zc(work2_.data(), nc, nc);
     for (int j = 0; j < nc; ++j) {
       for (int i = 0; i < nc; ++i) zc(i, j) = z[cols[i] + static_cast<size_t>(j) * n];
     }
     ConstMatMap bs(b_.data() + b_off_[s], nr, nc);
-    const Eigen::MatrixXd u = (bs * zc) * bs.transpose();
+    MatMap t(work3_.data(), nr, nc);
+    t.noalias() = bs * zc;
+    MatMap u(work4_.data(), nr, nr);
+    u.noalias() = t * bs.transpose();
     const int n1 = sizes_[s + 1];
     double* a1 = a_.data() + a_off_[s + 1];
     for (int jb = 0; jb < nr; ++jb) {
@@ -179,8 +189,8 @@ void BlockTridiagonalLdlt::Solve(double* x) const {
   for (int s = 0; s < num; ++s) {
     const int n = sizes_[s];
     double* xs = x + x_off_[s];
-    dsytrs_(&uplo, &n, &one, a_.data() + a_off_[s], &n, ipiv_.data() + ipiv_off_[s], xs, &n,
-            &info, 1);
+    dsytrs_3_(&uplo, &n, &one, a_.data() + a_off_[s], &n, e_.data() + ipiv_off_[s],
+              ipiv_.data() + ipiv_off_[s], xs, &n, &info, 1);
     if (s + 1 == num) break;
     const std::vector<int>& rows = rows_[s];
     const std::vector<int>& cols = cols_[s];
@@ -211,8 +221,8 @@ void BlockTridiagonalLdlt::Solve(double* x) const {
       for (int i = 0; i < nr; ++i) t += col[i] * next[rows[i]];
       v[cols[j]] = t;
     }
-    dsytrs_(&uplo, &n, &one, a_.data() + a_off_[s], &n, ipiv_.data() + ipiv_off_[s], v, &n,
-            &info, 1);
+    dsytrs_3_(&uplo, &n, &one, a_.data() + a_off_[s], &n, e_.data() + ipiv_off_[s],
+              ipiv_.data() + ipiv_off_[s], v, &n, &info, 1);
     double* xs = x + x_off_[s];
     for (int i = 0; i < n; ++i) xs[i] -= v[i];
   }

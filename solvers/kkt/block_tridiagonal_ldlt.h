@@ -5,7 +5,8 @@
 //       [      B_1   A_2   ...     ]
 //
 // factored stage by stage: S_0 = A_0, S_{s+1} = A_{s+1} - B_s S_s^{-1} B_s^T, each S_s by
-// LAPACK's Bunch-Kaufman LDL^T (dsytrf, symmetric pivoting with 1x1 and 2x2 pivots). The
+// LAPACK's bounded Bunch-Kaufman LDL^T (dsytrf_rk, symmetric pivoting with 1x1 and 2x2
+// pivots; its solve dsytrs_3 uses BLAS-3). The
 // inertia of M is the sum of the inertias of the block pivots (Sylvester's law of inertia
 // applied to the block LDL^T). Coupling blocks are stored compactly: B_s only on the rows
 // R_s of stage s+1 and the columns J_s of stage s that the sparsity pattern can touch.
@@ -63,6 +64,8 @@ class BlockTridiagonalLdlt {
   std::vector<std::size_t> a_off_, b_off_, z_off_, x_off_;
   std::vector<double> a_, b_, z_;   // A_s (then S_s factored), compact B_s, Z_s scratch
   std::vector<int> ipiv_;
+  std::vector<double> e_;           // off-diagonal of the 2x2 pivots (dsytrf_rk storage)
+  std::vector<double> work3_, work4_;
   std::vector<std::size_t> ipiv_off_;
   mutable std::vector<double> work_, work2_;
   std::vector<double> lwork_;

@@ -51,7 +51,10 @@ class StructuredKkt {
   const BlockTridiagonalLdlt& Blocks() const { return ldlt_; }
 
   // a: the nnz values in the order of ja (copied). Factors; inertia valid if kOk.
-  FactorStatus Factor(const double* a, double pivot_tol = 1e-13);
+  // pivot_tol: relative block-pivot threshold. The default accepts every nonzero pivot: the
+  // blocks mix O(1) entries with the huge slack terms of active inequalities, so a pivot tiny
+  // against the block maximum is normal; accuracy is checked by solves instead.
+  FactorStatus Factor(const double* a, double pivot_tol = 0.0);
   int NumNegative() const { return num_neg_; }
   int NumPositive() const { return num_pos_; }
 

@@ -29,7 +29,6 @@ constexpr double kRefineTarget = 1e-15;   // refine until below this ...
 constexpr int kMaxRefine = 3;             // ... or this many steps
 constexpr double kAcceptSolve = 1e-10;    // worse than this after refinement: MUMPS
 constexpr double kAcceptProbe = 1e-10;    // same gate for the probe solve at factorization
-constexpr double kPivotTol = 1e-13;       // relative block-pivot threshold
 
 double ThreadCpu() {
   timespec ts{};
@@ -123,7 +122,7 @@ class Handle {
     using_mumps_ = true;
     Global& g = G();
     if (structured_) {
-      const StructuredKkt::FactorStatus st = kkt_.Factor(a, kPivotTol);
+      const StructuredKkt::FactorStatus st = kkt_.Factor(a);
       if (st == StructuredKkt::FactorStatus::kOk) {
         if (ProbeOk()) {
           using_mumps_ = false;

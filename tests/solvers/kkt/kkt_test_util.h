@@ -87,7 +87,7 @@ inline RandomKkt MakeRandomKkt(std::mt19937_64& rng, int stages, int nv, int nce
   const int s0 = nx, yc0 = nx + nd, yd0 = nx + nd + nc;
   for (int c = 0; c < nc; ++c) {
     const int knot = c / nce;
-    r.eq_stage.push_back(knot);
+    r.eq_stage.push_back(knot + 1);  // with the knot whose identity-like entry it holds
     for (int j = 0; j < nv; ++j) {
       r.k(yc0 + c, knot * nv + j) = sparse(0.5);
       r.k(yc0 + c, (knot + 1) * nv + j) = sparse(0.5);
