@@ -9,6 +9,20 @@
 
 namespace landkit::analyses {
 
+void CheckSubcommandName(const CLI::App& app, const std::vector<std::string>& argv) {
+  // The top-level command has flags only (--help, --version), so the first non-option
+  // argument is the subcommand's name.
+  const auto first = std::find_if(argv.begin() + std::min<std::size_t>(1, argv.size()), argv.end(),
+                                  [](const std::string& a) { return a.empty() || a[0] != '-'; });
+  if (first == argv.end()) return;
+  std::string valid;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+    if (sub->get_name() == *first) return;
+    valid += (valid.empty() ? "" : ", ") + sub->get_name();
+  }
+  throw common::ConfigError("unknown subcommand '" + *first + "' (valid: " + valid + ")");
+}
+
 void AddCommonOptions(CLI::App& sub, CommonOptions& options) {
   sub.add_option("--config", options.config_path, "YAML config file (strict: unknown keys are errors)")
       ->type_name("FILE");

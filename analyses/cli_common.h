@@ -1,5 +1,4 @@
-// Pieces every `landkit` subcommand shares: the common options of DESIGN.md §2 (--config,
-// --out, --seed), the session that carries the command line and the exit code back to main(),
+// Pieces every `landkit` subcommand shares: the common options (--config, --out, --seed), the session that carries the command line and the exit code back to main(),
 // and how default data paths are found.
 #pragma once
 
@@ -29,6 +28,11 @@ struct CliSession {
   std::vector<std::string> command_line;  // argv as given
   int exit_code = common::kExitOk;
 };
+
+// The first argument after argv[0] that is not an option names the subcommand: throws
+// ConfigError("unknown subcommand 'foo' (valid: model, solve, ...)") if `app` has no subcommand
+// of that name. Called before parsing so `landkit foo --help` is an error too, not the help.
+void CheckSubcommandName(const CLI::App& app, const std::vector<std::string>& argv);
 
 // Adds --config, --out and --seed to `sub`, bound to `options` (which must outlive parsing).
 void AddCommonOptions(CLI::App& sub, CommonOptions& options);

@@ -1,10 +1,12 @@
-# target_sources(landkit PRIVATE <command>.cc) — one line per subcommand
-target_sources(landkit PRIVATE model_command.cc)
-target_sources(landkit PRIVATE solve_command.cc bench_solve_command.cc)
-target_sources(landkit PRIVATE drop_command.cc drop_config.cc closed_loop.cc)
-target_link_libraries(landkit PRIVATE landkit_sim)  # drop: the ODE world
-target_sources(landkit PRIVATE euler_error_command.cc)
-target_link_libraries(landkit PRIVATE landkit_integrate)
-target_sources(landkit PRIVATE fit_box_command.cc foot_sweep_command.cc)
-target_link_libraries(landkit PRIVATE landkit_fit)
-target_sources(landkit PRIVATE box_validate_command.cc)
+# The sources of the `landkit` subcommands, one block per subcommand (see CMakeLists.txt for
+# the three steps of adding one): target_sources(landkit_analyses PRIVATE <command>.cc) and
+# the libraries the command needs.
+target_sources(landkit_analyses PRIVATE model_command.cc)
+target_sources(landkit_analyses PRIVATE solve_command.cc bench_solve_command.cc)
+target_sources(landkit_analyses PRIVATE drop_command.cc drop_config.cc closed_loop.cc)
+target_link_libraries(landkit_analyses PUBLIC landkit_sim)  # drop: the ODE world
+target_sources(landkit_analyses PRIVATE euler_error_command.cc)
+target_link_libraries(landkit_analyses PUBLIC landkit_integrate)
+target_sources(landkit_analyses PRIVATE fit_box_command.cc foot_sweep_command.cc)
+target_link_libraries(landkit_analyses PUBLIC landkit_fit)
+target_sources(landkit_analyses PRIVATE box_validate_command.cc)

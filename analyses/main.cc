@@ -1,5 +1,5 @@
-// `landkit`: the one binary of the project (DESIGN.md §2). Parses the command line with CLI11,
-// runs the chosen subcommand and maps outcomes to exit codes:
+// `landkit`: the one binary of the project. Parses the command line with CLI11, runs the chosen
+// subcommand and maps outcomes to exit codes:
 //   0 ok, 1 the analysis ran but a requested check failed, 2 usage/config/input error.
 // Setup errors arrive as common::ConfigError and are printed as one line on stderr.
 #include <exception>
@@ -49,6 +49,9 @@ int main(int argc, char** argv) {
   landkit::analyses::RegisterBoxValidateCommand(app, session);
 
   try {
+    // CLI11 would print the top-level help for `landkit foo --help` and report "A subcommand
+    // is required" for `landkit foo`; name the unknown subcommand instead.
+    landkit::analyses::CheckSubcommandName(app, session.command_line);
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     // --help / --version are "errors" with exit code 0: let CLI11 print them.

@@ -1,4 +1,5 @@
-# GoogleTest suites mirroring the tree. One executable per area, labelled unit / integration / slow.
+# GoogleTest suites mirroring the tree: tests/<folder>/ tests <folder>/ and its CMakeLists.txt
+# registers only those tests. One executable per area, labelled unit / integration / slow.
 include(GoogleTest)
 
 # landkit_add_test(<name> SOURCES ... LIBS ... LABELS ...)
@@ -17,6 +18,7 @@ function(landkit_add_test name)
 endfunction()
 
 add_subdirectory(toolkit/common)
+add_subdirectory(toolkit/report)
 add_subdirectory(toolkit/integrate)
 add_subdirectory(toolkit/fit)
 add_subdirectory(plant)

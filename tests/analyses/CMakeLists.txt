@@ -5,12 +5,11 @@ landkit_add_test(cli_test
   LABELS integration)
 target_compile_definitions(cli_test PRIVATE LANDKIT_BINARY="$<TARGET_FILE:landkit>")
 add_dependencies(cli_test landkit)
-# `landkit drop`: the closed-loop harness in process (its sources compiled in) and the binary
-# end to end.
+# `landkit drop`: the closed-loop harness in process (linked from landkit_analyses) and the
+# binary end to end.
 landkit_add_test(drop_test
-  SOURCES drop_test.cc ${PROJECT_SOURCE_DIR}/analyses/closed_loop.cc
-          ${PROJECT_SOURCE_DIR}/analyses/drop_config.cc
-  LIBS landkit_sim landkit_solvers nlohmann_json::nlohmann_json
+  SOURCES drop_test.cc
+  LIBS landkit_analyses nlohmann_json::nlohmann_json
   LABELS integration)
 target_compile_definitions(drop_test PRIVATE LANDKIT_BINARY="$<TARGET_FILE:landkit>")
 add_dependencies(drop_test landkit)

@@ -55,10 +55,26 @@ TEST_F(Cli, UnknownOptionExits2WithOneLine) {
   EXPECT_TRUE(r.out.empty()) << r.out;
 }
 
-TEST_F(Cli, UnknownSubcommandExits2) {
-  const RunResult r = Landkit("fly");
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(Lines(r.err), 1) << r.err;
+// An unknown subcommand is named, with the valid ones, whether or not --help follows it (CLI11
+// alone would print the top-level help and exit 0 for `fly --help`).
+TEST_F(Cli, UnknownSubcommandIsNamedAndExits2) {
+  for (const std::string args : {"fly", "fly --help", "--help fly", "fly --seed 3", "fly model"}) {
+    SCOPED_TRACE(args);
+    const RunResult r = Landkit(args);
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_EQ(Lines(r.err), 1) << r.err;
+    EXPECT_EQ(r.err.rfind("landkit: error: unknown subcommand 'fly'", 0), 0u) << r.err;
+    for (const char* valid : {"model", "solve", "drop", "euler-error", "fit-box", "box-validate"})
+      EXPECT_NE(r.err.find(valid), std::string::npos) << valid << ": " << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+}
+
+// A known subcommand after top-level flags is still found.
+TEST_F(Cli, KnownSubcommandAfterTopLevelHelpShowsHelp) {
+  const RunResult r = Landkit("model --help");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("--out"), std::string::npos) << r.out;
 }
 
 TEST_F(Cli, BadSeedExits2) {

@@ -8,8 +8,7 @@ find_path(LANDKIT_MUJOCO_INCLUDE mujoco/mujoco.h REQUIRED)
 landkit_add_test(plant_mujoco_crosscheck_test SOURCES mujoco_crosscheck_test.cc
                  LIBS landkit_plant ${LANDKIT_MUJOCO_LIB} LABELS unit)
 target_include_directories(plant_mujoco_crosscheck_test PRIVATE ${LANDKIT_MUJOCO_INCLUDE})
+# Separate executable: it interposes malloc to count heap requests during the algorithms.
 landkit_add_test(plant_multibody_no_alloc_test
-                 SOURCES multibody_no_alloc_test.cc ${PROJECT_SOURCE_DIR}/plant/multibody.cc
-                 LIBS landkit_plant LABELS unit)
-target_compile_definitions(plant_multibody_no_alloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
-target_compile_options(plant_multibody_no_alloc_test PRIVATE -UNDEBUG)
+                 SOURCES multibody_no_alloc_test.cc LIBS landkit_plant LABELS unit)
+landkit_add_test(actuator_model_test SOURCES actuator_model_test.cc LIBS landkit_plant LABELS unit)

@@ -1,9 +1,4 @@
-# tests of toolkit/sim (ODE world, outcome classification) and of the plant actuator model and
-# baseline controllers the world is driven with.
-landkit_add_test(actuator_model_test
-  SOURCES actuator_model_test.cc
-  LIBS landkit_plant
-  LABELS unit)
+# tests of toolkit/sim: ODE world, outcome classification, drops under the baseline controller.
 landkit_add_test(outcome_test
   SOURCES outcome_test.cc
   LIBS landkit_sim
