@@ -43,6 +43,7 @@ add_subdirectory(toolkit/integrate)
 add_subdirectory(toolkit/fit)
 add_subdirectory(plant)
 add_subdirectory(toolkit/sim)
+add_subdirectory(toolkit/logs)
 add_subdirectory(solvers)
 add_subdirectory(analyses)
 

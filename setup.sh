@@ -15,6 +15,7 @@ PACKAGES=(
   libeigen3-dev liburdfdom-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev libmujoco-dev
   coinor-libipopt-dev gnuplot-nox libode-dev libalglib-dev libsundials-dev libceres-dev
+  liblcm-dev liblcm-bin libglib2.0-dev clang libclang-rt-14-dev
 )
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
