@@ -14,6 +14,7 @@ option(LANDKIT_WERROR "Treat compiler warnings as errors" OFF)
 option(LANDKIT_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(LANDKIT_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(LANDKIT_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(LANDKIT_MPI "Build the MPI executor of landkit envelope --mpi (OpenMPI)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-deprecated-declarations)
 if(LANDKIT_WERROR)

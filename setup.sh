@@ -15,6 +15,7 @@ PACKAGES=(
   libeigen3-dev liburdfdom-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev libmujoco-dev
   coinor-libipopt-dev gnuplot-nox libode-dev libalglib-dev libsundials-dev libceres-dev
+  openmpi-bin libopenmpi-dev
 )
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -50,5 +51,5 @@ else
   echo "setup: all ${#PACKAGES[@]} packages present" >&2
 fi
 
-cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release "$@"
+cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DLANDKIT_MPI=ON "$@"
 cmake --build "$BUILD_DIR" -j"$(nproc)"

@@ -115,6 +115,7 @@ void ClosedLoopOptions::Validate() const {
   if (!std::isfinite(duration) || duration <= 0.0)
     throw common::ConfigError("ClosedLoopOptions", "duration", "must be finite and > 0 s");
   outcome.Validate();
+  estimate_error.Validate("ClosedLoopOptions");
 }
 
 double ClosedLoopResult::RealTimeFactor() const {
@@ -144,12 +145,16 @@ ClosedLoopResult RunClosedLoop(const plant::RobotModel& model, sim::World& world
   std::array<Eigen::Vector3d, plant::kNumLegs> f_des{};
   bool has_f_des = false;
   double last_tick_wall = 0.0;
+  EstimateError estimate_error(options.estimate_error);
+  const bool perturb_estimate = options.estimate_error.Active();
+  bool foot_touched = false;  // ground truth, for the frozen-while-airborne estimate
 
   const Clock::time_point loop_start = Clock::now();
   for (int i = 0; i < steps; ++i) {
     const bool tick = i % options.control_divider == 0;
     if (tick) {
-      const plant::ControllerInput in = world.Sense();
+      plant::ControllerInput in = world.Sense();
+      if (perturb_estimate) estimate_error.Apply(&in, foot_touched);
       if (i == 0) controller.Reset(in);
       const Clock::time_point t0 = Clock::now();
       const plant::ControllerOutput out = controller.Tick(in);
@@ -200,6 +205,7 @@ ClosedLoopResult RunClosedLoop(const plant::RobotModel& model, sim::World& world
     for (int leg = 0; leg < plant::kNumLegs; ++leg) {
       if (c.foot_contact[leg] && !touched[leg]) {
         touched[leg] = true;
+        foot_touched = true;
         LoopEvent e;
         e.t = s.t;
         e.type = "touchdown";

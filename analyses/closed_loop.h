@@ -23,6 +23,7 @@
 
 #include <Eigen/Core>
 
+#include "analyses/estimate_error.h"
 #include "plant/controller_interface.h"
 #include "plant/robot_model.h"
 #include "solvers/landing_controller.h"
@@ -112,6 +113,8 @@ struct ClosedLoopOptions {
   int control_divider = 2;   // physics steps per control tick, >= 1
   double duration = 2.0;     // s of simulated time, > 0
   sim::OutcomeOptions outcome;
+  // What the controller sees of the trunk (estimate_error.h); the default perturbs nothing.
+  EstimateErrorOptions estimate_error;
   void Validate() const;     // throws common::ConfigError("ClosedLoopOptions", field, why)
 };
 

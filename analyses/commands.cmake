@@ -1,10 +1,17 @@
 # target_sources(landkit PRIVATE <command>.cc) — one line per subcommand
 target_sources(landkit PRIVATE model_command.cc)
 target_sources(landkit PRIVATE solve_command.cc bench_solve_command.cc)
-target_sources(landkit PRIVATE drop_command.cc drop_config.cc closed_loop.cc)
+target_sources(landkit PRIVATE drop_command.cc drop_config.cc closed_loop.cc estimate_error.cc)
 target_link_libraries(landkit PRIVATE landkit_sim)  # drop: the ODE world
 target_sources(landkit PRIVATE euler_error_command.cc)
 target_link_libraries(landkit PRIVATE landkit_integrate)
 target_sources(landkit PRIVATE fit_box_command.cc foot_sweep_command.cc)
 target_link_libraries(landkit PRIVATE landkit_fit)
 target_sources(landkit PRIVATE box_validate_command.cc)
+# envelope: sweeps of drops; the MPI executor only with -DLANDKIT_MPI=ON (else --mpi is an error)
+target_sources(landkit PRIVATE envelope_command.cc envelope_spec.cc envelope_run.cc envelope_mpi.cc)
+if(LANDKIT_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)  # the C API, compiled as C++
+  target_link_libraries(landkit PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(landkit PRIVATE LANDKIT_HAVE_MPI=1 OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+endif()

@@ -159,7 +159,17 @@ nlohmann::json ScenarioToJson(const DropScenario& s) {
           {"control_rate", s.control_rate},
           {"controller_config", s.controller_config},
           {"duration", s.duration},
-          {"settle_deadline", Finite(s.settle_deadline)}};
+          {"settle_deadline", Finite(s.settle_deadline)},
+          {"estimate_error",
+           {{"level", s.estimate_error.level},
+            {"rpy_bias", Vec3(s.estimate_error.rpy_bias)},
+            {"omega_bias", Vec3(s.estimate_error.omega_bias)},
+            {"v_bias", Vec3(s.estimate_error.v_bias)},
+            {"rpy_noise", s.estimate_error.rpy_noise},
+            {"omega_noise", s.estimate_error.omega_noise},
+            {"v_noise", s.estimate_error.v_noise},
+            {"freeze_airborne", s.estimate_error.freeze_airborne},
+            {"seed", s.estimate_error.seed}}}};
 }
 
 }  // namespace
@@ -167,6 +177,7 @@ nlohmann::json ScenarioToJson(const DropScenario& s) {
 DropCommandOptions::DropCommandOptions() {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   height = roll = pitch = yaw = wx = wy = wz = vx = vy = vz = friction = duration = latency = nan;
+  estimate_error_level = nan;
 }
 
 DropScenario ResolveDropScenario(const DropCommandOptions& o) {
@@ -194,6 +205,22 @@ DropScenario ResolveDropScenario(const DropCommandOptions& o) {
     if (o.common.config_path.empty()) s.controller_config.clear();
   }
   if (!o.common.config_path.empty()) s.controller_config = o.common.config_path;
+  if (!std::isnan(o.estimate_error_level) || o.estimate_freeze || o.estimate_seed >= 0) {
+    EstimateErrorOptions& e = s.estimate_error;
+    const bool empty_model = e.rpy_bias.isZero(0.0) && e.omega_bias.isZero(0.0) &&
+                             e.v_bias.isZero(0.0) && e.rpy_noise == 0.0 &&
+                             e.omega_noise == 0.0 && e.v_noise == 0.0;
+    if (empty_model) {  // no estimate_error block in the scenario: the reference model
+      const EstimateErrorOptions given = e;
+      e = EstimateErrorOptions::Reference();
+      e.level = given.level;
+      e.freeze_airborne = given.freeze_airborne;
+      e.seed = given.seed;
+    }
+    if (!std::isnan(o.estimate_error_level)) e.level = o.estimate_error_level;
+    if (o.estimate_freeze) e.freeze_airborne = true;
+    if (o.estimate_seed >= 0) e.seed = static_cast<std::uint64_t>(o.estimate_seed);
+  }
   if (s.controller_config.empty()) {
     s.controller_config =
         ResolveDefaultDataPath(s.controller == DropControllerType::kPd ? kDefaultPdConfig
@@ -338,6 +365,7 @@ int RunDropCommand(const DropCommandOptions& opt, const CliSession& session) {
   loop.control_divider = scenario.ControlDivider();
   loop.duration = scenario.duration;
   loop.outcome.settle_deadline = scenario.settle_deadline;
+  loop.estimate_error = scenario.estimate_error;
   loop.Validate();
 
   std::unique_ptr<plant::Controller> controller;
@@ -507,6 +535,12 @@ void RegisterDropCommand(CLI::App& app, CliSession& session) {
       ->check(finite);
   sub->add_option("--inject-failure-after", opt->inject_failure_after,
                   "landing (test hook): plan requests from this index on fail; -1 never");
+  sub->add_option("--estimate-error", opt->estimate_error_level,
+                  "state-estimate error level (scale of the bias/noise model), >= 0")
+      ->check(finite);
+  sub->add_flag("--estimate-freeze", opt->estimate_freeze,
+                "controller sees the release estimate until the first foot contact");
+  sub->add_option("--estimate-seed", opt->estimate_seed, "seed of the estimate noise, >= 0");
   sub->add_option("--robot", opt->robot_dir, "robot directory (URDF + robot.yaml)");
   sub->add_flag("!--no-plots", opt->plots, "skip the PNG plots");
   sub->callback([opt, &session]() { session.exit_code = RunDropCommand(*opt, session); });

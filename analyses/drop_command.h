@@ -4,7 +4,8 @@
 //                [--wy ..] [--wz ..] [--vx ..] [--vy ..] [--vz ..] [--friction MU]
 //                [--controller landing|pd] [--config CONTROLLER.yaml] [--duration T]
 //                [--latency-mode deterministic|measured] [--latency S]
-//                [--inject-failure-after N] [--robot DIR] [--no-plots] [--out DIR]
+//                [--inject-failure-after N] [--estimate-error L] [--estimate-freeze]
+//                [--estimate-seed N] [--robot DIR] [--no-plots] [--out DIR]
 //
 // The scenario (default data/scenarios/drop_default.yaml, format in drop_config.h) gives the
 // release state, world, controller and duration; flags override single values. --config names
@@ -44,6 +45,11 @@ struct DropCommandOptions {
   double latency;             // NaN: the controller file's
   int inject_failure_after = -2;  // -2: the controller file's; -1 never; >= 0 request index
   bool plots = true;
+  // State-estimate error (estimate_error.h): NaN / false / -1 = the scenario's. A level given
+  // without an estimate_error block in the scenario scales the reference model.
+  double estimate_error_level;
+  bool estimate_freeze = false;
+  long long estimate_seed = -1;
   DropCommandOptions();
 };
 

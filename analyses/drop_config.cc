@@ -51,6 +51,7 @@ void DropScenario::Validate(const std::string& source) const {
     fail("duration", "must be in (0, 60] s");
   if (std::isnan(settle_deadline) || settle_deadline < 0.0)
     fail("settle_deadline", "must be >= 0 s");
+  estimate_error.Validate(source);
 }
 
 int DropScenario::ControlDivider() const {
@@ -87,6 +88,20 @@ DropScenario LoadDropScenario(const std::string& path) {
   }
   s.duration = r.Double("duration");
   s.settle_deadline = r.DoubleOr("settle_deadline", s.settle_deadline);
+  if (r.Has("estimate_error")) {
+    common::YamlReader e = r.Child("estimate_error");
+    EstimateErrorOptions o = EstimateErrorOptions::Reference();
+    o.level = e.Double("level");
+    if (e.Has("rpy_bias")) o.rpy_bias = e.Vector3("rpy_bias");
+    if (e.Has("omega_bias")) o.omega_bias = e.Vector3("omega_bias");
+    if (e.Has("v_bias")) o.v_bias = e.Vector3("v_bias");
+    o.rpy_noise = e.DoubleOr("rpy_noise", o.rpy_noise);
+    o.omega_noise = e.DoubleOr("omega_noise", o.omega_noise);
+    o.v_noise = e.DoubleOr("v_noise", o.v_noise);
+    o.freeze_airborne = e.BoolOr("freeze_airborne", false);
+    o.seed = static_cast<std::uint64_t>(e.IntOr("seed", 1));
+    s.estimate_error = o;
+  }
   r.Finish();
   s.Validate(path);
   return s;

@@ -20,6 +20,16 @@
 //   duration: 2.0                  # s of simulated time
 //   settle_deadline: 1.5           # optional, s: the run must be at rest by then (else the
 //                                  # classifier's default, no deadline)
+//   estimate_error:                # optional: what the controller sees (estimate_error.h)
+//     level: 1.0                   #   scale of the model below; 0 = no bias/noise
+//     rpy_bias: [0.05, 0.05, 0.05] #   optional, rad (absent: the level-1 reference model's)
+//     omega_bias: [0.1, 0.1, 0.1]  #   optional, rad/s
+//     v_bias: [0.2, 0.2, 0.2]      #   optional, m/s
+//     rpy_noise: 0.01              #   optional, rad (std dev per component, per tick)
+//     omega_noise: 0.05            #   optional, rad/s
+//     v_noise: 0.05                #   optional, m/s
+//     freeze_airborne: false       #   optional: hold the release estimate until touchdown
+//     seed: 1                      #   optional, noise stream
 //
 // Why the start is a release at rest from `height` (not a state at touchdown with
 // v_z = -sqrt(2 g h)): the landing controller plans while it falls (DESIGN.md §4, ≈10 Hz,
@@ -36,6 +46,7 @@
 
 #include <Eigen/Core>
 
+#include "analyses/estimate_error.h"
 #include "plant/pd_controller.h"
 #include "plant/robot_model.h"
 #include "toolkit/sim/world.h"
@@ -61,6 +72,7 @@ struct DropScenario {
   std::string controller_config;  // resolved path; empty: the default of the controller type
   double duration = 2.0;          // s
   double settle_deadline = std::numeric_limits<double>::infinity();  // s
+  EstimateErrorOptions estimate_error;  // default: the controller sees the truth
 
   // Throws common::ConfigError(source, <field>, why) for a non-finite value, height < 0,
   // |pitch| >= pi/2 (ZYX singularity), friction <= 0, a time step outside (0, 0.01], a control
