@@ -26,3 +26,15 @@ landkit_add_test(solve_test
   LABELS integration)
 target_compile_definitions(solve_test PRIVATE LANDKIT_BINARY="$<TARGET_FILE:landkit>")
 add_dependencies(solve_test landkit)
+# `landkit envelope` end to end (the binary; MPI 2 ranks when built with -DLANDKIT_MPI=ON) and the
+# state-estimate error model in process.
+landkit_add_test(envelope_test
+  SOURCES envelope_test.cc ${PROJECT_SOURCE_DIR}/analyses/estimate_error.cc
+          ${PROJECT_SOURCE_DIR}/analyses/drop_config.cc
+  LIBS landkit_sim nlohmann_json::nlohmann_json
+  LABELS integration)
+target_compile_definitions(envelope_test PRIVATE LANDKIT_BINARY="$<TARGET_FILE:landkit>")
+if(LANDKIT_MPI)
+  target_compile_definitions(envelope_test PRIVATE LANDKIT_TEST_MPI=1)
+endif()
+add_dependencies(envelope_test landkit)
