@@ -47,6 +47,7 @@ int main(int argc, char** argv) {
   landkit::analyses::RegisterFitBoxCommand(app, session);
   landkit::analyses::RegisterFootSweepCommand(app, session);
   landkit::analyses::RegisterBoxValidateCommand(app, session);
+  landkit::analyses::RegisterEnvelopeCommand(app, session);
 
   try {
     // CLI11 would print the top-level help for `landkit foo --help` and report "A subcommand
