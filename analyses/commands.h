@@ -20,5 +20,6 @@ void RegisterDropCommand(CLI::App& app, CliSession& session);
 void RegisterFitBoxCommand(CLI::App& app, CliSession& session);
 void RegisterFootSweepCommand(CLI::App& app, CliSession& session);
 void RegisterBoxValidateCommand(CLI::App& app, CliSession& session);
+void RegisterLogCommand(CLI::App& app, CliSession& session);
 
 }  // namespace landkit::analyses

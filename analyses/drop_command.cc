@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "analyses/commands.h"
+#include "analyses/lcm_drop_log.h"
 #include "analyses/solve_command.h"
 #include "plant/pd_controller.h"
 #include "plant/robot_loader.h"
@@ -397,7 +398,15 @@ int RunDropCommand(const DropCommandOptions& opt, const CliSession& session) {
   world.Reset(MakeInitialState(model, scenario));
   ctx.EnsureOutDir();
   const double t_setup = ctx.ElapsedSeconds();
-  const ClosedLoopResult r = RunClosedLoop(model, world, *controller, probe.get(), loop);
+  // --lcm-log: record every tick (what the controller saw and commanded) around the controller.
+  std::unique_ptr<TickRecorder> recorder;
+  if (!opt.lcm_log.empty()) {
+    CheckLcmLogWritable(opt.lcm_log);
+    recorder = std::make_unique<TickRecorder>(
+        *controller, static_cast<std::size_t>(loop.duration / scenario.time_step) / loop.control_divider + 2);
+  }
+  plant::Controller& ticked = recorder ? static_cast<plant::Controller&>(*recorder) : *controller;
+  const ClosedLoopResult r = RunClosedLoop(model, world, ticked, probe.get(), loop);
   ctx.AddTiming("setup", t_setup);
   ctx.AddTiming("loop", r.loop_wall_time);
 
@@ -469,6 +478,10 @@ int RunDropCommand(const DropCommandOptions& opt, const CliSession& session) {
     std::cout << line << "\n";
   }
   std::cout << "  wrote " << ctx.out_dir().string() << "\n";
+  if (recorder) {
+    const std::size_t events = WriteDropLcmLog(opt.lcm_log, model, *recorder, r, loop.control_divider);
+    std::cout << "  wrote LCM log " << opt.lcm_log << " (" << events << " events)\n";
+  }
   return common::kExitOk;
 }
 
@@ -509,6 +522,9 @@ void RegisterDropCommand(CLI::App& app, CliSession& session) {
                   "landing (test hook): plan requests from this index on fail; -1 never");
   sub->add_option("--robot", opt->robot_dir, "robot directory (URDF + robot.yaml)");
   sub->add_flag("!--no-plots", opt->plots, "skip the PNG plots");
+  sub->add_option("--lcm-log", opt->lcm_log,
+                  "also write the run as a Mini Cheetah LCM log (500 Hz: leg_control_data, "
+                  "leg_control_command, state_estimator)");
   sub->callback([opt, &session]() { session.exit_code = RunDropCommand(*opt, session); });
 }
 

@@ -5,6 +5,7 @@
 //                [--controller landing|pd] [--config CONTROLLER.yaml] [--duration T]
 //                [--latency-mode deterministic|measured] [--latency S]
 //                [--inject-failure-after N] [--robot DIR] [--no-plots] [--out DIR]
+//                [--lcm-log FILE]
 //
 // The scenario (default data/scenarios/drop_default.yaml, format in drop_config.h) gives the
 // release state, world, controller and duration; flags override single values. --config names
@@ -14,7 +15,8 @@
 //
 // Writes to --out (default out/drop/): timeseries.csv (one row per physics step), events.csv,
 // outcome.json, manifest.json and the plots body.png, grf.png, torques.png with their gnuplot
-// scripts (from the templates reports/drop_*.gp). Prints the outcome class, the real-time
+// scripts (from the templates reports/drop_*.gp); with --lcm-log, the run as a Mini Cheetah LCM
+// log too (analyses/lcm_drop_log.h). Prints the outcome class, the real-time
 // factor and the output directory on stdout. Exit 0 whenever the run completed, whatever the
 // outcome (a drop is a measurement); 2 on bad input.
 #pragma once
@@ -44,6 +46,7 @@ struct DropCommandOptions {
   double latency;             // NaN: the controller file's
   int inject_failure_after = -2;  // -2: the controller file's; -1 never; >= 0 request index
   bool plots = true;
+  std::string lcm_log;        // --lcm-log FILE: also write the run as a Mini Cheetah LCM log
   DropCommandOptions();
 };
 

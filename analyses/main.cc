@@ -47,6 +47,7 @@ int main(int argc, char** argv) {
   landkit::analyses::RegisterFitBoxCommand(app, session);
   landkit::analyses::RegisterFootSweepCommand(app, session);
   landkit::analyses::RegisterBoxValidateCommand(app, session);
+  landkit::analyses::RegisterLogCommand(app, session);
 
   try {
     app.parse(argc, argv);
