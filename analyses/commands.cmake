@@ -20,3 +20,6 @@ if(LANDKIT_MPI)
   target_compile_definitions(landkit_analyses PRIVATE LANDKIT_HAVE_MPI=1 OMPI_SKIP_MPICXX=1
                                                       MPICH_SKIP_MPICXX=1)
 endif()
+# log: Mini Cheetah LCM logs (export, analyze, foot-angles) and drop --lcm-log
+target_sources(landkit_analyses PRIVATE log_command.cc log_analysis.cc lcm_drop_log.cc)
+target_link_libraries(landkit_analyses PUBLIC landkit_logs)

@@ -6,6 +6,7 @@
 //                [--latency-mode deterministic|measured] [--latency S]
 //                [--inject-failure-after N] [--estimate-error L] [--estimate-freeze]
 //                [--estimate-seed N] [--robot DIR] [--no-plots] [--out DIR]
+//                [--lcm-log FILE]
 //
 // The scenario (default data/scenarios/drop_default.yaml, format in drop_config.h) gives the
 // release state, world, controller and duration; flags override single values. --config names
@@ -15,7 +16,8 @@
 //
 // Writes to --out (default out/drop/): timeseries.csv (one row per physics step), events.csv,
 // outcome.json, manifest.json and the plots body.png, grf.png, torques.png with their gnuplot
-// scripts (from the templates reports/drop_*.gp). Prints the outcome class, the real-time
+// scripts (from the templates reports/drop_*.gp); with --lcm-log, the run as a Mini Cheetah LCM
+// log too (analyses/lcm_drop_log.h). Prints the outcome class, the real-time
 // factor and the output directory on stdout. Exit 0 whenever the run completed, whatever the
 // outcome (a drop is a measurement); 2 on bad input.
 #pragma once
@@ -50,6 +52,7 @@ struct DropCommandOptions {
   double estimate_error_level;
   bool estimate_freeze = false;
   long long estimate_seed = -1;
+  std::string lcm_log;        // --lcm-log FILE: also write the run as a Mini Cheetah LCM log
   DropCommandOptions();
 };
 
