@@ -26,8 +26,9 @@ const char* StatusName(plant::ControllerStatus s) {
 
 }  // namespace
 
-LandingControllerProbe::LandingControllerProbe(solvers::LandingController& controller)
-    : controller_(controller) {
+LandingControllerProbe::LandingControllerProbe(solvers::LandingController& controller,
+                                               SimulatedLatencyChannel* latency)
+    : controller_(controller), latency_(latency) {
   for (auto p : {solvers::LandingPhase::kAirborne, solvers::LandingPhase::kStance,
                  solvers::LandingPhase::kFinal, solvers::LandingPhase::kFallback}) {
     // Phase() indexes this list by the enum's value.
@@ -35,6 +36,10 @@ LandingControllerProbe::LandingControllerProbe(solvers::LandingController& contr
     names_[static_cast<std::size_t>(p)] = solvers::LandingPhaseName(p);
   }
   buffer_.reserve(256);
+}
+
+double LandingControllerProbe::BeforeTick(double t) {
+  return latency_ != nullptr ? latency_->AwaitDue(t) : 0.0;
 }
 
 int LandingControllerProbe::Phase() const { return static_cast<int>(controller_.Phase()); }
@@ -84,6 +89,8 @@ void LandingControllerProbe::DrainEvents(std::vector<LoopEvent>* out) {
         e.t_request = c.t_request;
         e.latency = c.latency;
         e.solve_wall_time = c.solve_wall_time;
+        e.solve_cpu_time = c.solve_cpu_time;
+        if (c.plan_used) e.joint_jump = c.joint_jump;
         e.status = c.injected_failure ? "injected_failure" : solvers::SolveStatusName(c.status);
         e.iterations = c.iterations;
         e.plan_ok = c.plan_ok ? 1 : 0;
@@ -104,9 +111,41 @@ void LandingControllerProbe::DrainEvents(std::vector<LoopEvent>* out) {
       case T::kInvalidEstimate:
         e.type = "invalid_estimate";
         break;
+      case T::kFault:
+        e.type = "fault";
+        break;
     }
     out->push_back(std::move(e));
   }
+}
+
+TouchdownDetectionStats AnalyzeTouchdownDetection(const std::vector<LoopEvent>& events) {
+  TouchdownDetectionStats st;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  st.t_contact.fill(nan);
+  st.t_detected.fill(nan);
+  st.delay.fill(nan);
+  for (const LoopEvent& e : events) {
+    if (e.type == "plan_released" && std::isfinite(e.joint_jump))
+      st.max_plan_switch_jump = std::max(st.max_plan_switch_jump, e.joint_jump);
+    if (e.leg < 0 || e.leg >= plant::kNumLegs) continue;
+    if (e.type == "touchdown" && std::isnan(st.t_contact[e.leg])) st.t_contact[e.leg] = e.t;
+    if (e.type == "touchdown_detected" && std::isnan(st.t_detected[e.leg]))
+      st.t_detected[e.leg] = e.t;
+  }
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+    const double c = st.t_contact[leg], d = st.t_detected[leg];
+    // Both are stamped at the end of the step / the tick at which they were seen: a detection
+    // at the same time as the contact saw that step's contact.
+    if (std::isfinite(d) && (std::isnan(c) || d < c - 1e-9)) {
+      ++st.false_detections;
+    } else if (std::isfinite(c) && std::isnan(d)) {
+      ++st.missed;
+    } else if (std::isfinite(c)) {
+      st.delay[leg] = d - c;
+    }
+  }
+  return st;
 }
 
 void ClosedLoopOptions::Validate() const {
@@ -151,6 +190,7 @@ ClosedLoopResult RunClosedLoop(const plant::RobotModel& model, sim::World& world
     if (tick) {
       const plant::ControllerInput in = world.Sense();
       if (i == 0) controller.Reset(in);
+      res.plan_wait_wall_time += pr.BeforeTick(in.t);
       const Clock::time_point t0 = Clock::now();
       const plant::ControllerOutput out = controller.Tick(in);
       const double dt = Seconds(Clock::now() - t0);
@@ -211,6 +251,7 @@ ClosedLoopResult RunClosedLoop(const plant::RobotModel& model, sim::World& world
     }
   }
   res.loop_wall_time = Seconds(Clock::now() - loop_start);
+  res.non_finite_torque_steps = world.NonFiniteTorqueSteps();
   pr.DrainEvents(&res.events);
   // World events are stamped after the step, controller events at the tick: sort by time
   // (stable, so events of one instant keep their order).

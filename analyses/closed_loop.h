@@ -6,8 +6,9 @@
 //
 // Timing: with physics step h and control divider n (e.g. 1 kHz world, 500 Hz control: n = 2),
 // the controller ticks at t = 0, n h, 2 n h, ... on World::Sense() taken at that time; the
-// command of a tick holds until the next tick. The plan latency of the landing controller is
-// the controller's own business (plan_worker.h); the loop adds none.
+// command of a tick holds until the next tick. Before each tick the probe may hold the simulated
+// clock (ControllerProbe::BeforeTick: the landing controller's simulated plan latency waits
+// there for a solve whose release is due, plan_latency.h); the controller's Tick() never waits.
 //
 // Controller-specific data (phase, desired forces, plan events) comes through a ControllerProbe
 // the caller supplies (nullptr: none); the harness itself knows only plant::Controller.
@@ -25,6 +26,7 @@
 
 #include "plant/controller_interface.h"
 #include "plant/robot_model.h"
+#include "analyses/plan_latency.h"
 #include "solvers/landing_controller.h"
 #include "toolkit/sim/outcome.h"
 #include "toolkit/sim/world.h"
@@ -43,6 +45,8 @@ struct LoopEvent {
   double t_request = std::numeric_limits<double>::quiet_NaN();        // s
   double latency = std::numeric_limits<double>::quiet_NaN();          // s
   double solve_wall_time = std::numeric_limits<double>::quiet_NaN();  // s
+  double solve_cpu_time = std::numeric_limits<double>::quiet_NaN();   // s
+  double joint_jump = std::numeric_limits<double>::quiet_NaN();  // rad, plan_released (used)
   std::string status;   // solver status name (plan events)
   int iterations = -1;
   int plan_ok = -1, plan_used = -1;  // 0 / 1, -1 when not applicable
@@ -66,6 +70,9 @@ class ControllerProbe {
   virtual void DrainEvents(std::vector<LoopEvent>* out) = 0;
   // True if the controller reached touchdown without a feasible plan (sim::RunRecord::no_plan).
   virtual bool NoPlanAtTouchdown() const = 0;
+  // Called before the tick at simulated time t, outside the tick's timing; returns the wall
+  // seconds it held the simulation (default: none).
+  virtual double BeforeTick(double /*t*/) { return 0.0; }
 };
 
 // A probe for controllers with a single phase and no desired forces (the PD baseline).
@@ -90,7 +97,10 @@ class SinglePhaseProbe final : public ControllerProbe {
 // airborne straight to fallback (a feasible plan is the only way into stance).
 class LandingControllerProbe final : public ControllerProbe {
  public:
-  explicit LandingControllerProbe(solvers::LandingController& controller);
+  // `latency`: the controller's simulated plan channel, if it has one (BeforeTick waits there).
+  explicit LandingControllerProbe(solvers::LandingController& controller,
+                                  SimulatedLatencyChannel* latency = nullptr);
+  double BeforeTick(double t) override;
   int Phase() const override;
   const std::vector<std::string>& PhaseNames() const override { return names_; }
   bool DesiredForces(std::array<Eigen::Vector3d, plant::kNumLegs>* f) const override;
@@ -102,6 +112,7 @@ class LandingControllerProbe final : public ControllerProbe {
  private:
   // Non-const: DrainEvents() empties the controller's event buffer.
   solvers::LandingController& controller_;
+  SimulatedLatencyChannel* latency_ = nullptr;
   std::vector<std::string> names_;
   std::vector<solvers::ControllerEvent> buffer_;
   bool no_plan_ = false;
@@ -124,7 +135,7 @@ struct StepLog {
   int phase = 0;                                            // index into phase_names
   plant::ControllerStatus status = plant::ControllerStatus::kOk;
   bool ticked = false;                                      // the controller ticked at this step
-  double tick_wall_time = 0.0;  // s, wall time of that Tick() (0 if not ticked; includes waits)
+  double tick_wall_time = 0.0;  // s, wall time of that Tick() (0 if not ticked)
 };
 
 struct ClosedLoopResult {
@@ -137,11 +148,25 @@ struct ClosedLoopResult {
   int ticks = 0;
   int ticks_fallback = 0, ticks_fault = 0;  // ticks by ControllerStatus
   double loop_wall_time = 0.0;     // s, the stepping loop (world + controller + recorder)
-  double tick_wall_time = 0.0;     // s, summed over ticks (includes deterministic plan waits)
+  double tick_wall_time = 0.0;     // s, summed over ticks (Tick() alone)
   double max_tick_wall_time = 0.0; // s
+  double plan_wait_wall_time = 0.0;  // s, the simulation held for due plans (BeforeTick)
+  long non_finite_torque_steps = 0;  // World::NonFiniteTorqueSteps() at the end (a fault)
   // Simulated over wall time of the loop; 0 if nothing ran.
   double RealTimeFactor() const;
 };
+
+// Touchdown detection against the world's ground truth, per leg, from a run's events: the
+// first "touchdown" (world) and "touchdown_detected" (controller) of each leg. A detection
+// before the leg's first world contact is a false detection (the controller thought the leg was
+// down while it was in the air); delay = detected - world contact otherwise. NaN where absent.
+struct TouchdownDetectionStats {
+  std::array<double, plant::kNumLegs> t_contact{}, t_detected{}, delay{};
+  int false_detections = 0;  // legs detected before their world contact
+  int missed = 0;            // legs that touched but were never detected
+  double max_plan_switch_jump = 0.0;  // rad, largest joint_jump of a used plan release
+};
+TouchdownDetectionStats AnalyzeTouchdownDetection(const std::vector<LoopEvent>& events);
 
 // Runs `controller` in `world` (already Reset to the initial state) for options.duration.
 // Recording stops early if the world diverges (record.diverged). Classifies the run.

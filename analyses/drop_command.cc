@@ -158,6 +158,8 @@ nlohmann::json ScenarioToJson(const DropScenario& s) {
           {"controller", DropControllerName(s.controller)},
           {"control_rate", s.control_rate},
           {"controller_config", s.controller_config},
+          {"latency_mode", PlanLatencyModeName(s.plan_latency.mode)},
+          {"latency", s.plan_latency.latency},
           {"duration", s.duration},
           {"settle_deadline", Finite(s.settle_deadline)}};
 }
@@ -189,6 +191,9 @@ DropScenario ResolveDropScenario(const DropCommandOptions& o) {
   set(o.vz, s.v_W.z());
   set(o.friction, s.friction);
   set(o.duration, s.duration);
+  if (!o.latency_mode.empty())
+    s.plan_latency.mode = ParsePlanLatencyMode(o.latency_mode, "--latency-mode");
+  set(o.latency, s.plan_latency.latency);
   if (!o.controller.empty()) {
     s.controller = ParseDropController(o.controller, "--controller");
     if (o.common.config_path.empty()) s.controller_config.clear();
@@ -257,13 +262,13 @@ void WriteTimeseriesCsv(const std::filesystem::path& path, const ClosedLoopResul
 void WriteEventsCsv(const std::filesystem::path& path, const ClosedLoopResult& r) {
   common::CsvWriter csv(path,
                         {"t", "type", "source", "leg", "request_id", "t_request", "latency",
-                         "solve_wall_time", "status", "iterations", "plan_ok", "plan_used",
+                         "solve_wall_time", "solve_cpu_time", "joint_jump", "status", "iterations", "plan_ok", "plan_used",
                          "from", "to", "message"},
                         common::CsvKind::kTable);
   for (const LoopEvent& e : r.events) {
     csv.WriteRow(std::vector<common::CsvCell>{
         e.t, e.type, e.source, std::int64_t{e.leg}, std::int64_t{e.request_id}, e.t_request,
-        e.latency, e.solve_wall_time, e.status, std::int64_t{e.iterations},
+        e.latency, e.solve_wall_time, e.solve_cpu_time, e.joint_jump, e.status, std::int64_t{e.iterations},
         std::int64_t{e.plan_ok}, std::int64_t{e.plan_used}, e.from, e.to, e.message});
   }
   csv.Close();
@@ -361,22 +366,22 @@ int RunDropCommand(const DropCommandOptions& opt, const CliSession& session) {
         solvers::LoadLandingControllerConfig(scenario.controller_config);
     // The loop's rate is the scenario's; the controller must tick at the rate it is told.
     cfg.controller.control_rate = scenario.control_rate;
-    if (!opt.latency_mode.empty())
-      cfg.controller.worker.mode = solvers::ParseLatencyMode(opt.latency_mode);
-    if (!std::isnan(opt.latency)) cfg.controller.worker.latency = opt.latency;
     if (opt.inject_failure_after != -2)
       cfg.controller.worker.inject_failure_after = opt.inject_failure_after;
     cfg.controller.Validate();
     cfg.planner.Validate();
-    auto landing = std::make_unique<solvers::LandingController>(model, cfg.controller, cfg.planner);
-    probe = std::make_unique<LandingControllerProbe>(*landing);
-    controller = std::move(landing);
+    // The plan latency is the simulation's (plan_latency.h): the real Ipopt worker inside a
+    // channel that releases its answers in simulated time.
+    SimulatedLandingController landing =
+        MakeSimulatedLandingController(model, cfg, scenario.plan_latency);
+    probe = std::make_unique<LandingControllerProbe>(*landing.controller, landing.latency);
+    controller = std::move(landing.controller);
     const solvers::LandingControllerOptions& c = cfg.controller;
     controller_json = {{"type", "landing"},
                        {"file", scenario.controller_config},
                        {"control_rate", c.control_rate},
-                       {"latency_mode", solvers::LatencyModeName(c.worker.mode)},
-                       {"latency", c.worker.latency},
+                       {"latency_mode", PlanLatencyModeName(scenario.plan_latency.mode)},
+                       {"latency", scenario.plan_latency.latency},
                        {"inject_failure_after", c.worker.inject_failure_after},
                        {"replan_period", c.replan_period},
                        {"request_timeout", c.request_timeout},
@@ -414,7 +419,21 @@ int RunDropCommand(const DropCommandOptions& opt, const CliSession& session) {
                      {"loop_wall_time_s", r.loop_wall_time},
                      {"tick_wall_time_s", r.tick_wall_time},
                      {"max_tick_wall_time_s", r.max_tick_wall_time},
+                     {"plan_wait_wall_time_s", r.plan_wait_wall_time},
+                     {"non_finite_torque_steps", r.non_finite_torque_steps},
                      {"real_time_factor", r.RealTimeFactor()}};
+  const TouchdownDetectionStats td = AnalyzeTouchdownDetection(r.events);
+  if (scenario.controller == DropControllerType::kLanding) {
+    nlohmann::json per_leg = nlohmann::json::object();
+    for (int leg = 0; leg < plant::kNumLegs; ++leg)
+      per_leg[kLeg[leg]] = {{"world_contact_s", Finite(td.t_contact[leg])},
+                            {"detected_s", Finite(td.t_detected[leg])},
+                            {"delay_s", Finite(td.delay[leg])}};
+    outcome["touchdown_detection"] = {{"legs", per_leg},
+                                      {"false_detections", td.false_detections},
+                                      {"missed", td.missed},
+                                      {"max_plan_switch_jump_rad", td.max_plan_switch_jump}};
+  }
   {
     std::ofstream out(ctx.OutputPath("outcome.json"));
     out << outcome.dump(2) << "\n";
@@ -467,6 +486,14 @@ int RunDropCommand(const DropCommandOptions& opt, const CliSession& session) {
                   "at %.3f s; phases %s",
                   requests, released, ok, used, t_detect, phases.c_str());
     std::cout << line << "\n";
+    double worst_delay = 0.0;
+    for (double d : td.delay)
+      if (std::isfinite(d)) worst_delay = std::max(worst_delay, d);
+    std::snprintf(line, sizeof(line),
+                  "  touchdown detection: %d false (in the air), %d missed, max delay %.1f ms; "
+                  "largest joint-goal change at a plan switch %.3f rad",
+                  td.false_detections, td.missed, 1e3 * worst_delay, td.max_plan_switch_jump);
+    std::cout << line << "\n";
   }
   std::cout << "  wrote " << ctx.out_dir().string() << "\n";
   return common::kExitOk;
@@ -502,8 +529,9 @@ void RegisterDropCommand(CLI::App& app, CliSession& session) {
   sub->add_option("--controller", opt->controller, "landing | pd (default: the scenario's)");
   sub->add_option("--duration", opt->duration, "simulated time, s")->check(finite);
   sub->add_option("--latency-mode", opt->latency_mode,
-                  "landing: deterministic | measured plan latency");
-  sub->add_option("--latency", opt->latency, "landing: deterministic plan latency, s")
+                  "landing: plan latency in simulated time: fixed | solve_cpu (each plan "
+                  "after its solve's CPU time) | measured (wall time)");
+  sub->add_option("--latency", opt->latency, "landing: fixed plan latency, s")
       ->check(finite);
   sub->add_option("--inject-failure-after", opt->inject_failure_after,
                   "landing (test hook): plan requests from this index on fail; -1 never");

@@ -3,14 +3,16 @@
 //   landkit drop [--scenario F] [--height H] [--roll R] [--pitch P] [--yaw Y] [--wx ..]
 //                [--wy ..] [--wz ..] [--vx ..] [--vy ..] [--vz ..] [--friction MU]
 //                [--controller landing|pd] [--config CONTROLLER.yaml] [--duration T]
-//                [--latency-mode deterministic|measured] [--latency S]
+//                [--latency-mode fixed|solve_cpu|measured] [--latency S]
 //                [--inject-failure-after N] [--robot DIR] [--no-plots] [--out DIR]
 //
 // The scenario (default data/scenarios/drop_default.yaml, format in drop_config.h) gives the
 // release state, world, controller and duration; flags override single values. --config names
 // the controller file (default data/controllers/pd_landing.yaml for pd,
-// data/controllers/landing.yaml for landing). The latency flags and --inject-failure-after
-// (a test hook: every plan request from that index on fails) apply to the landing controller.
+// data/controllers/landing.yaml for landing). The latency flags (the simulated plan latency,
+// analyses/plan_latency.h; they override the scenario's controller.latency_mode / latency) and
+// --inject-failure-after (a test hook: every plan request from that index on fails) apply to
+// the landing controller.
 //
 // Writes to --out (default out/drop/): timeseries.csv (one row per physics step), events.csv,
 // outcome.json, manifest.json and the plots body.png, grf.png, torques.png with their gnuplot
@@ -40,8 +42,8 @@ struct DropCommandOptions {
   std::string controller;     // empty: the scenario's
   // Overrides; NaN = not given.
   double height, roll, pitch, yaw, wx, wy, wz, vx, vy, vz, friction, duration;
-  std::string latency_mode;   // empty: the controller file's
-  double latency;             // NaN: the controller file's
+  std::string latency_mode;   // empty: the scenario's (fixed | solve_cpu | measured)
+  double latency;             // NaN: the scenario's (fixed mode)
   int inject_failure_after = -2;  // -2: the controller file's; -1 never; >= 0 request index
   bool plots = true;
   DropCommandOptions();

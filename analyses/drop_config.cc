@@ -51,6 +51,7 @@ void DropScenario::Validate(const std::string& source) const {
     fail("duration", "must be in (0, 60] s");
   if (std::isnan(settle_deadline) || settle_deadline < 0.0)
     fail("settle_deadline", "must be >= 0 s");
+  plan_latency.Validate(source);
 }
 
 int DropScenario::ControlDivider() const {
@@ -78,6 +79,9 @@ DropScenario LoadDropScenario(const std::string& path) {
     common::YamlReader c = r.Child("controller");
     s.controller = ParseDropController(c.String("type"), path + ": controller.type");
     s.control_rate = c.Double("rate");
+    if (c.Has("latency_mode"))
+      s.plan_latency.mode = ParsePlanLatencyMode(c.String("latency_mode"), path + ": controller");
+    s.plan_latency.latency = c.DoubleOr("latency", s.plan_latency.latency);
     if (c.Has("config")) {
       const std::filesystem::path rel(c.String("config"));
       s.controller_config =

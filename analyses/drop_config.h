@@ -17,13 +17,17 @@
 //     rate: 500                    # Hz, control ticks; the world rate must be a multiple
 //     config: ../controllers/x.yaml  # optional, relative to the scenario file's directory;
 //                                  # absent: data/controllers/{pd_landing,landing}.yaml
+//     latency_mode: fixed          # optional, landing only: when plans reach the controller in
+//                                  # simulated time: fixed | solve_cpu | measured
+//                                  # (analyses/plan_latency.h); absent: fixed
+//     latency: 0.1                 # optional, s, fixed mode; absent: 0.1
 //   duration: 2.0                  # s of simulated time
 //   settle_deadline: 1.5           # optional, s: the run must be at rest by then (else the
 //                                  # classifier's default, no deadline)
 //
 // Why the start is a release at rest from `height` (not a state at touchdown with
-// v_z = -sqrt(2 g h)): the landing controller plans while it falls (DESIGN.md §4, ≈10 Hz,
-// 100 ms latency); a run that starts at touchdown would give it no flight time to plan. The
+// v_z = -sqrt(2 g h)): the landing controller plans while it falls (≈10 Hz, ≈100 ms
+// latency); a run that starts at touchdown would give it no flight time to plan. The
 // touchdown speed of a release at rest from h is sqrt(2 g h) (4.43 m/s for 1 m), plus whatever
 // initial v_W the scenario adds.
 //
@@ -36,6 +40,7 @@
 
 #include <Eigen/Core>
 
+#include "analyses/plan_latency.h"
 #include "plant/pd_controller.h"
 #include "plant/robot_model.h"
 #include "toolkit/sim/world.h"
@@ -59,6 +64,7 @@ struct DropScenario {
   DropControllerType controller = DropControllerType::kPd;
   double control_rate = 500.0;    // Hz
   std::string controller_config;  // resolved path; empty: the default of the controller type
+  PlanLatencyOptions plan_latency;  // landing controller: simulated plan latency
   double duration = 2.0;          // s
   double settle_deadline = std::numeric_limits<double>::infinity();  // s
 

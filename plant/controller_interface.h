@@ -60,7 +60,8 @@ inline JointVector EvaluateJointCommand(const JointCommand& cmd, const JointVect
 enum class ControllerStatus {
   kOk,        // nominal operation
   kFallback,  // running a safe fallback (e.g. no feasible plan): command is still valid
-  kFault,     // the controller could not compute a command; the output is a zero-torque command
+  kFault,     // the controller could not compute a command (non-finite input or result); the
+              // output is a safe hold of the controller's choosing, e.g. joint damping
 };
 
 struct ControllerOutput {

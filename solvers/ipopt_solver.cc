@@ -2,6 +2,7 @@
 #include "solvers/ipopt_solver.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdarg>
@@ -201,14 +202,14 @@ class Tnlp : public Ipopt::TNLP {
                    Ipopt::Number* grad_f) override {
     ScopedTimer t(grad_);
     nlp_->ObjectiveGradient(std::span<const double>(x, n), std::span<double>(grad_f, n));
-    return true;
+    return AllFinite(grad_f, n);
   }
 
   bool eval_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Index m,
               Ipopt::Number* g) override {
     ScopedTimer t(con_);
     nlp_->Constraints(std::span<const double>(x, n), std::span<double>(g, m));
-    return true;
+    return AllFinite(g, m);
   }
 
   bool eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Index nele,
@@ -219,7 +220,7 @@ class Tnlp : public Ipopt::TNLP {
     }
     ScopedTimer t(jac_);
     nlp_->JacobianValues(std::span<const double>(x, n), std::span<double>(values, nele));
-    return true;
+    return AllFinite(values, nele);
   }
 
   bool eval_h(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number obj_factor,
@@ -232,7 +233,7 @@ class Tnlp : public Ipopt::TNLP {
     ScopedTimer t(hess_);
     nlp_->HessianValues(std::span<const double>(x, n), obj_factor,
                         std::span<const double>(lambda, m), std::span<double>(values, nele));
-    return true;
+    return AllFinite(values, nele);
   }
 
   void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x,
@@ -276,6 +277,10 @@ class Tnlp : public Ipopt::TNLP {
         best_inf_pr_ = inf_pr;
       }
     }
+    if (cancel_ != nullptr && cancel_->load(std::memory_order_relaxed)) {
+      cancelled_ = true;
+      return false;
+    }
     const double used =
         budget_on_cpu_ ? ThreadCpuSeconds() - start_cpu_ : Seconds(start_, Clock::now());
     if (used > budget_) {
@@ -294,7 +299,16 @@ class Tnlp : public Ipopt::TNLP {
     return stats.StdAugSystemSolverMultiSolve().TotalWallclockTime();
   }
 
+  // A false return makes Ipopt stop with an evaluation error instead of iterating on NaN.
+  static bool AllFinite(const Ipopt::Number* v, Ipopt::Index n) {
+    for (Ipopt::Index i = 0; i < n; ++i)
+      if (!std::isfinite(v[i])) return false;
+    return true;
+  }
+
   SparseNlp* nlp_ = nullptr;
+  const std::atomic<bool>* cancel_ = nullptr;  // stop at the next iteration when set
+  bool cancelled_ = false;
   NlpSizes sizes_;
   const WarmStart* warm_ = nullptr;
   double budget_ = 0.0;
@@ -453,7 +467,10 @@ IpoptSolver::IpoptSolver(IpoptOptions options) : options_(std::move(options)) {
   // Silence the banner and the console before Initialize() reads any options file.
   impl_->app->Options()->SetStringValue("sb", "yes");
   impl_->app->Options()->SetIntegerValue("print_level", options_.print_level);
-  impl_->app->Initialize();
+  // No options file: an ipopt.opt in the working directory would otherwise change every solve
+  // without showing up anywhere. Every option in effect is the set Solve() applies.
+  impl_->app->Options()->SetStringValue("option_file_name", "");
+  impl_->app->Initialize(std::string());
 }
 
 IpoptSolver::~IpoptSolver() = default;
@@ -562,6 +579,8 @@ SolveResult IpoptSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
   Tnlp& tnlp = *impl_->tnlp;
   tnlp.Begin(&nlp, warm, options_.wall_time_budget, options_.budget_on_cpu_time,
              options_.user_variable_scaling);
+  tnlp.cancel_ = cancel_;
+  tnlp.cancelled_ = false;
   Ipopt::ApplicationReturnStatus status;
   if (reopt) {
     status = impl_->app->ReOptimizeTNLP(Ipopt::GetRawPtr(impl_->tnlp));
@@ -576,6 +595,7 @@ SolveResult IpoptSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
 
   SolveResult r;
   r.reoptimized = reopt;
+  r.cancelled = tnlp.cancelled_;
   r.iterations = tnlp.last_iter_;
   r.message = ReturnStatusName(status);
   switch (status) {
@@ -587,6 +607,7 @@ SolveResult IpoptSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
     case Ipopt::User_Requested_Stop:
       r.status = tnlp.budget_hit_ ? SolveStatus::kBudgetExceeded : SolveStatus::kFailed;
       if (tnlp.budget_hit_) r.message += " (wall-clock budget reached)";
+      if (tnlp.cancelled_) r.message += " (cancelled by the caller)";
       break;
     default: r.status = SolveStatus::kFailed; break;
   }
@@ -617,7 +638,11 @@ SolveResult IpoptSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
     if (v_best < r.max_violation) {
       r.x = tnlp.best_x_;
       r.max_violation = v_best;
-      r.message += "; returned the least infeasible iterate seen";
+      // The final iterate's multipliers do not belong to this iterate: none are returned.
+      r.lambda.clear();
+      r.z_l.clear();
+      r.z_u.clear();
+      r.message += "; returned the least infeasible iterate seen (multipliers zeroed)";
     }
   }
   nlp.Constraints(r.x, g);

@@ -16,6 +16,7 @@
 //   common::ConfigError only for an invalid option (unknown Ipopt option name or bad value).
 #pragma once
 
+#include <atomic>
 #include <map>
 #include <memory>
 #include <string>
@@ -100,6 +101,7 @@ struct SolveResult {
   int num_hessian_evals = 0;
   int num_jacobian_evals = 0;
   bool reoptimized = false;       // this solve reused the structure (ReOptimizeTNLP)
+  bool cancelled = false;         // stopped through the cancel flag (status kFailed)
   int derivative_test_errors = -1;  // -1 = not run; else entries flagged by Ipopt's checker
   std::string derivative_test_report;  // the checker's output when it ran
 };
@@ -124,9 +126,15 @@ class IpoptSolver {
   // Allocates (result vectors). Serialized process-wide (MUMPS).
   SolveResult Solve(SparseNlp& nlp, const WarmStart* warm = nullptr);
 
+  // A flag checked once per Ipopt iteration (intermediate callback): when it reads true the
+  // solve stops (status kFailed, cancelled = true). nullptr: none. The flag must outlive the
+  // solves that use it; it may be set from another thread.
+  void set_cancel_flag(const std::atomic<bool>* flag) { cancel_ = flag; }
+
  private:
   struct Impl;
   IpoptOptions options_;
+  const std::atomic<bool>* cancel_ = nullptr;
   std::unique_ptr<Impl> impl_;
 };
 

@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 
+#include "plant/actuator_model.h"
 #include "plant/leg_kinematics.h"
 #include "plant/rotation.h"
 #include "plant/srbm_params.h"
@@ -74,6 +75,7 @@ const char* LandingPhaseName(LandingPhase phase) {
 
 const char* TouchdownDetectionName(TouchdownDetection d) {
   switch (d) {
+    case TouchdownDetection::kMomentum: return "momentum";
     case TouchdownDetection::kJointVelocity: return "joint_velocity";
     case TouchdownDetection::kFootHeight: return "foot_height";
     case TouchdownDetection::kEither: return "either";
@@ -82,11 +84,12 @@ const char* TouchdownDetectionName(TouchdownDetection d) {
 }
 
 TouchdownDetection ParseTouchdownDetection(const std::string& name) {
+  if (name == "momentum") return TouchdownDetection::kMomentum;
   if (name == "joint_velocity") return TouchdownDetection::kJointVelocity;
   if (name == "foot_height") return TouchdownDetection::kFootHeight;
   if (name == "either") return TouchdownDetection::kEither;
   throw common::ConfigError("touchdown detection", name,
-                            "expected joint_velocity, foot_height or either");
+                            "expected momentum, joint_velocity, foot_height or either");
 }
 
 const char* ControllerEventTypeName(ControllerEventType type) {
@@ -98,6 +101,7 @@ const char* ControllerEventTypeName(ControllerEventType type) {
     case ControllerEventType::kTouchdown: return "touchdown";
     case ControllerEventType::kWbcFailure: return "wbc_failure";
     case ControllerEventType::kInvalidEstimate: return "invalid_estimate";
+    case ControllerEventType::kFault: return "fault";
   }
   return "unknown";
 }
@@ -114,6 +118,8 @@ void LandingControllerOptions::Validate() const {
   RequireNonNegative("replan_tolerance", replan_tolerance);
   worker.Validate();
   RequirePositive("touchdown_qd_threshold", touchdown_qd_threshold);
+  RequirePositive("touchdown_force_threshold", touchdown_force_threshold);
+  RequirePositive("observer_gain", observer_gain);
   RequireFinite("touchdown_foot_height", touchdown_foot_height);
   RequireFinite("ground_height", ground_height);
   RequireNonNegative("touchdown_arm_time", touchdown_arm_time);
@@ -152,13 +158,13 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
     o.predict_touchdown = p.Bool("predict_touchdown");
     o.replan_tolerance = p.DoubleInRange("replan_tolerance", 0.0, 10.0);
     o.skip_late_replans = p.Bool("skip_late_replans");
-    o.worker.mode = ParseLatencyMode(p.String("latency_mode"));
-    o.worker.latency = p.DoubleInRange("latency", 0.0, 10.0);
     o.worker.inject_failure_after = p.Int("inject_failure_after");
   }
   {
     common::YamlReader t = r.Child("touchdown");
     o.touchdown_detection = ParseTouchdownDetection(t.String("detection"));
+    o.touchdown_force_threshold = t.PositiveDouble("force_threshold");
+    o.observer_gain = t.PositiveDouble("observer_gain");
     o.touchdown_qd_threshold = t.PositiveDouble("qd_threshold");
     o.touchdown_foot_height = t.Double("foot_height");
     o.ground_height = t.Double("ground_height");
@@ -292,12 +298,21 @@ LandingController::LandingController(const plant::RobotModel& model,
 LandingController::LandingController(const plant::RobotModel& model,
                                      const LandingControllerOptions& options,
                                      std::unique_ptr<PlanSource> source)
+    : LandingController(model, options,
+                        std::unique_ptr<PlanChannel>(std::make_unique<PlanWorker>(
+                            std::move(source), (options.Validate(), options.worker)))) {}
+
+LandingController::LandingController(const plant::RobotModel& model,
+                                     const LandingControllerOptions& options,
+                                     std::unique_ptr<PlanChannel> channel)
     : model_(model),
       options_((options.Validate(), options)),
       mass_(model.TotalMass()),
       srbm_inertia_B_(plant::MakeSrbmParams(model).inertia_B),
-      worker_(std::make_unique<PlanWorker>(std::move(source), options.worker)),
-      wbc_(model_, options.wbc) {
+      planner_(std::move(channel)),
+      wbc_(model_, options.wbc),
+      obs_data_(model_) {
+  if (!planner_) throw common::ConfigError("LandingController", "channel", "must not be null");
   for (int j = 0; j < plant::kNumJoints; ++j) {
     const plant::JointTypeParams& jt = model_.Joint(j);
     if (jt.q_min < jt.q_max && std::isfinite(jt.q_min) && std::isfinite(jt.q_max)) {
@@ -315,8 +330,8 @@ LandingController::LandingController(const plant::RobotModel& model,
   fallback_q_ = PerJoint(options_.fallback_q).cwiseMax(q_lo_).cwiseMin(q_hi_);
   fallback_kp_ = PerJoint(options_.fallback_kp);
   fallback_kd_ = PerJoint(options_.fallback_kd);
-  incoming_.result.plan = MakePlanBuffer(worker_->NumKnots());
-  active_.result.plan = MakePlanBuffer(worker_->NumKnots());
+  incoming_.result.plan = MakePlanBuffer(planner_->NumKnots());
+  active_.result.plan = MakePlanBuffer(planner_->NumKnots());
   events_.resize(options_.event_capacity);
   target_q_ = airborne_goal_;
   target_qd_.setZero();
@@ -358,7 +373,7 @@ void LandingController::SetPhase(double t, LandingPhase to, const char* why) noe
 }
 
 void LandingController::Reset(const plant::ControllerInput& first) {
-  worker_->Reset();
+  planner_->Reset();
   event_head_ = 0;
   event_count_ = 0;
   events_dropped_ = 0;
@@ -378,9 +393,15 @@ void LandingController::Reset(const plant::ControllerInput& first) {
   alignment_ = PlanAlignment();
   ground_z_ = 0.0;
   wbc_failures_ = 0;
+  wbc_failures_total_ = 0;
+  faults_total_ = 0;
+  last_latency_ = 0.0;
   has_requested_ = false;
   invalid_streak_ = false;
   stance_.fill(false);
+  obs_ready_ = false;
+  obs_cmd_valid_ = false;
+  for (Eigen::Vector3d& f : obs_force_) f.setZero();
   reset_done_ = true;
   ControllerEvent e;
   e.type = ControllerEventType::kPhaseChange;
@@ -398,17 +419,18 @@ Eigen::Vector3d LandingController::FootWorld(const plant::ControllerInput& in,
 }
 
 void LandingController::HandleRelease(double t) noexcept {
-  if (!worker_->Poll(t, &incoming_)) return;
+  if (!planner_->Poll(t, &incoming_)) return;
   const PlanSourceResult& r = incoming_.result;
   int first = -1;
   for (int leg = 0; leg < plant::kNumLegs; ++leg) {
     const int k = r.first_contact_knot[leg];
     if (k >= 0 && (first < 0 || k < first)) first = k;
   }
-  const bool usable = r.ok && first >= 0 && first < worker_->NumKnots() - 1 &&
+  const bool usable = r.ok && first >= 0 && first < planner_->NumKnots() - 1 &&
                       r.plan.x.allFinite() && r.plan.f.allFinite() && r.plan.c.allFinite() &&
                       r.plan.q.allFinite();
   const bool used = usable && phase_ == LandingPhase::kAirborne;
+  last_latency_ = incoming_.t_release - incoming_.t_request;
   ControllerEvent e;
   e.type = ControllerEventType::kPlanReleased;
   e.t = t;
@@ -416,6 +438,7 @@ void LandingController::HandleRelease(double t) noexcept {
   e.t_request = incoming_.t_request;
   e.latency = incoming_.t_release - incoming_.t_request;
   e.solve_wall_time = incoming_.solve_wall_time;
+  e.solve_cpu_time = incoming_.solve_cpu_time;
   e.status = r.status;
   e.iterations = r.iterations;
   e.plan_ok = usable;
@@ -423,6 +446,16 @@ void LandingController::HandleRelease(double t) noexcept {
   e.warm_started = r.warm_started;
   e.injected_failure = incoming_.injected_failure;
   e.message = used ? r.message : (usable ? "feasible, arrived after touchdown" : r.message);
+  if (used) {
+    // How far the airborne joint goal moves with this plan.
+    for (int j = 0; j < plant::kNumJoints; ++j) {
+      const double before =
+          has_plan_ ? active_.result.plan.q(j, plan_first_contact_) : airborne_goal_(j);
+      const double after = r.plan.q(j, first);
+      e.joint_jump = std::max(e.joint_jump, std::abs(std::clamp(after, q_lo_(j), q_hi_(j)) -
+                                                     std::clamp(before, q_lo_(j), q_hi_(j))));
+    }
+  }
   Push(e);
   if (used) {
     std::swap(active_, incoming_);  // moves: no allocation
@@ -432,7 +465,7 @@ void LandingController::HandleRelease(double t) noexcept {
 }
 
 void LandingController::MaybeRequest(const plant::ControllerInput& in) noexcept {
-  if (worker_->Outstanding() || in.t < next_request_t_) return;
+  if (planner_->Outstanding() || in.t < next_request_t_) return;
   FallCondition c;
   c.rpy = in.body.rpy;
   c.omega_B = in.body.omega_B;
@@ -445,8 +478,7 @@ void LandingController::MaybeRequest(const plant::ControllerInput& in) noexcept 
   const double g = model_.gravity;
   const double vz = in.body.v_W.z();
   const double t_td = (vz + std::sqrt(vz * vz + 2.0 * g * h)) / g;
-  if (options_.skip_late_replans && has_plan_ &&
-      options_.worker.mode == LatencyMode::kDeterministic && t_td < options_.worker.latency) {
+  if (options_.skip_late_replans && has_plan_ && t_td < last_latency_) {
     next_request_t_ = in.t + options_.replan_period;
     return;  // released after touchdown: never used
   }
@@ -468,7 +500,7 @@ void LandingController::MaybeRequest(const plant::ControllerInput& in) noexcept 
   }
   has_requested_ = true;
   last_condition_ = c;
-  const int id = worker_->Request(in.t, c);
+  const int id = planner_->Request(in.t, c);
   next_request_t_ = in.t + options_.replan_period;
   ControllerEvent e;
   e.type = ControllerEventType::kPlanRequest;
@@ -486,8 +518,10 @@ void LandingController::DetectTouchdown(const plant::ControllerInput& in) noexce
   if (in.t - t_reset_ < options_.touchdown_arm_time) return;
   const bool body_ok = BodyFinite(in.body);
   const TouchdownDetection mode = options_.touchdown_detection;
-  const bool use_qd = mode != TouchdownDetection::kFootHeight;
-  const bool use_height = mode != TouchdownDetection::kJointVelocity && body_ok;
+  const bool use_qd = mode == TouchdownDetection::kJointVelocity || mode == TouchdownDetection::kEither;
+  const bool use_height =
+      (mode == TouchdownDetection::kFootHeight || mode == TouchdownDetection::kEither) && body_ok;
+  const bool use_obs = mode == TouchdownDetection::kMomentum && obs_ready_ && body_ok;
   bool any_new = false;
   for (int leg = 0; leg < plant::kNumLegs; ++leg) {
     if (leg_touched_[leg]) continue;
@@ -501,6 +535,10 @@ void LandingController::DetectTouchdown(const plant::ControllerInput& in) noexce
         hit = true;
         why = "joint velocity threshold";
       }
+    }
+    if (use_obs && obs_force_[leg].z() > options_.touchdown_force_threshold) {
+      hit = true;
+      why = "momentum observer foot force";
     }
     if (!hit && use_height &&
         FootWorld(in, leg).z() < options_.ground_height + options_.touchdown_foot_height) {
@@ -519,7 +557,7 @@ void LandingController::DetectTouchdown(const plant::ControllerInput& in) noexce
   }
   if (!any_new || phase_ != LandingPhase::kAirborne) return;
   t_touchdown_ = in.t;
-  worker_->Abandon();  // a plan released from now on could not be used
+  planner_->Abandon();  // a plan released from now on could not be used
   no_plan_at_touchdown_ = !has_plan_;
   if (has_plan_ && body_ok) {
     StartStance(in);
@@ -560,6 +598,76 @@ void LandingController::StartStance(const plant::ControllerInput& in) noexcept {
   SetPhase(in.t, LandingPhase::kStance, "touchdown with a feasible plan");
 }
 
+plant::JointVector LandingController::NetJointTorque(const plant::JointCommand& cmd,
+                                                    const plant::JointVector& q,
+                                                    const plant::JointVector& qd) const noexcept {
+  // What the joints receive from this command at (q, qd): the motor-board law, the actuator
+  // torque-speed model and the passive friction (the regularised Coulomb law the ODE world uses).
+  const plant::JointVector tau_des = plant::EvaluateJointCommand(cmd, q, qd);
+  plant::JointVector tau;
+  for (int j = 0; j < plant::kNumJoints; ++j) {
+    const plant::JointTypeParams& jt = model_.Joint(j);
+    tau(j) = plant::ActuatorTorque(jt, model_.motor, tau_des(j), qd(j)) - jt.damping * qd(j) -
+             jt.dry_friction * std::clamp(qd(j) / 0.1, -1.0, 1.0);
+  }
+  return tau;
+}
+
+void LandingController::ObserverUpdate(const plant::ControllerInput& in) noexcept {
+  if (!BodyFinite(in.body)) {
+    obs_ready_ = false;
+    for (Eigen::Vector3d& f : obs_force_) f.setZero();
+    return;
+  }
+  plant::MultibodyState ms;
+  ms.p_W = in.body.p_W;
+  ms.quat_WB = Eigen::Quaterniond(in.body.R_WB);
+  ms.quat_WB.normalize();
+  ms.q = in.q;
+  ms.v.segment<3>(0) = in.body.R_WB.transpose() * in.body.v_W;
+  ms.v.segment<3>(3) = in.body.omega_B;
+  ms.v.segment<plant::kNumJoints>(6) = in.qd;
+  plant::ForwardKinematics(model_, obs_data_, ms);
+  const plant::MassMatrixType& m = plant::MassMatrix(model_, obs_data_);
+  const plant::VelocityVector& b = plant::BiasForces(model_, obs_data_);
+  const plant::VelocityVector p = m * ms.v;
+  const double dt = in.t - t_prev_;
+  if (!obs_ready_ || !obs_cmd_valid_ || !(dt > 0.0) || dt > 0.05) {
+    obs_p_hat_ = p;
+    obs_r_.setZero();
+  } else {
+    // p̂ += ∫ (S τ − b + r) dt + ΔM v̄ over the tick (trapezoid).
+    plant::VelocityVector gen = plant::VelocityVector::Zero();
+    gen.segment<plant::kNumJoints>(6) =
+        0.5 * (obs_tau_start_ + NetJointTorque(obs_cmd_, in.q, in.qd));
+    obs_p_hat_ += dt * (gen - 0.5 * (b + obs_b_prev_) + obs_r_) +
+                  (m - obs_m_prev_) * (0.5 * (ms.v + obs_v_prev_));
+    obs_r_ = options_.observer_gain * (p - obs_p_hat_);
+  }
+  obs_ready_ = true;
+  obs_v_prev_ = ms.v;
+  obs_b_prev_ = b;
+  obs_m_prev_ = m;
+  // Foot force per leg from the leg's joint rows: r_leg = J_legᵀ f (J_leg: the foot point's
+  // world Jacobian w.r.t. the leg's joints), damped least squares near a straight leg.
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+    const plant::ContactJacobianType jc = plant::ContactJacobian(
+        model_, obs_data_, plant::ContactIndex(leg, plant::ContactKind::kFoot));
+    const Eigen::Matrix3d j = jc.block<3, 3>(0, 6 + 3 * leg);
+    const Eigen::Vector3d r = obs_r_.segment<3>(6 + 3 * leg);
+    // f = (J Jᵀ + λ I)⁻¹ J r  (= J⁻ᵀ r for a well-conditioned J).
+    const Eigen::Matrix3d a = j * j.transpose() + 1e-4 * Eigen::Matrix3d::Identity();
+    obs_force_[leg] = a.ldlt().solve(j * r);
+  }
+}
+
+void LandingController::ObserverCommand(const plant::ControllerInput& in,
+                                        const plant::JointCommand& cmd) noexcept {
+  obs_cmd_ = cmd;
+  obs_tau_start_ = NetJointTorque(cmd, in.q, in.qd);
+  obs_cmd_valid_ = obs_tau_start_.allFinite();
+}
+
 void LandingController::AirborneCommand(const plant::ControllerInput& in,
                                         plant::JointCommand* cmd) noexcept {
   const double dt = std::clamp(in.t - t_prev_, 0.0, 0.02);
@@ -589,6 +697,14 @@ void LandingController::AirborneCommand(const plant::ControllerInput& in,
   cmd->kd = airborne_kd_;
 }
 
+void LandingController::DampingCommand(plant::JointCommand* cmd) const noexcept {
+  cmd->tau_ff.setZero();
+  cmd->q_des = fallback_q_;
+  cmd->qd_des.setZero();
+  cmd->kp.setZero();
+  cmd->kd = fallback_kd_;
+}
+
 void LandingController::FallbackCommand(plant::JointCommand* cmd) const noexcept {
   cmd->tau_ff.setZero();
   cmd->q_des = fallback_q_;
@@ -611,6 +727,7 @@ bool LandingController::RunWbc(const plant::ControllerInput& in,
   if (wbc_out_.status == WbcStatus::kInvalidInput ||
       wbc_out_.status == WbcStatus::kNumericalError) {
     ++wbc_failures_;
+    ++wbc_failures_total_;
     ControllerEvent e;
     e.type = ControllerEventType::kWbcFailure;
     e.t = in.t;
@@ -619,6 +736,24 @@ bool LandingController::RunWbc(const plant::ControllerInput& in,
     FallbackCommand(cmd);
     if (wbc_failures_ >= options_.max_wbc_failures) {
       SetPhase(in.t, LandingPhase::kFallback, "whole-body controller failed repeatedly");
+    }
+    return false;
+  }
+  if (wbc_out_.status == WbcStatus::kQpFailed) {
+    // Defined safe action: the WBC's own output without the QP's corrections (the plan's forces
+    // and the kinematic accelerations, wbc.h), reported as a fallback tick and counted like any
+    // other WBC failure, so that repeated failures end in the fallback PD.
+    ++wbc_failures_;
+    ++wbc_failures_total_;
+    ControllerEvent e;
+    e.type = ControllerEventType::kWbcFailure;
+    e.t = in.t;
+    e.message = "QP failed: plan forces without QP corrections";
+    Push(e);
+    *cmd = wbc_out_.ToJointCommand();
+    if (wbc_failures_ >= options_.max_wbc_failures) {
+      SetPhase(in.t, LandingPhase::kFallback, "whole-body controller failed repeatedly");
+      FallbackCommand(cmd);
     }
     return false;
   }
@@ -748,6 +883,7 @@ plant::ControllerOutput LandingController::Tick(const plant::ControllerInput& in
   const Clock::time_point t0 = Clock::now();
   plant::ControllerOutput out;
   if (!reset_done_) {
+    DampingCommand(&out.command);
     out.status = plant::ControllerStatus::kFault;
     out.message = "tick before reset";
     return out;
@@ -757,12 +893,15 @@ plant::ControllerOutput LandingController::Tick(const plant::ControllerInput& in
       ControllerEvent e;
       e.type = ControllerEventType::kInvalidEstimate;
       e.t = std::isfinite(in.t) ? in.t : t_prev_;
-      e.message = "non-finite time or joint encoders: zero torque";
+      e.message = "non-finite time or joint encoders: damping hold";
       Push(e);
     }
     invalid_streak_ = true;
+    obs_cmd_valid_ = false;  // the observer restarts from the next valid sample
+    ++faults_total_;
+    DampingCommand(&out.command);
     out.status = plant::ControllerStatus::kFault;
-    out.message = "non-finite time or joint encoders: zero torque";
+    out.message = "non-finite time or joint encoders: damping hold";
     out.compute_time = std::chrono::duration<double>(Clock::now() - t0).count();
     return out;
   }
@@ -778,18 +917,19 @@ plant::ControllerOutput LandingController::Tick(const plant::ControllerInput& in
   invalid_streak_ = !body_ok;
 
   HandleRelease(t);
+  ObserverUpdate(in);
   if (phase_ == LandingPhase::kAirborne) {
-    if (worker_->Outstanding() &&
-        t - worker_->OutstandingRequestTime() > options_.request_timeout) {
+    if (planner_->Outstanding() &&
+        t - planner_->OutstandingRequestTime() > options_.request_timeout) {
       ControllerEvent e;
       e.type = ControllerEventType::kPlanAbandoned;
       e.t = t;
-      e.request_id = worker_->OutstandingId();
-      e.t_request = worker_->OutstandingRequestTime();
+      e.request_id = planner_->OutstandingId();
+      e.t_request = planner_->OutstandingRequestTime();
       e.latency = t - e.t_request;
       e.message = "request timeout";
       Push(e);
-      worker_->Abandon();
+      planner_->Abandon();
     }
     if (body_ok) MaybeRequest(in);
   }
@@ -837,11 +977,18 @@ plant::ControllerOutput LandingController::Tick(const plant::ControllerInput& in
   const bool finite = cmd.tau_ff.allFinite() && cmd.q_des.allFinite() && cmd.qd_des.allFinite() &&
                       cmd.kp.allFinite() && cmd.kd.allFinite();
   if (!finite) {
-    FallbackCommand(&cmd);
-    out.status = plant::ControllerStatus::kFallback;
-    out.message = "non-finite command replaced by the fallback PD";
+    ControllerEvent e;
+    e.type = ControllerEventType::kFault;
+    e.t = t;
+    e.message = "non-finite command replaced by the damping hold";
+    Push(e);
+    ++faults_total_;
+    DampingCommand(&cmd);
+    out.status = plant::ControllerStatus::kFault;
+    out.message = "non-finite command replaced by the damping hold";
   }
   Sanitize(&cmd);
+  ObserverCommand(in, cmd);
   last_qd_des_ = cmd.qd_des;
   t_prev_ = t;
   out.compute_time = std::chrono::duration<double>(Clock::now() - t0).count();

@@ -1,4 +1,4 @@
-// The real-time landing controller (DESIGN.md §4 "Real-time loop", §5; Jeon, Kim & Kim 2022):
+// The real-time landing controller (Jeon, Kim & Kim 2022, with Cheetah-Software's WBIC):
 // plans a landing with the SRBM trajectory optimization while the robot falls, detects
 // touchdown, and tracks the latest feasible plan with the whole-body controller.
 //
@@ -7,10 +7,11 @@
 //              once a feasible plan was released, toward the plan's joint angles at its first
 //              contact interval. The PD target moves along a velocity- and acceleration-limited
 //              profile (q_des, qd_des) so that the joints track it with a small velocity error:
-//              the touchdown detector watches that error. Plans are requested every
+//              the joint-velocity touchdown rule watches that error. Plans are requested every
 //              replan_period (≈10 Hz) from the current estimate (FallCondition = rpy, ω_B, v_W;
-//              an upward v_z is requested as 0, the NLP only takes falling conditions); a request
-//              not answered within request_timeout is abandoned and a new one issued.
+//              an upward v_z is requested as 0, the NLP only takes falling conditions) through a
+//              PlanChannel (plan_worker.h) that is only ever polled; a request not answered
+//              within request_timeout is abandoned (its solve cancelled) and a new one issued.
 //   kStance    entered at the detected touchdown with a feasible plan: the plan is time-aligned
 //              (its first-contact knot ↔ the detection time, plus detection_delay) and placed
 //              in the world (below), sampled every tick (SamplePlan) and tracked by the WBC with
@@ -28,13 +29,28 @@
 //   kFallback  touchdown without a feasible plan, or the WBC failing for
 //              max_wbc_failures consecutive ticks: joint PD holding the fallback pose (the PD
 //              landing crouch, gains of plant::PdHoldOptions). Never left.
+// A WBC failure is never silent: every failed tick is a kWbcFailure event, is counted
+// (WbcFailures()) and returns status kFallback. Its safe action: an invalid WBC output is
+// replaced by the fallback PD command; a failed QP uses the WBC's output with the QP's
+// corrections set to zero (the plan's forces, which the NLP made friction-feasible).
 //
 // Touchdown detection (TouchdownDetection), armed touchdown_arm_time after Reset, run while
 // airborne and in stance (per-leg events after the first touchdown are informative only: the
 // stance legs are the plan's):
-//   kJointVelocity (default, the paper's): a leg touched when any of its joints' velocity error
-//     |q̇ − q̇_des| exceeds touchdown_qd_threshold (the impact spikes the joint rates while the
-//     profile keeps the flight error small).
+//   kMomentum (default): a generalized-momentum contact observer on the full floating-base
+//     model (plant/multibody.h). With p = M(q) v, the equations of motion give
+//     ṗ = S τ + Σ J_cᵀ f_c − b(q, v) + Ṁ v; the observer integrates the model's prediction of
+//     p over each tick (τ: the previous command evaluated by the motor-board law at the start
+//     and end of the tick, through the actuator model, minus joint damping and dry friction;
+//     b and Ṁ v from the two ends) and its residual r = K (p − p̂) estimates the external
+//     generalized force, which in flight is zero whatever the legs are commanded to do. A leg's
+//     3 joint rows of r are J_legᵀ f: the estimated foot force f̂ = J_leg⁻ᵀ r_leg (damped), and
+//     the leg touched when f̂_z exceeds touchdown_force_threshold. Needs the body estimate
+//     (attitude, rates, velocity), which the WBC needs anyway.
+//   kJointVelocity (the paper's rule, kept as the baseline): a leg touched when any of its
+//     joints' velocity error |q̇ − q̇_des| exceeds touchdown_qd_threshold (the impact spikes
+//     the joint rates while the profile keeps the flight error small; a plan switch that moves
+//     the legs faster than they can follow fires it in the air).
 //   kFootHeight: a leg touched when its foot, from the body estimate and forward kinematics, is
 //     below ground_height + touchdown_foot_height (needs a height estimate the paper did not
 //     assume). kEither: the first of both.
@@ -56,11 +72,13 @@
 //
 // Allocation and exceptions: the constructors allocate everything (event ring buffer, plan
 // buffers, WBC, worker thread) and throw common::ConfigError for invalid options. Reset() may
-// allocate. Tick() does not allocate or throw; it may wait in the deterministic latency mode
-// (plan_worker.h). Non-finite encoder readings give a zero-torque command with status kFault;
-// a non-finite body estimate means no plan request and, in stance / final, the fallback PD
-// command (status kFallback) for that tick (the airborne PD does not use the estimate). The returned command is always finite: τ_ff within the model's joint torque
-// limits, q_des within the URDF joint limits, gains finite and >= 0.
+// allocate. Tick() does not allocate, throw or wait for a plan: the plan channel is polled.
+// Faults: non-finite encoder readings, or a non-finite command from any phase, give status
+// kFault with a damping hold (τ_ff = 0, Kp = 0, Kd = fallback_kd toward q̇ = 0: the legs are
+// braked, not released) and a kFault event. A non-finite body estimate means no plan request
+// and, in stance / final, the fallback PD command (status kFallback) for that tick (the
+// airborne PD does not use the estimate). The returned command is always finite: τ_ff within
+// the model's joint torque limits, q_des within the URDF joint limits, gains finite and >= 0.
 //
 // Events (plan requests with time, latency, status, iterations; touchdowns per leg; phase
 // changes; timeouts; WBC failures) go to a preallocated ring buffer, read with DrainEvents()
@@ -77,6 +95,7 @@
 #include <Eigen/Core>
 
 #include "plant/controller_interface.h"
+#include "plant/multibody.h"
 #include "plant/robot_model.h"
 #include "solvers/ipopt_solver.h"
 #include "solvers/landing_nlp.h"
@@ -88,8 +107,8 @@ namespace landkit::solvers {
 enum class LandingPhase { kAirborne, kStance, kFinal, kFallback };
 const char* LandingPhaseName(LandingPhase phase);  // "airborne", "stance", "final", "fallback"
 
-enum class TouchdownDetection { kJointVelocity, kFootHeight, kEither };
-const char* TouchdownDetectionName(TouchdownDetection d);  // "joint_velocity", ...
+enum class TouchdownDetection { kMomentum, kJointVelocity, kFootHeight, kEither };
+const char* TouchdownDetectionName(TouchdownDetection d);  // "momentum", "joint_velocity", ...
 TouchdownDetection ParseTouchdownDetection(const std::string& name);  // throws ConfigError
 
 using JointTypeArray = std::array<double, plant::kJointsPerLeg>;  // ab/ad, hip, knee
@@ -114,16 +133,18 @@ struct LandingControllerOptions {
   // request (a free fall is predictable: one plan, instead of one per replan_period).
   bool predict_touchdown = false;
   double replan_tolerance = 0.05;  // max |Δv_W| (m/s), |Δrpy| (rad), |Δω_B| (rad/s) to skip
-  // Deterministic latency mode only: once a plan is in use, no re-plan is requested whose
-  // release (request + latency) would come after the ballistically predicted touchdown of the
-  // lowest foot on ground_height (it could never be used; its solve only takes CPU from the
-  // loop). A ground lower than ground_height only loses such a late refinement.
+  // Once a plan is in use, no re-plan is requested whose release (request + the latency of the
+  // last released answer) would come after the ballistically predicted touchdown of the lowest
+  // foot on ground_height (it could never be used; its solve only takes CPU from the loop). A
+  // ground lower than ground_height only loses such a late refinement.
   bool skip_late_replans = true;
   double request_timeout = 0.3;  // s, an unanswered request is abandoned and re-issued
-  PlanWorkerOptions worker;      // latency mode, deterministic latency, failure injection
+  PlanWorkerOptions worker;      // failure injection (tests)
   // Touchdown.
-  TouchdownDetection touchdown_detection = TouchdownDetection::kJointVelocity;
-  double touchdown_qd_threshold = 4.0;  // rad/s on |q̇ − q̇_des|
+  TouchdownDetection touchdown_detection = TouchdownDetection::kMomentum;
+  double touchdown_force_threshold = 40.0;  // N, estimated foot f_z (kMomentum)
+  double observer_gain = 150.0;             // 1/s, K of the momentum observer (kMomentum)
+  double touchdown_qd_threshold = 4.0;  // rad/s on |q̇ − q̇_des| (kJointVelocity, kEither)
   double touchdown_foot_height = 0.01;  // m above ground_height (kFootHeight)
   double ground_height = 0.0;           // m, world z of the ground (kFootHeight only)
   double touchdown_arm_time = 0.03;     // s after Reset before the detector is armed
@@ -197,8 +218,9 @@ enum class ControllerEventType {
                   // plan_ok, plan_used (false when it arrived after touchdown or was infeasible)
   kPlanAbandoned, // request_id abandoned: request_timeout passed, or touchdown came first
   kTouchdown,     // leg (one event per leg, the first one also switches the phase)
-  kWbcFailure,    // the WBC returned an invalid output this tick (message: why)
+  kWbcFailure,    // the WBC returned an invalid output this tick (message: why); a fault
   kInvalidEstimate,  // non-finite body estimate or encoders (once per streak)
+  kFault,         // a non-finite command was replaced by the damping hold
 };
 const char* ControllerEventTypeName(ControllerEventType type);
 
@@ -209,6 +231,11 @@ struct ControllerEvent {
   double t_request = 0.0;        // s
   double latency = 0.0;          // s, release time - request time
   double solve_wall_time = 0.0;  // s
+  double solve_cpu_time = 0.0;   // s, CPU time of the worker thread on that solve
+  // kPlanReleased and used while airborne: largest change of the airborne joint goal (the plan's
+  // touchdown pose, or the landing crouch before the first plan), rad. The commanded q_des
+  // moves there along the rate-limited profile, so it never jumps itself.
+  double joint_jump = 0.0;
   SolveStatus status = SolveStatus::kFailed;
   int iterations = 0;
   bool plan_ok = false;
@@ -227,9 +254,12 @@ class LandingController final : public plant::Controller {
   // With the Ipopt plan source built from `planner`. The model is copied.
   LandingController(const plant::RobotModel& model, const LandingControllerOptions& options,
                     const IpoptPlanSourceOptions& planner);
-  // With any plan source (tests: scripted or failing sources).
+  // With any plan source in a PlanWorker (tests: scripted or failing sources).
   LandingController(const plant::RobotModel& model, const LandingControllerOptions& options,
                     std::unique_ptr<PlanSource> source);
+  // With any plan channel (a simulation's latency model around a PlanWorker). Non-null.
+  LandingController(const plant::RobotModel& model, const LandingControllerOptions& options,
+                    std::unique_ptr<PlanChannel> channel);
   ~LandingController() override;
 
   void Reset(const plant::ControllerInput& first) override;
@@ -251,13 +281,22 @@ class LandingController final : public plant::Controller {
   // The plan in use (valid when HasPlan()) and its alignment (valid after touchdown).
   const LandingPlan& ActivePlan() const noexcept { return active_.result.plan; }
   const PlanAlignment& Alignment() const noexcept { return alignment_; }
+  // The momentum observer's estimated foot forces of the last tick (world, N; zero before it
+  // has two ticks or without a finite body estimate).
+  const std::array<Eigen::Vector3d, plant::kNumLegs>& EstimatedFootForces() const noexcept {
+    return obs_force_;
+  }
   // The last WBC output (stance / final ticks).
   const WbcOutput& LastWbcOutput() const noexcept { return wbc_out_; }
   // The last WBC command (stance / final), for plotting desired vs actual forces.
   const WbcCommand& LastWbcCommand() const noexcept { return wbc_cmd_; }
   const StanceMask& Stance() const noexcept { return stance_; }
   const LandingControllerOptions& options() const noexcept { return options_; }
-  const PlanWorker& Worker() const noexcept { return *worker_; }
+  const PlanChannel& Planner() const noexcept { return *planner_; }
+  // Ticks since Reset whose WBC output was invalid (each also a kWbcFailure event), and ticks
+  // with status kFault.
+  long WbcFailures() const noexcept { return wbc_failures_total_; }
+  long Faults() const noexcept { return faults_total_; }
 
  private:
   void Push(const ControllerEvent& e) noexcept;
@@ -265,10 +304,18 @@ class LandingController final : public plant::Controller {
   void HandleRelease(double t) noexcept;
   void MaybeRequest(const plant::ControllerInput& in) noexcept;
   void DetectTouchdown(const plant::ControllerInput& in) noexcept;
+  // Momentum observer: update with this tick's input (before the command is chosen), and
+  // remember the torque of the new command at this input (after it is chosen).
+  void ObserverUpdate(const plant::ControllerInput& in) noexcept;
+  void ObserverCommand(const plant::ControllerInput& in, const plant::JointCommand& cmd) noexcept;
+  plant::JointVector NetJointTorque(const plant::JointCommand& cmd, const plant::JointVector& q,
+                                    const plant::JointVector& qd) const noexcept;
   void StartStance(const plant::ControllerInput& in) noexcept;
   void AirborneCommand(const plant::ControllerInput& in, plant::JointCommand* cmd) noexcept;
   void FallbackCommand(plant::JointCommand* cmd) const noexcept;
-  // Returns false if the WBC output was invalid (the command is then the fallback one).
+  void DampingCommand(plant::JointCommand* cmd) const noexcept;
+  // Returns false if the WBC failed this tick: an invalid output (the command is then the
+  // fallback PD) or a failed QP (the WBC's output without QP corrections).
   bool StanceCommand(const plant::ControllerInput& in, plant::JointCommand* cmd) noexcept;
   bool FinalCommand(const plant::ControllerInput& in, plant::JointCommand* cmd) noexcept;
   // The body tasks' PD wrench on the error of the measured body vs wbc_cmd_ (W, about p_W):
@@ -283,7 +330,7 @@ class LandingController final : public plant::Controller {
   LandingControllerOptions options_;
   double mass_ = 0.0;
   Eigen::Matrix3d srbm_inertia_B_ = Eigen::Matrix3d::Identity();  // SRBM, about the COM
-  std::unique_ptr<PlanWorker> worker_;
+  std::unique_ptr<PlanChannel> planner_;
   WholeBodyController wbc_;
 
   plant::JointVector q_lo_, q_hi_, tau_limit_;
@@ -311,8 +358,23 @@ class LandingController final : public plant::Controller {
   // Final phase targets.
   double t_final_ = 0.0, final_z_start_ = 0.0, final_yaw_ = 0.0;
   Eigen::Vector3d final_xy_ = Eigen::Vector3d::Zero();
-  int wbc_failures_ = 0;
+  int wbc_failures_ = 0;             // consecutive
+  long wbc_failures_total_ = 0, faults_total_ = 0;
+  double last_latency_ = 0.0;        // s, release - request of the last released answer
   bool invalid_streak_ = false;
+
+  // Momentum observer.
+  plant::RobotData obs_data_;
+  bool obs_ready_ = false;         // p̂ initialised from a finite sample
+  bool obs_cmd_valid_ = false;     // obs_cmd_ / obs_tau_start_ belong to the previous tick
+  plant::VelocityVector obs_p_hat_ = plant::VelocityVector::Zero();
+  plant::VelocityVector obs_r_ = plant::VelocityVector::Zero();
+  plant::VelocityVector obs_v_prev_ = plant::VelocityVector::Zero();
+  plant::VelocityVector obs_b_prev_ = plant::VelocityVector::Zero();
+  plant::MassMatrixType obs_m_prev_ = plant::MassMatrixType::Zero();
+  plant::JointVector obs_tau_start_ = plant::JointVector::Zero();
+  plant::JointCommand obs_cmd_;
+  std::array<Eigen::Vector3d, plant::kNumLegs> obs_force_{};
 
   PlanSample sample_;
   WbcCommand wbc_cmd_;

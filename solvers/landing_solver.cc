@@ -106,8 +106,15 @@ LandingNlp& LandingSolver::Stage1() {
     }
     stage1_ = std::make_unique<LandingNlp>(model_, srbm_, o);
     stage1_solver_ = std::make_unique<IpoptSolver>(ipopt_options_);
+    stage1_solver_->set_cancel_flag(cancel_);
   }
   return *stage1_;
+}
+
+void LandingSolver::SetCancelFlag(const std::atomic<bool>* flag) {
+  cancel_ = flag;
+  full_solver_->set_cancel_flag(flag);
+  if (stage1_solver_) stage1_solver_->set_cancel_flag(flag);
 }
 
 LandingSolveResult LandingSolver::Solve(const FallCondition& condition, StartKind start,

@@ -17,6 +17,7 @@
 // stage 1 left. Solves are serialized process-wide (MUMPS, ipopt_solver.h).
 #pragma once
 
+#include <atomic>
 #include <memory>
 #include <string>
 #include <vector>
@@ -82,6 +83,9 @@ class LandingSolver {
   LandingSolveResult Solve(const FallCondition& condition, StartKind start,
                            const LandingWarmStart* warm = nullptr);
 
+  // Cancel flag handed to both Ipopt solvers (IpoptSolver::set_cancel_flag); nullptr: none.
+  void SetCancelFlag(const std::atomic<bool>* flag);
+
   const LandingNlp& FullNlp() const { return *full_; }
   const LandingNlpOptions& NlpOptions() const { return nlp_options_; }
 
@@ -95,6 +99,7 @@ class LandingSolver {
   PlanCheckOptions check_options_;
   std::unique_ptr<LandingNlp> full_, stage1_;
   std::unique_ptr<IpoptSolver> full_solver_, stage1_solver_;
+  const std::atomic<bool>* cancel_ = nullptr;
 };
 
 // One-shot convenience wrapper around LandingSolver.

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <limits>
+
+#include <pthread.h>
 #include <utility>
 
 #include "plant/srbm_params.h"
@@ -40,16 +43,6 @@ bool PlanHasKnots(const LandingPlan& p, int num_knots) {
 
 }  // namespace
 
-const char* LatencyModeName(LatencyMode mode) {
-  return mode == LatencyMode::kMeasured ? "measured" : "deterministic";
-}
-
-LatencyMode ParseLatencyMode(const std::string& name) {
-  if (name == "deterministic") return LatencyMode::kDeterministic;
-  if (name == "measured") return LatencyMode::kMeasured;
-  throw common::ConfigError("latency mode", name, "expected deterministic or measured");
-}
-
 LandingPlan MakePlanBuffer(int num_knots) {
   LandingPlan p;
   p.t.assign(num_knots, 0.0);
@@ -78,7 +71,7 @@ IpoptPlanSource::IpoptPlanSource(const plant::RobotModel& model,
 }
 
 void IpoptPlanSource::Solve(const FallCondition& condition, const LandingPlan* warm,
-                            PlanSourceResult* out) {
+                            const std::atomic<bool>& cancel, PlanSourceResult* out) {
   out->ok = false;
   out->iterations = 0;
   out->warm_started = false;
@@ -89,40 +82,46 @@ void IpoptPlanSource::Solve(const FallCondition& condition, const LandingPlan* w
     out->message = "invalid fall condition";
     return;
   }
+  solver_.SetCancelFlag(&cancel);
   LandingSolveResult r;
-  bool have = false;
+  bool tried_warm = false, warm_ok = false;
   if (options_.warm_start && warm != nullptr) {
     CopyPlan(*warm, &warm_.plan);
     r = solver_.Solve(condition, StartKind::kWarm, &warm_);
     out->iterations += r.iterations;
     out->warm_started = true;
-    have = true;
-    if (!r.Ok() && !options_.cold_retry_after_warm_failure) {
-      out->message = r.status == SolveStatus::kConverged ? "warm solve: plan check failed"
-                                                         : "warm solve did not converge";
-    }
+    tried_warm = true;
+    warm_ok = r.Ok();
   }
-  if (!have || (!r.Ok() && options_.cold_retry_after_warm_failure)) {
-    r = solver_.Solve(condition, options_.cold_start);
-    out->iterations += r.iterations;
-  }
+  const bool retry = tried_warm && !warm_ok && options_.cold_retry_after_warm_failure &&
+                     !cancel.load(std::memory_order_relaxed);
+  if (!tried_warm || retry) r = solver_.Solve(condition, options_.cold_start);
+  if (retry) out->iterations += r.iterations;
+  if (!tried_warm) out->iterations = r.iterations;
+  solver_.SetCancelFlag(nullptr);
   out->status = r.status;
   out->ok = r.Ok();
-  if (out->ok) {
-    out->message = out->warm_started ? "ok" : "ok (cold)";
-  } else if (r.status == SolveStatus::kConverged) {
-    out->message = "plan check failed";
+  if (cancel.load(std::memory_order_relaxed) && !out->ok) {
+    out->message = "cancelled";
+  } else if (tried_warm && !retry) {
+    out->message = warm_ok ? "ok (warm)"
+                   : r.status == SolveStatus::kConverged ? "warm solve: plan check failed"
+                                                         : "warm solve did not converge";
+  } else if (retry) {
+    // The answer is the cold solve's; say that the warm one failed first.
+    out->message = out->ok ? "warm failed, cold ok"
+                   : r.status == SolveStatus::kConverged ? "warm failed, cold: plan check failed"
+                                                         : "warm failed, cold did not converge";
   } else {
-    out->message = SolveStatusName(r.status);
+    out->message = out->ok ? "ok (cold)"
+                   : r.status == SolveStatus::kConverged ? "plan check failed"
+                                                         : SolveStatusName(r.status);
   }
   CopyPlan(r.plan, &out->plan);
   out->first_contact_knot = r.check.first_contact_knot;
 }
 
 void PlanWorkerOptions::Validate() const {
-  if (!std::isfinite(latency) || latency < 0.0) {
-    throw common::ConfigError("PlanWorkerOptions", "latency", "must be finite and >= 0 s");
-  }
   if (inject_failure_after < -1) {
     throw common::ConfigError("PlanWorkerOptions", "inject_failure_after",
                               "must be -1 (never) or a request index >= 0");
@@ -140,22 +139,40 @@ PlanWorker::PlanWorker(std::unique_ptr<PlanSource> source, const PlanWorkerOptio
   completed_.plan = MakePlanBuffer(num_knots_);
   scratch_.plan = MakePlanBuffer(num_knots_);
   warm_plan_ = MakePlanBuffer(num_knots_);
-  thread_ = std::thread([this] { Loop(); });
+  {
+    // The worker waits for the clock id before it takes its first job.
+    std::lock_guard<std::mutex> lock(mutex_);
+    thread_ = std::thread([this] { Loop(); });
+    has_cpu_clock_ = pthread_getcpuclockid(thread_.native_handle(), &worker_cpu_clock_) == 0;
+  }
 }
 
 PlanWorker::~PlanWorker() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     stop_ = true;
+    cancel_.store(true);
   }
   work_cv_.notify_all();
   done_cv_.notify_all();
   if (thread_.joinable()) thread_.join();
 }
 
+double PlanWorker::WorkerCpuNow() const noexcept {
+  if (!has_cpu_clock_) return 0.0;
+  timespec ts{};
+  if (clock_gettime(worker_cpu_clock_, &ts) != 0) return 0.0;
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+void PlanWorker::CancelStaleLocked() noexcept {
+  if (running_id_ >= 0 && running_id_ != outstanding_id_) cancel_.store(true);
+}
+
 void PlanWorker::Loop() {
   for (;;) {
     bool injected = false;
+    double cpu0 = 0.0;
     {
       std::unique_lock<std::mutex> lock(mutex_);
       work_cv_.wait(lock, [this] { return stop_ || has_pending_; });
@@ -168,8 +185,13 @@ void PlanWorker::Loop() {
       if (job_.has_warm) CopyPlan(pending_.warm, &job_.warm);
       has_pending_ = false;
       injected = options_.inject_failure_after >= 0 && job_.index >= options_.inject_failure_after;
+      cpu0 = WorkerCpuNow();
+      running_id_ = job_.id;
+      running_cpu_start_ = cpu0;
+      cancel_.store(false);
     }
     const Clock::time_point t0 = Clock::now();
+    bool cancelled = false;
     if (injected) {
       scratch_.status = SolveStatus::kFailed;
       scratch_.ok = false;
@@ -178,7 +200,7 @@ void PlanWorker::Loop() {
       scratch_.message = "injected failure";
     } else {
       try {
-        source_->Solve(job_.condition, job_.has_warm ? &job_.warm : nullptr, &scratch_);
+        source_->Solve(job_.condition, job_.has_warm ? &job_.warm : nullptr, cancel_, &scratch_);
         if (scratch_.ok && !PlanHasKnots(scratch_.plan, num_knots_)) {
           scratch_.ok = false;
           scratch_.status = SolveStatus::kFailed;
@@ -193,16 +215,21 @@ void PlanWorker::Loop() {
         scratch_.status = SolveStatus::kFailed;
         scratch_.message = "source threw an exception";
       }
+      cancelled = cancel_.load();
     }
     const double wall = injected ? 0.0 : std::chrono::duration<double>(Clock::now() - t0).count();
+    const double cpu = injected ? 0.0 : std::max(0.0, WorkerCpuNow() - cpu0);
     {
       std::lock_guard<std::mutex> lock(mutex_);
       CopyResult(scratch_, &completed_);
       if (!PlanHasKnots(completed_.plan, num_knots_)) completed_.plan = MakePlanBuffer(num_knots_);
       completed_id_ = job_.id;
       completed_wall_time_ = wall;
+      completed_cpu_time_ = cpu;
       completed_injected_ = injected;
+      running_id_ = -1;
       ++solves_completed_;
+      if (cancelled) ++solves_cancelled_;
     }
     done_cv_.notify_all();
   }
@@ -214,6 +241,7 @@ void PlanWorker::Reset() noexcept {
   outstanding_id_ = -1;
   has_warm_ = false;
   run_requests_ = 0;
+  CancelStaleLocked();
 }
 
 int PlanWorker::Request(double t, const FallCondition& condition) noexcept {
@@ -227,19 +255,29 @@ int PlanWorker::Request(double t, const FallCondition& condition) noexcept {
     pending_.has_warm = has_warm_;
     if (has_warm_) CopyPlan(warm_plan_, &pending_.warm);
     has_pending_ = true;
+    outstanding_id_ = id;
+    outstanding_t_ = t;
+    CancelStaleLocked();  // a solve of an older request is of no use any more
   }
-  outstanding_id_ = id;
-  outstanding_t_ = t;
-  outstanding_wall_ = Clock::now();
   work_cv_.notify_one();
   return id;
 }
 
-void PlanWorker::Abandon() noexcept { outstanding_id_ = -1; }
+void PlanWorker::Abandon() noexcept {
+  std::lock_guard<std::mutex> lock(mutex_);
+  outstanding_id_ = -1;
+  has_pending_ = false;  // not started yet: never start it
+  CancelStaleLocked();
+}
 
 int PlanWorker::SolvesCompleted() const noexcept {
   std::lock_guard<std::mutex> lock(mutex_);
   return solves_completed_;
+}
+
+int PlanWorker::SolvesCancelled() const noexcept {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return solves_cancelled_;
 }
 
 void PlanWorker::Release(double t, PlanResponse* out) {
@@ -247,6 +285,7 @@ void PlanWorker::Release(double t, PlanResponse* out) {
   out->t_request = outstanding_t_;
   out->t_release = t;
   out->solve_wall_time = completed_wall_time_;
+  out->solve_cpu_time = completed_cpu_time_;
   out->injected_failure = completed_injected_;
   CopyResult(completed_, &out->result);
   if (completed_.ok) {
@@ -256,32 +295,52 @@ void PlanWorker::Release(double t, PlanResponse* out) {
   outstanding_id_ = -1;
 }
 
-bool PlanWorker::Poll(double t, PlanResponse* out) noexcept {
+bool PlanWorker::Poll(double t, PlanResponse* out) noexcept { return PollImpl(t, out, false); }
+
+bool PlanWorker::PollLocked(double t, PlanResponse* out) noexcept {
+  return PollImpl(t, out, true);
+}
+
+bool PlanWorker::PollImpl(double t, PlanResponse* out, bool wait_for_lock) noexcept {
   if (outstanding_id_ < 0) return false;
-  const double elapsed_sim = t - outstanding_t_;
-  std::unique_lock<std::mutex> lock(mutex_);
-  const int id = outstanding_id_;
-  if (options_.mode == LatencyMode::kDeterministic) {
-    // Never before t_request + latency; at or after it, wait for the solve.
-    if (elapsed_sim < options_.latency) return false;
-    done_cv_.wait(lock, [&] { return stop_ || completed_id_ >= id; });
-    if (completed_id_ != id) return false;
-    Release(t, out);
-    return true;
+  std::unique_lock<std::mutex> lock(mutex_, std::defer_lock);
+  if (wait_for_lock) {
+    lock.lock();
+  } else if (!lock.try_lock()) {
+    return false;  // the worker is copying: next poll
   }
-  // Measured: the answer is due at t_request + wall time of the solve. While the simulation is
-  // ahead of the wall clock since the request, wait until the wall clock catches up (or the
-  // solve ends) so that the wall time is honoured in simulated time.
-  if (completed_id_ < id) {
-    const Clock::time_point due =
-        outstanding_wall_ + std::chrono::duration_cast<Clock::duration>(
-                                std::chrono::duration<double>(std::max(0.0, elapsed_sim)));
-    done_cv_.wait_until(lock, due, [&] { return stop_ || completed_id_ >= id; });
-  }
-  if (completed_id_ != id) return false;
-  if (elapsed_sim < completed_wall_time_) return false;
+  if (completed_id_ != outstanding_id_) return false;
   Release(t, out);
   return true;
+}
+
+bool PlanWorker::OutstandingFinished(double* cpu) const noexcept {
+  if (outstanding_id_ < 0) return false;
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (completed_id_ != outstanding_id_) return false;
+  if (cpu != nullptr) *cpu = completed_cpu_time_;
+  return true;
+}
+
+double PlanWorker::OutstandingCpuSoFar() const noexcept {
+  if (outstanding_id_ < 0) return -1.0;
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (completed_id_ == outstanding_id_) return completed_cpu_time_;
+  if (running_id_ == outstanding_id_) return std::max(0.0, WorkerCpuNow() - running_cpu_start_);
+  return 0.0;
+}
+
+bool PlanWorker::WaitForCompletion(double cpu_bound) noexcept {
+  if (outstanding_id_ < 0) return false;
+  const int id = outstanding_id_;
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    if (completed_id_ == id) return true;
+    if (stop_) return false;
+    if (running_id_ == id && WorkerCpuNow() - running_cpu_start_ > cpu_bound) return false;
+    // The CPU clock has no notification: look again every 0.2 ms (or at the end of the solve).
+    done_cv_.wait_for(lock, std::chrono::microseconds(200));
+  }
 }
 
 }  // namespace landkit::solvers

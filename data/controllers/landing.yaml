@@ -12,13 +12,15 @@ planning:
   request_timeout: 0.3          # s, unanswered requests are restarted (paper)
   predict_touchdown: false      # true: request for the ballistically predicted touchdown state
   replan_tolerance: 0.05        #   and re-plan only when it moved by more (m/s, rad, rad/s)
-  skip_late_replans: true       # deterministic mode: no re-plan released after the predicted touchdown
-  latency_mode: deterministic   # deterministic | measured
-  latency: 0.1                  # s, deterministic mode: plan released at request + latency
+  skip_late_replans: true       # no re-plan whose answer (at the last latency) comes after the predicted touchdown
+  # The plan latency is not a controller setting: the controller polls its plan channel and
+  # uses a plan when it arrives. Simulations choose it (drop scenario controller.latency_mode).
   inject_failure_after: -1      # tests: request index from which solves fail; -1 never
 touchdown:
-  detection: joint_velocity     # joint_velocity | foot_height | either
-  qd_threshold: 4.0             # rad/s on |qd - qd_des| of any joint of a leg
+  detection: momentum           # momentum | joint_velocity (the paper's) | foot_height | either
+  force_threshold: 40.0         # N, momentum observer's estimated foot f_z
+  observer_gain: 150.0          # 1/s, momentum observer gain
+  qd_threshold: 4.0             # rad/s on |qd - qd_des| of any joint of a leg (joint_velocity)
   foot_height: 0.01             # m above ground_height (foot_height / either only)
   ground_height: 0.0            # m (foot_height / either only)
   arm_time: 0.03                # s after reset before the detector is armed
@@ -54,9 +56,9 @@ planner:
   cold_start: two-stage         # without a previous plan (the measured reliable recipe)
   warm_start: true              # re-plans warm-start from the last released plan
   cold_retry_after_warm_failure: true
-  # Per solve call. In deterministic mode the wall budget must not bind: a solve cut by the wall
-  # clock is not reproducible (max_iter is). Measured on a loaded 2-core machine: cold two-stage
-  # solves took 1.0-2.0 s wall and one hit a 2 s budget. For measured mode set it near
-  # request_timeout (0.3 s).
+  # Per solve call. With a simulated fixed or CPU-time latency the wall budget must not bind: a
+  # solve cut by the wall clock is not reproducible (max_iter is). Measured on a loaded 2-core
+  # machine: cold two-stage solves took 1.0-2.0 s wall and one hit a 2 s budget. On hardware
+  # set it near request_timeout (0.3 s).
   wall_time_budget: 10.0        # s
   max_iter: 300

@@ -10,6 +10,7 @@ add_dependencies(cli_test landkit)
 landkit_add_test(drop_test
   SOURCES drop_test.cc ${PROJECT_SOURCE_DIR}/analyses/closed_loop.cc
           ${PROJECT_SOURCE_DIR}/analyses/drop_config.cc
+          ${PROJECT_SOURCE_DIR}/analyses/plan_latency.cc
   LIBS landkit_sim landkit_solvers nlohmann_json::nlohmann_json
   LABELS integration)
 target_compile_definitions(drop_test PRIVATE LANDKIT_BINARY="$<TARGET_FILE:landkit>")

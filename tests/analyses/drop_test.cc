@@ -8,7 +8,11 @@
 //   roll and 1 m / 30 deg nose-down succeed, an injected solver failure takes the PD fallback.
 #include <sys/wait.h>
 
+#include <time.h>
+
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -22,11 +26,13 @@
 
 #include "analyses/closed_loop.h"
 #include "analyses/drop_config.h"
+#include "analyses/plan_latency.h"
 #include "plant/leg_kinematics.h"
 #include "plant/pd_controller.h"
 #include "plant/robot_loader.h"
 #include "plant/rotation.h"
 #include "tests/analyses/cli_run.h"
+#include "tests/solvers/controller_test_util.h"
 #include "tests/toolkit/common/test_dir.h"
 #include "toolkit/common/error.h"
 #include "toolkit/sim/ode_world.h"
@@ -108,6 +114,116 @@ TEST(ClosedLoop, RejectsInvalidOptions) {
   o.control_divider = 1;
   o.duration = std::nan("");
   EXPECT_THROW(RunClosedLoop(Model(), world, z, nullptr, o), common::ConfigError);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Simulated plan latency (plan_latency.h) with a scripted source that sleeps (no Ipopt)
+
+// Polls `ch` as a closed loop would: AwaitDue before each tick's Poll, simulated time in 2 ms
+// ticks. Returns the simulated release time (or -1) and the worst single Poll wall time.
+struct PollRun {
+  double t_release = -1.0;
+  double worst_poll = 0.0;
+  solvers::PlanResponse response;
+};
+PollRun RunUntilRelease(SimulatedLatencyChannel& ch, double t_end) {
+  PollRun run;
+  run.response.result.plan = solvers::MakePlanBuffer(ch.NumKnots());
+  for (double t = 0.0; t < t_end; t += 0.002) {
+    ch.AwaitDue(t);
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool got = ch.Poll(t, &run.response);
+    run.worst_poll = std::max(
+        run.worst_poll, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    if (got) {
+      run.t_release = t;
+      break;
+    }
+  }
+  return run;
+}
+
+std::unique_ptr<solvers::PlanWorker> SleepingWorker(double sleep_s) {
+  return std::make_unique<solvers::PlanWorker>(
+      std::make_unique<solvers::testing::GuessSource>(Model(), sleep_s), solvers::PlanWorkerOptions{});
+}
+
+TEST(PlanLatency, FixedReleasesAtRequestPlusLatencyWhateverTheSolveTakes) {
+  for (double sleep_s : {0.0, 0.15}) {
+    PlanLatencyOptions o;
+    o.mode = PlanLatencyMode::kFixed;
+    o.latency = 0.1;
+    SimulatedLatencyChannel ch(SleepingWorker(sleep_s), o);
+    ch.Request(0.0, solvers::FallCondition{});
+    const PollRun run = RunUntilRelease(ch, 1.0);
+    EXPECT_NEAR(run.t_release, 0.1, 1e-9) << "solve sleeps " << sleep_s;
+    EXPECT_LT(run.worst_poll, 0.01) << "Poll waited; only AwaitDue may";
+    if (sleep_s > 0.0) {
+      EXPECT_GT(ch.WaitWallTime(), 0.03) << "the simulation must have held for the solve";
+      EXPECT_GE(ch.Waits(), 1);
+    }
+  }
+}
+
+// solve_cpu: a source that sleeps uses almost no CPU, so its plan is due almost at once in
+// simulated time even though it took 0.2 s of wall time; one that spins for 50 ms of CPU is
+// released 50 ms (plus a tick) after the request.
+class SpinningSource final : public solvers::PlanSource {
+ public:
+  explicit SpinningSource(double cpu_s) : inner_(Model()), cpu_s_(cpu_s) {}
+  int NumKnots() const override { return inner_.NumKnots(); }
+  void Solve(const solvers::FallCondition& c, const solvers::LandingPlan* warm,
+             const std::atomic<bool>& cancel, solvers::PlanSourceResult* out) override {
+    timespec a{}, b{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &a);
+    volatile double x = 0.0;
+    for (;;) {
+      for (int i = 0; i < 10000; ++i) x = x + 1e-9 * i;
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &b);
+      if ((b.tv_sec - a.tv_sec) + 1e-9 * (b.tv_nsec - a.tv_nsec) >= cpu_s_) break;
+    }
+    inner_.Solve(c, warm, cancel, out);
+  }
+
+ private:
+  solvers::testing::GuessSource inner_;
+  double cpu_s_;
+};
+
+TEST(PlanLatency, SolveCpuReleasesAfterTheSolvesOwnCpuTime) {
+  PlanLatencyOptions o;
+  o.mode = PlanLatencyMode::kSolveCpu;
+  {
+    SimulatedLatencyChannel ch(SleepingWorker(0.2), o);
+    ch.Request(0.0, solvers::FallCondition{});
+    const PollRun run = RunUntilRelease(ch, 1.0);
+    ASSERT_GE(run.t_release, 0.0);
+    EXPECT_LT(run.t_release, 0.05) << "a sleeping solve has little CPU time";
+    EXPECT_GE(run.response.solve_wall_time, 0.2);
+    EXPECT_GE(run.t_release, run.response.solve_cpu_time);
+  }
+  {
+    auto worker = std::make_unique<solvers::PlanWorker>(std::make_unique<SpinningSource>(0.05),
+                                                        solvers::PlanWorkerOptions{});
+    SimulatedLatencyChannel ch(std::move(worker), o);
+    ch.Request(0.0, solvers::FallCondition{});
+    const PollRun run = RunUntilRelease(ch, 1.0);
+    ASSERT_GE(run.t_release, 0.0);
+    EXPECT_GE(run.response.solve_cpu_time, 0.05);
+    EXPECT_GE(run.t_release, run.response.solve_cpu_time - 1e-12);
+    EXPECT_LT(run.t_release, run.response.solve_cpu_time + 0.0021) << "released late";
+    EXPECT_LT(run.worst_poll, 0.01);
+  }
+}
+
+TEST(PlanLatency, ModesParseAndValidate) {
+  EXPECT_EQ(ParsePlanLatencyMode("solve_cpu", "x"), PlanLatencyMode::kSolveCpu);
+  EXPECT_EQ(ParsePlanLatencyMode("fixed", "x"), PlanLatencyMode::kFixed);
+  EXPECT_EQ(ParsePlanLatencyMode("measured", "x"), PlanLatencyMode::kMeasured);
+  EXPECT_THROW(ParsePlanLatencyMode("deterministic", "x"), common::ConfigError);
+  PlanLatencyOptions o;
+  o.latency = -0.1;
+  EXPECT_THROW(o.Validate(), common::ConfigError);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -336,8 +452,8 @@ TEST_F(DropCli, WritesOutputsWithHeadersAndIncreasingTime) {
 
   std::ifstream ev(run / "events.csv");
   ASSERT_TRUE(std::getline(ev, line));
-  EXPECT_EQ(line.rfind("t,type,source,leg,request_id,t_request,latency,solve_wall_time,status,"
-                       "iterations,plan_ok,plan_used,",
+  EXPECT_EQ(line.rfind("t,type,source,leg,request_id,t_request,latency,solve_wall_time,"
+                       "solve_cpu_time,joint_jump,status,iterations,plan_ok,plan_used,",
                        0),
             0u)
       << line;

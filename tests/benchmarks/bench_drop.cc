@@ -1,8 +1,8 @@
 // Real-time factor of a whole `landkit drop` loop (ODE world 1 kHz + controller 500 Hz +
 // recorder + outcome classification; no file output): simulated seconds per wall second,
 // reported as the counter `rtf`. Two stacks: the PD baseline and the landing controller with
-// real Ipopt plans in deterministic latency mode (the simulation waits for each solve, so its
-// RTF is bounded by the solves: ~4 plans of 0.3-0.7 s for a 1 m drop). Run e.g.
+// real Ipopt plans at a fixed simulated latency of 0.1 s (the simulation waits for each solve, so
+// its RTF is bounded by the solves: ~4 plans of 0.3-0.7 s for a 1 m drop). Run e.g.
 //   build/tests/benchmarks/bench_drop --benchmark_repetitions=3
 #include <sys/resource.h>
 #include <time.h>
@@ -14,6 +14,7 @@
 
 #include "analyses/closed_loop.h"
 #include "analyses/drop_config.h"
+#include "analyses/plan_latency.h"
 #include "plant/pd_controller.h"
 #include "plant/robot_loader.h"
 #include "solvers/landing_controller.h"
@@ -77,8 +78,10 @@ void BM_DropLandingDeterministic(benchmark::State& state) {
   for (auto _ : state) {
     sim::OdeWorld world(Model());
     world.Reset(analyses::MakeInitialState(Model(), s));
-    solvers::LandingController c(Model(), cfg.controller, cfg.planner);
-    analyses::LandingControllerProbe probe(c);
+    analyses::SimulatedLandingController sc =
+        analyses::MakeSimulatedLandingController(Model(), cfg, analyses::PlanLatencyOptions{});
+    solvers::LandingController& c = *sc.controller;
+    analyses::LandingControllerProbe probe(c, sc.latency);
     analyses::ClosedLoopOptions o;
     o.control_divider = s.ControlDivider();
     o.duration = s.duration;
@@ -95,28 +98,23 @@ void BM_DropLandingDeterministic(benchmark::State& state) {
       }
     }
     const int airborne = 0;  // LandingControllerProbe phase index of kAirborne
-    for (const analyses::StepLog& st : r.steps) {
-      if (!st.ticked) continue;
-      if (st.phase == airborne) {
-        waits += st.tick_wall_time;  // airborne ticks: the deterministic-mode waits dominate
-      } else {
-        wbc_ticks += st.tick_wall_time;  // stance / final: WBC ticks (no plan waits then)
-      }
-    }
+    for (const analyses::StepLog& st : r.steps)
+      if (st.ticked && st.phase != airborne) wbc_ticks += st.tick_wall_time;  // stance / final
+    waits += r.plan_wait_wall_time;
   }
   const double n = static_cast<double>(state.iterations());
   state.counters["rtf"] = sim / wall;
   // Per drop, s: process CPU, the worker's CPU (= process - main thread: the Ipopt solves),
   // the main thread's CPU (ODE + controller ticks + recorder), of which the WBC ticks; the
-  // released solves' summed wall time, and the airborne ticks' wall time (mostly the
-  // deterministic-mode waits for those solves).
+  // released solves' summed wall time, and the time the simulation held its clock for due
+  // plans (fixed 0.1 s latency: the solves take longer than that).
   state.counters["cpu_process_s"] = cpu_process / n;
   state.counters["cpu_worker_s"] = (cpu_process - cpu_main) / n;
   state.counters["cpu_main_s"] = cpu_main / n;
   state.counters["wbc_ticks_s"] = wbc_ticks / n;
   state.counters["solve_wall_s"] = solve_wall / n;
   state.counters["solves"] = solves / n;
-  state.counters["airborne_ticks_wall_s"] = waits / n;
+  state.counters["plan_wait_wall_s"] = waits / n;
 }
 BENCHMARK(BM_DropLandingDeterministic)->Unit(benchmark::kMillisecond)->Iterations(1);
 

@@ -14,6 +14,7 @@
 #include "plant/leg_kinematics.h"
 #include "plant/robot_loader.h"
 #include "solvers/landing_controller.h"
+#include "tests/solvers/controller_test_util.h"
 #include "toolkit/sim/ode_world.h"
 
 namespace landkit::solvers {
@@ -54,7 +55,11 @@ DropResult Drop(const plant::RobotModel& model, const LandingControllerConfig& c
   }
   init.p_W = Eigen::Vector3d(0.0, 0.0, foot_height - lowest + model.contact.foot_radius);
   world.Reset(init);
-  LandingController ctrl(model, cfg.controller, cfg.planner);
+  // Plans released 0.1 s after their request in simulated time (the test channel waits for the
+  // solve when it is due; the full harness holds the simulation instead, analyses/plan_latency.h).
+  LandingController ctrl(model, cfg.controller,
+                         testing::FixedLatency(std::make_unique<IpoptPlanSource>(model, cfg.planner),
+                                               0.1, cfg.controller.worker));
   const int divider = std::max(
       1, static_cast<int>(std::lround(cfg.controller.ControlPeriod() / world.TimeStep())));
   DropResult res;
@@ -142,8 +147,8 @@ TEST(LandingControllerDrop, LevelHalfMeterDropLandsThroughStanceAndFinal) {
   EXPECT_EQ(r.phases[1], LandingPhase::kStance);
   EXPECT_EQ(r.phases.back(), LandingPhase::kFinal);
   EXPECT_FALSE(r.trunk_contact);
-  EXPECT_LT(std::abs(r.final_rpy.x()), 0.2);
-  EXPECT_LT(std::abs(r.final_rpy.y()), 0.2);
+  EXPECT_LT(std::abs(r.final_rpy.x()), 0.1);
+  EXPECT_LT(std::abs(r.final_rpy.y()), 0.1);
   EXPECT_GT(r.final_z, 0.15);
 }
 
@@ -163,10 +168,10 @@ TEST(LandingControllerDrop, OneMeterDropWithRollAtOneKilohertz) {
   EXPECT_EQ(r.phases[1], LandingPhase::kStance);
   EXPECT_EQ(r.phases.back(), LandingPhase::kFinal);
   EXPECT_FALSE(r.trunk_contact);
-  // Lands (the PD baseline flips at this roll, DESIGN.md §6) but was measured to end ≈0.21 rad
-  // off level 0.7 s into the final stand: the bound says "upright", not "settled level".
-  EXPECT_LT(std::abs(r.final_rpy.x()), 0.35);
-  EXPECT_LT(std::abs(r.final_rpy.y()), 0.35);
+  // Lands (the PD baseline flips at this roll) and ends level: within the outcome classifier's
+  // at-rest tilt bound of 0.1 rad (measured: |roll|, |pitch| < 0.005 rad).
+  EXPECT_LT(std::abs(r.final_rpy.x()), 0.1);
+  EXPECT_LT(std::abs(r.final_rpy.y()), 0.1);
 }
 
 TEST(LandingControllerDrop, InjectedFailureFallsBackAndStaysFinite) {
@@ -181,6 +186,63 @@ TEST(LandingControllerDrop, InjectedFailureFallsBackAndStaysFinite) {
   ASSERT_GE(r.phases.size(), 2u);
   EXPECT_EQ(r.phases[1], LandingPhase::kFallback);
   EXPECT_EQ(r.phases.back(), LandingPhase::kFallback);
+}
+
+// Commanded leg motion in flight must not look like a touchdown. Released from 2 m with the legs
+// folded, an airborne profile far faster than the default (30 rad/s, 3000 rad/s^2) swings them
+// hard toward the crouch and
+// then to each plan's pose (scripted plans, 0.1 s latency). The paper's joint-velocity rule
+// fires in the air; the momentum observer fires only at the world's first foot contact, within
+// one control tick. Stops 20 ms after the first contact.
+TEST(LandingControllerDrop, MomentumObserverIsNotFooledByCommandedLegMotion) {
+  const plant::RobotModel model =
+      plant::LoadRobotModel(LANDKIT_SOURCE_DIR "/data/robots/mini_cheetah");
+  struct Run {
+    double t_contact = -1.0, t_detected = -1.0;
+  };
+  auto run = [&](TouchdownDetection mode) {
+    LandingControllerOptions o;
+    o.touchdown_detection = mode;
+    o.target_max_velocity = 30.0;
+    o.target_max_acceleration = 3000.0;
+    LandingController ctrl(model, o,
+                           testing::FixedLatency(std::make_unique<testing::GuessSource>(model)));
+    sim::OdeWorld world(model);
+    sim::InitialState init;
+    for (int leg = 0; leg < plant::kNumLegs; ++leg) init.q.segment<3>(3 * leg) << 0.0, -1.45, 2.65;
+    double lowest = 0.0;
+    for (int leg = 0; leg < plant::kNumLegs; ++leg)
+      lowest = std::min(lowest, plant::FootPositionInBody<double>(
+                                    model.legs, leg, init.q.segment<3>(3 * leg)).z());
+    init.p_W = Eigen::Vector3d(0.0, 0.0, 2.0 - lowest + model.contact.foot_radius);
+    world.Reset(init);
+    Run r;
+    plant::JointCommand cmd;
+    ctrl.Reset(world.Sense());
+    for (int i = 0; i < 3000; ++i) {
+      if (i % 2 == 0) {
+        const plant::ControllerInput in = world.Sense();
+        cmd = ctrl.Tick(in).command;
+        if (r.t_detected < 0.0 && ctrl.TouchdownTime() >= 0.0) r.t_detected = in.t;
+      }
+      const sim::WorldState& s = world.State();
+      if (world.Step(plant::EvaluateJointCommand(cmd, s.q, s.qd)) != sim::StepStatus::kOk) break;
+      for (int leg = 0; leg < plant::kNumLegs; ++leg)
+        if (r.t_contact < 0.0 && world.Contacts().foot_contact[leg]) r.t_contact = world.Time();
+      if (r.t_contact > 0.0 && world.Time() > r.t_contact + 0.02) break;
+    }
+    return r;
+  };
+  const Run qd = run(TouchdownDetection::kJointVelocity);
+  const Run mo = run(TouchdownDetection::kMomentum);
+  std::printf("2 m, folded legs, fast profile: world contact %.3f s; joint-velocity rule %.3f s, "
+              "momentum observer %.3f s\n",
+              mo.t_contact, qd.t_detected, mo.t_detected);
+  ASSERT_GT(mo.t_contact, 0.5);
+  EXPECT_LT(qd.t_detected, qd.t_contact - 0.1) << "the baseline rule was expected to fire in the air";
+  ASSERT_GT(mo.t_detected, 0.0);
+  EXPECT_GE(mo.t_detected, mo.t_contact - 1e-9) << "momentum observer fired in the air";
+  EXPECT_LE(mo.t_detected - mo.t_contact, 0.004 + 1e-9);
 }
 
 }  // namespace

@@ -39,7 +39,8 @@ TEST(LandingControllerNoAlloc, TickDoesNotAllocateInAnyPhase) {
   const plant::RobotModel model = testing::ControllerTestModel();
   for (bool fail : {false, true}) {
     LandingControllerOptions o;
-    LandingController c(model, o, std::make_unique<testing::GuessSource>(model, 0.0, fail));
+    LandingController c(model, o,
+                        testing::FixedLatency(std::make_unique<testing::GuessSource>(model, 0.0, fail)));
     // Inputs prepared outside the counted region.
     std::vector<plant::ControllerInput> inputs;
     for (int i = 0; i < 700; ++i) {

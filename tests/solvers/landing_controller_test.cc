@@ -1,9 +1,12 @@
-// LandingController and PlanWorker: plan interpolation, deterministic / measured latency,
-// timeouts, failure injection and fallback, touchdown detection, bounded output for random
-// inputs. Plans come from scripted sources (tests/solvers/controller_test_util.h), not Ipopt.
+// LandingController and PlanWorker: plan interpolation, a tick that never waits for a solve,
+// cancelled solves, timeouts, failure injection and fallback, touchdown detection, bounded output
+// for random inputs. Plans come from scripted sources (tests/solvers/controller_test_util.h), not
+// Ipopt; tests of the controller's timing logic use the fixed-latency test channel there.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <thread>
 #include <limits>
 #include <random>
 #include <vector>
@@ -18,6 +21,7 @@ namespace {
 
 using testing::ControllerTestModel;
 using testing::FallingInput;
+using testing::FixedLatency;
 using testing::GuessSource;
 
 LandingPlan RandomPlan(int n, std::mt19937_64& rng) {
@@ -102,10 +106,15 @@ TEST(PlanSampleToWbcCommand, YawAlignmentIsARigidPlacement) {
   EXPECT_LT((c.omega_W - c.R_WB * s.omega_B).norm(), 1e-12);
 }
 
-LandingControllerOptions FastOptions() {
-  LandingControllerOptions o;
-  o.worker.latency = 0.1;
-  return o;
+LandingControllerOptions FastOptions() { return LandingControllerOptions(); }
+
+// A controller whose plans arrive `latency` after the request (test channel).
+std::unique_ptr<LandingController> Fixed(const plant::RobotModel& model,
+                                         const LandingControllerOptions& o,
+                                         std::unique_ptr<PlanSource> source,
+                                         double latency = 0.1) {
+  return std::make_unique<LandingController>(model, o,
+                                             FixedLatency(std::move(source), latency, o.worker));
 }
 
 std::vector<ControllerEvent> Events(LandingController& c) {
@@ -122,7 +131,7 @@ void TickFalling(LandingController& c, double t_begin, double t_end, double peri
   }
 }
 
-TEST(LandingController, DeterministicLatencyPlanNeverUsedEarly) {
+TEST(LandingController, FixedLatencyPlanNeverUsedEarly) {
   const plant::RobotModel model = ControllerTestModel();
   for (double rate : {500.0, 1000.0}) {
     // The source takes 40 ms of real time: the release must still wait for simulated 100 ms.
@@ -130,7 +139,8 @@ TEST(LandingController, DeterministicLatencyPlanNeverUsedEarly) {
       LandingControllerOptions o = FastOptions();
       o.control_rate = rate;
       o.touchdown_arm_time = 10.0;  // no touchdown in this test
-      LandingController c(model, o, std::make_unique<GuessSource>(model, source_delay));
+      auto cp = Fixed(model, o, std::make_unique<GuessSource>(model, source_delay));
+  LandingController& c = *cp;
       c.Reset(FallingInput(0.0));
       TickFalling(c, 0.0, 0.55, 1.0 / rate);
       int released = 0, requests = 0;
@@ -157,7 +167,8 @@ TEST(LandingController, PredictedTouchdownRequestsOnceForASteadyFall) {
   LandingControllerOptions o = FastOptions();
   o.touchdown_arm_time = 10.0;
   o.predict_touchdown = true;
-  LandingController c(model, o, std::make_unique<GuessSource>(model, 0.0));
+  auto cp = Fixed(model, o, std::make_unique<GuessSource>(model, 0.0));
+  LandingController& c = *cp;
   c.Reset(FallingInput(0.0));
   TickFalling(c, 0.0, 0.55, 0.002);
   std::vector<ControllerEvent> requests;
@@ -193,7 +204,8 @@ TEST(LandingController, NoReplanThatWouldArriveAfterThePredictedTouchdown) {
     LandingControllerOptions o = FastOptions();
     o.touchdown_arm_time = 10.0;
     o.skip_late_replans = skip;
-    LandingController c(model, o, std::make_unique<GuessSource>(model, 0.0));
+    auto cp = Fixed(model, o, std::make_unique<GuessSource>(model, 0.0));
+  LandingController& c = *cp;
     c.Reset(FallingInput(0.0));
     TickFalling(c, 0.0, 0.15, 0.002);  // first plan released at 0.1 s, a re-plan requested
     ASSERT_TRUE(c.HasPlan());
@@ -213,14 +225,15 @@ TEST(LandingController, NoReplanThatWouldArriveAfterThePredictedTouchdown) {
   }
 }
 
-TEST(LandingController, DeterministicModeIsReproducible) {
+TEST(LandingController, FixedLatencyRunIsReproducible) {
   const plant::RobotModel model = ControllerTestModel();
   std::vector<std::vector<double>> runs;
   for (int run = 0; run < 2; ++run) {
     LandingControllerOptions o = FastOptions();
     o.touchdown_arm_time = 10.0;
     // A different real solve time per run must not change anything in simulated time.
-    LandingController c(model, o, std::make_unique<GuessSource>(model, run == 0 ? 0.0 : 0.03));
+    auto cp = Fixed(model, o, std::make_unique<GuessSource>(model, run == 0 ? 0.0 : 0.03));
+  LandingController& c = *cp;
     c.Reset(FallingInput(0.0));
     std::vector<double> trace;
     for (int i = 0; i < 200; ++i) {
@@ -238,23 +251,31 @@ TEST(LandingController, DeterministicModeIsReproducible) {
   EXPECT_EQ(runs[0], runs[1]);
 }
 
-TEST(PlanWorker, DeterministicPollBeforeLatencyReturnsNothing) {
+// The library channel releases an answer at the first poll after its solve finished and never
+// waits: with a solver that sleeps 0.3 s, every poll returns at once.
+TEST(PlanWorker, PollNeverWaitsAndReleasesWhenTheSolveFinished) {
   const plant::RobotModel model = ControllerTestModel();
-  PlanWorkerOptions wo;
-  wo.latency = 0.1;
-  PlanWorker w(std::make_unique<GuessSource>(model), wo);
+  PlanWorker w(std::make_unique<GuessSource>(model, 0.3), PlanWorkerOptions{});
   PlanResponse r;
   r.result.plan = MakePlanBuffer(w.NumKnots());
   const int id = w.Request(1.0, FallCondition{});
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));  // the solve is surely done
-  EXPECT_FALSE(w.Poll(1.0, &r));
-  EXPECT_FALSE(w.Poll(1.0999, &r));
-  ASSERT_TRUE(w.Poll(1.1, &r));
+  double worst = 0.0;
+  for (int i = 0; i < 50; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    EXPECT_FALSE(w.Poll(1.0 + 0.002 * i, &r)) << "released before the solve could finish";
+    worst = std::max(worst, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  EXPECT_LT(worst, 0.01) << "Poll waited";
+  ASSERT_TRUE(w.WaitForCompletion(std::numeric_limits<double>::infinity()));
+  ASSERT_TRUE(w.Poll(2.0, &r));
   EXPECT_EQ(r.request_id, id);
   EXPECT_DOUBLE_EQ(r.t_request, 1.0);
+  EXPECT_DOUBLE_EQ(r.t_release, 2.0);
   EXPECT_TRUE(r.result.ok);
+  EXPECT_GE(r.solve_wall_time, 0.3);
+  EXPECT_LT(r.solve_cpu_time, 0.5 * r.solve_wall_time) << "a sleeping solver uses little CPU";
   EXPECT_FALSE(w.Outstanding());
-  EXPECT_FALSE(w.Poll(2.0, &r));  // released once
+  EXPECT_FALSE(w.Poll(3.0, &r));  // released once
 }
 
 TEST(PlanWorker, WarmPlanComesFromTheLastReleasedPlan) {
@@ -264,46 +285,90 @@ TEST(PlanWorker, WarmPlanComesFromTheLastReleasedPlan) {
   PlanWorker w(std::move(source), PlanWorkerOptions{});
   PlanResponse r;
   r.result.plan = MakePlanBuffer(w.NumKnots());
+  const double inf = std::numeric_limits<double>::infinity();
   w.Request(0.0, FallCondition{});
-  ASSERT_TRUE(w.Poll(0.1, &r));
+  ASSERT_TRUE(w.WaitForCompletion(inf));
+  ASSERT_TRUE(w.PollLocked(0.1, &r));
   EXPECT_FALSE(r.result.warm_started);
   w.Request(0.1, FallCondition{});
-  ASSERT_TRUE(w.Poll(0.2, &r));
+  ASSERT_TRUE(w.WaitForCompletion(inf));
+  ASSERT_TRUE(w.PollLocked(0.2, &r));
   EXPECT_TRUE(r.result.warm_started);
   EXPECT_EQ(src->warm_calls_.load(), 1);
   w.Reset();
   w.Request(0.0, FallCondition{});
-  ASSERT_TRUE(w.Poll(0.1, &r));
+  ASSERT_TRUE(w.WaitForCompletion(inf));
+  ASSERT_TRUE(w.PollLocked(0.1, &r));
   EXPECT_FALSE(r.result.warm_started) << "Reset must forget the warm plan";
 }
 
-TEST(PlanWorker, MeasuredModeHonoursTheRealSolveTime) {
+// An abandoned request and a superseded one stop their running solve through the cancel flag
+// (the source sleeps 5 s in 1 ms slices unless cancelled).
+TEST(PlanWorker, AbandonedAndSupersededSolvesAreCancelled) {
   const plant::RobotModel model = ControllerTestModel();
-  PlanWorkerOptions wo;
-  wo.mode = LatencyMode::kMeasured;
-  PlanWorker w(std::make_unique<GuessSource>(model, 0.05), wo);
-  PlanResponse r;
-  r.result.plan = MakePlanBuffer(w.NumKnots());
+  auto source = std::make_unique<GuessSource>(model, 5.0);
+  GuessSource* src = source.get();
+  PlanWorker w(std::move(source), PlanWorkerOptions{});
+  auto wait_solves = [&](int n) {
+    const auto t0 = std::chrono::steady_clock::now();
+    while (w.SolvesCompleted() < n &&
+           std::chrono::steady_clock::now() - t0 < std::chrono::seconds(2))
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
   w.Request(0.0, FallCondition{});
-  // Simulated time running far ahead of the wall clock: the answer is due at 0 + wall time.
-  double t = 0.0;
-  bool got = false;
-  for (int i = 0; i < 1000 && !got; ++i) {
-    t = 0.001 * i;
-    got = w.Poll(t, &r);
+  while (src->calls_.load() < 1) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  w.Abandon();
+  EXPECT_LT(wait_solves(1), 1.0) << "the abandoned solve ran on";
+  EXPECT_EQ(w.SolvesCancelled(), 1);
+  w.Request(1.0, FallCondition{});
+  while (src->calls_.load() < 2) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  w.Request(1.1, FallCondition{});  // supersedes the running one
+  EXPECT_LT(wait_solves(2), 1.0) << "the superseded solve ran on";
+  EXPECT_EQ(w.SolvesCancelled(), 2);
+  while (src->calls_.load() < 3) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  EXPECT_EQ(src->cancelled_.load(), 2);
+  EXPECT_TRUE(w.Outstanding());  // the newest request is being solved, not cancelled
+}
+
+// The controller's real-time contract: with the library channel and a solver that sleeps
+// 0.4 s, no tick waits (each tick's wall time stays far below the solve time), the plan is
+// used once it has arrived, and its release event carries the solve's wall time.
+TEST(LandingController, TickNeverBlocksWithASleepingSolver) {
+  const plant::RobotModel model = ControllerTestModel();
+  LandingControllerOptions o = FastOptions();
+  o.touchdown_arm_time = 10.0;
+  o.request_timeout = 5.0;
+  LandingController c(model, o, std::make_unique<GuessSource>(model, 0.4));
+  c.Reset(FallingInput(0.0));
+  double worst = 0.0;
+  for (int i = 0; i < 100; ++i) {  // 0.2 s of simulated time, as fast as the ticks go
+    const auto t0 = std::chrono::steady_clock::now();
+    c.Tick(FallingInput(0.002 * i));
+    worst = std::max(worst, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
-  ASSERT_TRUE(got);
-  EXPECT_GE(r.solve_wall_time, 0.05);
-  EXPECT_GE(t, r.solve_wall_time - 1e-12);
-  EXPECT_LT(t, r.solve_wall_time + 0.02);  // released at the first tick after it was due
+  EXPECT_LT(worst, 0.02) << "a tick waited for the solve";
+  EXPECT_FALSE(c.HasPlan());
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));
+  c.Tick(FallingInput(0.2));
+  EXPECT_TRUE(c.HasPlan());
+  bool released = false;
+  for (const ControllerEvent& e : Events(c)) {
+    if (e.type != ControllerEventType::kPlanReleased) continue;
+    released = true;
+    EXPECT_GE(e.solve_wall_time, 0.4);
+    EXPECT_TRUE(e.plan_used);
+  }
+  EXPECT_TRUE(released);
 }
 
 TEST(LandingController, UnansweredRequestIsRestartedAfterTimeout) {
   const plant::RobotModel model = ControllerTestModel();
   LandingControllerOptions o = FastOptions();
-  o.worker.latency = 0.5;  // longer than the 0.3 s timeout: never answered in time
   o.touchdown_arm_time = 10.0;
-  LandingController c(model, o, std::make_unique<GuessSource>(model));
+  // A latency longer than the 0.3 s timeout: never answered in time.
+  auto cp = Fixed(model, o, std::make_unique<GuessSource>(model), 0.5);
+  LandingController& c = *cp;
   c.Reset(FallingInput(0.0));
   TickFalling(c, 0.0, 0.95, 0.002);
   std::vector<double> abandoned, requested;
@@ -333,7 +398,8 @@ TEST(LandingController, InjectedSolverFailureTakesTheFallbackPath) {
   o.worker.inject_failure_after = 0;
   auto source = std::make_unique<GuessSource>(model);
   GuessSource* src = source.get();
-  LandingController c(model, o, std::move(source));
+  auto cp = Fixed(model, o, std::move(source));
+  LandingController& c = *cp;
   c.Reset(FallingInput(0.0));
   TickFalling(c, 0.0, 0.3, 0.002);
   EXPECT_FALSE(c.HasPlan());
@@ -363,7 +429,8 @@ TEST(LandingController, InjectedSolverFailureTakesTheFallbackPath) {
 
 TEST(LandingController, ScriptedSourceFailureAlsoFallsBack) {
   const plant::RobotModel model = ControllerTestModel();
-  LandingController c(model, FastOptions(), std::make_unique<GuessSource>(model, 0.0, true));
+  auto cp = Fixed(model, FastOptions(), std::make_unique<GuessSource>(model, 0.0, true));
+  LandingController& c = *cp;
   c.Reset(FallingInput(0.0));
   TickFalling(c, 0.0, 0.3, 0.002);
   c.Tick(SpikeInput(0.3));
@@ -372,7 +439,8 @@ TEST(LandingController, ScriptedSourceFailureAlsoFallsBack) {
 
 TEST(LandingController, TouchdownDetectedOnJointVelocitySpike) {
   const plant::RobotModel model = ControllerTestModel();
-  LandingController c(model, FastOptions(), std::make_unique<GuessSource>(model));
+  auto cp = Fixed(model, FastOptions(), std::make_unique<GuessSource>(model));
+  LandingController& c = *cp;
   c.Reset(FallingInput(0.0));
   TickFalling(c, 0.0, 0.25, 0.002);
   ASSERT_TRUE(c.HasPlan());
@@ -405,7 +473,8 @@ TEST(LandingController, TouchdownDetectedOnJointVelocitySpike) {
 // plan's pose must not look like a touchdown.
 TEST(LandingController, NoFalseTouchdownWhileTrackingTheAirborneProfile) {
   const plant::RobotModel model = ControllerTestModel();
-  LandingController c(model, FastOptions(), std::make_unique<GuessSource>(model));
+  auto cp = Fixed(model, FastOptions(), std::make_unique<GuessSource>(model));
+  LandingController& c = *cp;
   plant::ControllerInput in = FallingInput(0.0);
   for (int leg = 0; leg < 4; ++leg) in.q.segment<3>(3 * leg) << 0.0, -1.45, 2.65;
   c.Reset(in);
@@ -440,7 +509,8 @@ TEST(LandingController, OutputFiniteAndBoundedForRandomInputs) {
   for (int run = 0; run < 6; ++run) {
     LandingControllerOptions o = FastOptions();
     o.worker.inject_failure_after = run == 5 ? 0 : -1;
-    LandingController c(model, o, std::make_unique<GuessSource>(model));
+    auto cp = Fixed(model, o, std::make_unique<GuessSource>(model));
+  LandingController& c = *cp;
     c.Reset(FallingInput(0.0));
     int faults = 0;
     for (int i = 0; i < 1500; ++i) {
@@ -497,11 +567,13 @@ TEST(LandingController, OutputFiniteAndBoundedForRandomInputs) {
 
 TEST(LandingController, TickBeforeResetIsAFault) {
   const plant::RobotModel model = ControllerTestModel();
-  LandingController c(model, FastOptions(), std::make_unique<GuessSource>(model));
+  auto cp = Fixed(model, FastOptions(), std::make_unique<GuessSource>(model));
+  LandingController& c = *cp;
   const plant::ControllerOutput out = c.Tick(FallingInput(0.0));
   EXPECT_EQ(out.status, plant::ControllerStatus::kFault);
   EXPECT_TRUE(out.command.tau_ff.isZero());
   EXPECT_TRUE(out.command.kp.isZero());
+  EXPECT_GT(out.command.kd.minCoeff(), 0.0) << "a fault holds the joints with damping";
 }
 
 TEST(LandingController, EventRingBufferOverwritesOldestAndCounts) {
@@ -509,9 +581,10 @@ TEST(LandingController, EventRingBufferOverwritesOldestAndCounts) {
   LandingControllerOptions o = FastOptions();
   o.event_capacity = 16;
   o.replan_period = 0.002;
-  o.worker.latency = 0.0;  // a request and a release every tick
   o.touchdown_arm_time = 10.0;
-  LandingController c(model, o, std::make_unique<GuessSource>(model));
+  // Zero latency: a request and a release every tick.
+  auto cp = Fixed(model, o, std::make_unique<GuessSource>(model), 0.0);
+  LandingController& c = *cp;
   c.Reset(FallingInput(0.0));
   TickFalling(c, 0.0, 0.1, 0.002);
   std::vector<ControllerEvent> ev;
@@ -538,8 +611,6 @@ TEST(LandingControllerOptions, ValidateAndYaml) {
   EXPECT_DOUBLE_EQ(cfg.controller.airborne_kp[0], 25.0);
   EXPECT_DOUBLE_EQ(cfg.controller.airborne_kd[2], 1.5);
   EXPECT_DOUBLE_EQ(cfg.controller.request_timeout, 0.3);
-  EXPECT_DOUBLE_EQ(cfg.controller.worker.latency, 0.1);
-  EXPECT_EQ(cfg.controller.worker.mode, LatencyMode::kDeterministic);
   EXPECT_EQ(cfg.planner.nlp.NumKnots(), 21);
 }
 

@@ -145,6 +145,7 @@ struct OdeWorld::Impl {
   WorldState state;
   ContactReport contacts;
   JointVector applied = JointVector::Zero();
+  long non_finite_torque_steps = 0;
   std::mt19937_64 rng;
 
   Impl(const plant::RobotModel& m, const OdeWorldOptions& o) : model(m), options(o) {
@@ -340,12 +341,14 @@ struct OdeWorld::Impl {
     t = 0.0;
     applied.setZero();
     contacts = ContactReport{};
+    non_finite_torque_steps = 0;
     rng.seed(options.sensors.seed);
     UpdateState();
   }
 
   StepStatus Step(const JointVector& tau_des) {
     const JointVector& qd = state.qd;
+    if (!tau_des.allFinite()) ++non_finite_torque_steps;
     for (int j = 0; j < kNumJoints; ++j) {
       const plant::JointTypeParams& jt = model.Joint(j);
       const double tau_cmd = std::isfinite(tau_des(j)) ? tau_des(j) : 0.0;
@@ -473,6 +476,7 @@ const WorldState& OdeWorld::State() const { return impl_->state; }
 plant::ControllerInput OdeWorld::Sense() { return impl_->Sense(); }
 const ContactReport& OdeWorld::Contacts() const { return impl_->contacts; }
 const JointVector& OdeWorld::AppliedTorque() const { return impl_->applied; }
+long OdeWorld::NonFiniteTorqueSteps() const { return impl_->non_finite_torque_steps; }
 const plant::RobotModel& OdeWorld::Model() const { return impl_->model; }
 const OdeWorldOptions& OdeWorld::Options() const { return impl_->options; }
 double OdeWorld::MechanicalEnergy() const { return impl_->Energy(); }

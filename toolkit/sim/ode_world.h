@@ -99,6 +99,7 @@ class OdeWorld final : public World {
   plant::ControllerInput Sense() override;
   const ContactReport& Contacts() const override;
   const JointVector& AppliedTorque() const override;
+  long NonFiniteTorqueSteps() const override;
 
   const plant::RobotModel& Model() const;
   const OdeWorldOptions& Options() const;

@@ -61,6 +61,7 @@ void OutcomeOptions::Validate() const {
   positive(height_tolerance, "height_tolerance");
   positive(settle_speed, "settle_speed");
   positive(settle_rate, "settle_rate");
+  positive(settle_tilt, "settle_tilt");
   nonneg(settle_hold, "settle_hold");
   if (std::isnan(settle_deadline) || settle_deadline < 0.0)
     throw common::ConfigError(f, "settle_deadline", "must be >= 0 (may be infinite)");
@@ -164,6 +165,8 @@ Outcome ClassifyRun(const plant::RobotModel& model, const RunRecord& record,
     const RunSample& x = s[i];
     const bool rest = x.body.v_W.norm() < options.settle_speed &&
                       x.body.omega_B.norm() < options.settle_rate &&
+                      std::abs(x.body.rpy.x()) < options.settle_tilt &&
+                      std::abs(x.body.rpy.y()) < options.settle_tilt &&
                       std::abs(x.body.p_W.z() - options.nominal_height) < options.height_tolerance;
     if (!rest) break;
     first_rest = i;
@@ -197,9 +200,11 @@ Outcome ClassifyRun(const plant::RobotModel& model, const RunRecord& record,
   char buf[512];
   std::snprintf(buf, sizeof(buf),
                 "min trunk clearance %.3f m, min body height %.3f m, max tilt %.1f deg, "
-                "max slip %.3f m, settle time %.3f s, joint stop under load %s",
+                "max slip %.3f m, settle time %.3f s, final roll %.3f pitch %.3f rad, "
+                "joint stop under load %s",
                 m.min_trunk_clearance, m.min_body_height, m.max_tilt * 180.0 / M_PI,
                 *std::max_element(m.max_slip.begin(), m.max_slip.end()), m.settle_time,
+                m.final_rpy.x(), m.final_rpy.y(),
                 m.joint_stop_loaded ? "yes" : "no");
   std::string conditions;
   for (const Check& c : order) {

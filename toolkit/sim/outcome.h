@@ -13,8 +13,11 @@
 //                 their stops and the trunk ends ~3 cm up without touching)
 //   knee_contact  a knee sphere touched the ground
 //   slipped       a stance foot slid more than max_slip horizontally during one contact phase
-//   not_settled   the run did not end at rest near nominal_height: the trailing at-rest
-//                 interval is shorter than settle_hold or starts after settle_deadline
+//   not_settled   the run did not end at rest, level, near nominal_height: the trailing
+//                 interval at rest (|v| < settle_speed, |ω| < settle_rate, height within
+//                 height_tolerance, |roll| and |pitch| < settle_tilt) is shorter than
+//                 settle_hold or starts after settle_deadline. A robot resting tilted on a
+//                 bent leg is not a landing.
 //   success       none of the above
 // Tipping is checked before body contact because a robot that flips over lands on its back:
 // the flip is the cause worth reporting.
@@ -82,6 +85,7 @@ struct OutcomeOptions {
   double height_tolerance = 0.1;           // m
   double settle_speed = 0.1;               // m/s, |v_W| at rest
   double settle_rate = 0.5;                // rad/s, |omega_B| at rest
+  double settle_tilt = 0.1;                // rad, |roll| and |pitch| at rest
   double settle_hold = 0.2;                // s the robot must stay at rest at the end
   double settle_deadline = std::numeric_limits<double>::infinity();  // s, run time
   // Throws common::ConfigError naming the field if a value is out of range.

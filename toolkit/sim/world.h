@@ -76,6 +76,10 @@ class World {
   // Joint torques the actuators delivered in the last step (after the torque-speed model and
   // the board clamp, before damping and dry friction), N m.
   virtual const JointVector& AppliedTorque() const = 0;
+  // Steps since Reset whose desired torque had a non-finite entry. Such an entry is applied as
+  // zero torque on its joint (the world cannot integrate it); a controller that produced it has
+  // a fault, and the closed loop reports the count.
+  virtual long NonFiniteTorqueSteps() const = 0;
 };
 
 }  // namespace landkit::sim

@@ -114,6 +114,26 @@ TEST(Outcome, EachFailureClass) {
   }
 }
 
+// At rest but tilted: 0.3 rad of roll is far from tipping (40 deg) and the robot is still, yet
+// it is not a landing; 0.05 rad is level enough.
+TEST(Outcome, RestingTiltedIsNotSettled) {
+  for (double roll : {0.3, -0.15, 0.05}) {
+    RunRecord r = CleanLanding();
+    for (auto& s : r.samples)
+      if (s.t > 0.3) s.body.rpy.x() = roll;
+    const Outcome o = ClassifyRun(TinyModel(), r);
+    EXPECT_EQ(o.outcome, std::abs(roll) < 0.1 ? OutcomeClass::kSuccess : OutcomeClass::kNotSettled)
+        << "roll " << roll << ": " << o.message;
+  }
+  RunRecord r = CleanLanding();
+  for (auto& s : r.samples)
+    if (s.t > 0.3) s.body.rpy.y() = 0.12;
+  EXPECT_EQ(ClassifyRun(TinyModel(), r).outcome, OutcomeClass::kNotSettled);
+  OutcomeOptions loose;
+  loose.settle_tilt = 0.2;
+  EXPECT_EQ(ClassifyRun(TinyModel(), r, loose).outcome, OutcomeClass::kSuccess);
+}
+
 TEST(Outcome, StartAttitudeBeyondTipAngleIsNotTipping) {
   RunRecord r = CleanLanding();
   for (auto& s : r.samples)
