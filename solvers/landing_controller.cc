@@ -933,9 +933,7 @@ plant::ControllerOutput LandingController::Tick(const plant::ControllerInput& in
     }
     if (body_ok) MaybeRequest(in);
   }
-  if (phase_ == LandingPhase::kAirborne || phase_ == LandingPhase::kStance) {
-    DetectTouchdown(in);
-  }
+  DetectTouchdown(in);  // after the first touchdown: per-leg events only
 
   plant::JointCommand& cmd = out.command;
   out.status = plant::ControllerStatus::kOk;

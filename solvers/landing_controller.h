@@ -34,9 +34,9 @@
 // replaced by the fallback PD command; a failed QP uses the WBC's output with the QP's
 // corrections set to zero (the plan's forces, which the NLP made friction-feasible).
 //
-// Touchdown detection (TouchdownDetection), armed touchdown_arm_time after Reset, run while
-// airborne and in stance (per-leg events after the first touchdown are informative only: the
-// stance legs are the plan's):
+// Touchdown detection (TouchdownDetection), armed touchdown_arm_time after Reset, run in every
+// phase (per-leg events after the first touchdown are informative only: the stance legs are the
+// plan's, and the fallback PD does not use them):
 //   kMomentum (default): a generalized-momentum contact observer on the full floating-base
 //     model (plant/multibody.h). With p = M(q) v, the equations of motion give
 //     ṗ = S τ + Σ J_cᵀ f_c − b(q, v) + Ṁ v; the observer integrates the model's prediction of

@@ -9,7 +9,10 @@ airborne:                       # joint PD while falling, per joint type (ab/ad,
   target_max_acceleration: 100.0  # rad/s^2  so the touchdown detector does not fire early)
 planning:
   replan_period: 0.1            # s, ≈10 Hz as in the paper
-  request_timeout: 0.3          # s, unanswered requests are restarted (paper)
+  request_timeout: 1.0          # s, unanswered requests are abandoned and re-issued (paper: 0.3 s;
+                                # measured here: one solve takes 0.2-1.5 s of CPU, and with the
+                                # plan released after its CPU time a 0.3 s timeout cancelled every
+                                # solve longer than that: no plan at all from 3 m)
   predict_touchdown: false      # true: request for the ballistically predicted touchdown state
   replan_tolerance: 0.05        #   and re-plan only when it moved by more (m/s, rad, rad/s)
   skip_late_replans: true       # no re-plan whose answer (at the last latency) comes after the predicted touchdown

@@ -347,7 +347,7 @@ TEST_F(DropCli, PdBaselineOneMetreWithRoll) {
   EXPECT_EQ(cls, "tipped") << o["message"];
 }
 
-// The landing controller (deterministic 100 ms plan latency, real Ipopt plans). The stand
+// The landing controller (fixed 100 ms simulated plan latency, real Ipopt plans). The stand
 // phase used to split m g evenly over the feet, whatever the COM's position over them; the QP
 // then absorbed the moment error as floating-base acceleration error and the body pitched
 // until a knee touched (the default 1 m drop and 2 m ended knee_contact). With the stand

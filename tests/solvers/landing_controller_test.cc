@@ -610,7 +610,7 @@ TEST(LandingControllerOptions, ValidateAndYaml) {
   EXPECT_DOUBLE_EQ(cfg.controller.control_rate, 500.0);
   EXPECT_DOUBLE_EQ(cfg.controller.airborne_kp[0], 25.0);
   EXPECT_DOUBLE_EQ(cfg.controller.airborne_kd[2], 1.5);
-  EXPECT_DOUBLE_EQ(cfg.controller.request_timeout, 0.3);
+  EXPECT_DOUBLE_EQ(cfg.controller.request_timeout, 1.0);
   EXPECT_EQ(cfg.planner.nlp.NumKnots(), 21);
 }
 
