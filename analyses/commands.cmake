@@ -3,7 +3,7 @@
 # the libraries the command needs.
 target_sources(landkit_analyses PRIVATE model_command.cc)
 target_sources(landkit_analyses PRIVATE solve_command.cc bench_solve_command.cc)
-target_sources(landkit_analyses PRIVATE drop_command.cc drop_config.cc closed_loop.cc
+target_sources(landkit_analyses PRIVATE drop_command.cc drop_config.cc closed_loop.cc plan_latency.cc
                                         estimate_error.cc)
 target_link_libraries(landkit_analyses PUBLIC landkit_sim)  # drop: the ODE world
 target_sources(landkit_analyses PRIVATE euler_error_command.cc)

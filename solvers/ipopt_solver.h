@@ -16,6 +16,7 @@
 //   common::ConfigError only for an invalid option (unknown Ipopt option name or bad value).
 #pragma once
 
+#include <atomic>
 #include <map>
 #include <memory>
 #include <string>
@@ -106,6 +107,7 @@ struct SolveResult {
   // CPU time of the solving thread since the start of Solve() at each iteration callback
   // (iteration 0 first): differences are the CPU cost of single iterations.
   std::vector<double> iteration_cpu;
+  bool cancelled = false;         // stopped through the cancel flag (status kFailed)
   int derivative_test_errors = -1;  // -1 = not run; else entries flagged by Ipopt's checker
   std::string derivative_test_report;  // the checker's output when it ran
 };
@@ -130,9 +132,15 @@ class IpoptSolver {
   // Allocates (result vectors). Serialized process-wide (MUMPS).
   SolveResult Solve(SparseNlp& nlp, const WarmStart* warm = nullptr);
 
+  // A flag checked once per Ipopt iteration (intermediate callback): when it reads true the
+  // solve stops (status kFailed, cancelled = true). nullptr: none. The flag must outlive the
+  // solves that use it; it may be set from another thread.
+  void set_cancel_flag(const std::atomic<bool>* flag) { cancel_ = flag; }
+
  private:
   struct Impl;
   IpoptOptions options_;
+  const std::atomic<bool>* cancel_ = nullptr;
   std::unique_ptr<Impl> impl_;
 };
 
