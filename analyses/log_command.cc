@@ -54,6 +54,7 @@ nlohmann::json ReportToJson(const logs::MiniCheetahLog& log) {
           {"garbage_regions", r.scan.garbage_regions},
           {"garbage_bytes", r.scan.garbage_bytes},
           {"bad_headers", r.scan.bad_headers},
+          {"unterminated", r.scan.unterminated},
           {"truncated", r.scan.truncated},
           {"event_number_gaps", r.scan.event_number_gaps},
           {"defects", r.Defects()},

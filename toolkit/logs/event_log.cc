@@ -53,6 +53,11 @@ bool PlausibleEventAt(std::span<const std::uint8_t> b, std::size_t pos) {
          CheckChannel(b, pos) == HeaderCheck::kOk;
 }
 
+// An event header at `pos` whose sync word may be damaged (the rest plausible).
+bool HeaderWithoutSyncAt(std::span<const std::uint8_t> b, std::size_t pos) {
+  return pos + kEventHeaderSize <= b.size() && CheckChannel(b, pos) == HeaderCheck::kOk;
+}
+
 }  // namespace
 
 std::uint32_t ReadBigEndian32(const std::uint8_t* p) {
@@ -109,7 +114,8 @@ ScanResult ScanEventLog(std::span<const std::uint8_t> b) {
       break;
     }
     const std::size_t event_end = static_cast<std::size_t>(end);
-    if (event_end < n && !SyncAt(b, event_end) && !SyncPrefix(b, event_end)) {
+    if (event_end < n && !SyncAt(b, event_end) && !SyncPrefix(b, event_end) &&
+        !HeaderWithoutSyncAt(b, event_end)) {
       // Something other than an event follows. If a plausible event starts inside the claimed
       // data, the data length is corrupt: drop this event and resume there. Otherwise the
       // event stands and the bytes after it are garbage (found by the next iteration).
@@ -121,6 +127,11 @@ ScanResult ScanEventLog(std::span<const std::uint8_t> b) {
         pos = inner;
         continue;
       }
+      // Otherwise the framing cannot tell bytes inserted after this event from bytes inserted
+      // inside it (which would shift its payload): the event is not trusted.
+      ++st.unterminated;
+      pos = event_end;
+      continue;
     }
     RawEvent e;
     e.offset = pos;

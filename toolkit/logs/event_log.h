@@ -15,6 +15,10 @@
 //   - a header with an implausible channel (empty, longer than kMaxChannelLength, bytes outside
 //     printable ASCII) or data length (beyond the end of the file while another sync word follows)
 //     counts as bad_header; scanning resumes just after its sync word;
+//   - an event followed by something other than an event (a sync word, or a plausible header
+//     whose sync word is damaged) or the end of the file counts as unterminated and is skipped: bytes inserted inside an event look exactly like bytes
+//     inserted after it, and a payload shifted by inserted bytes would decode into wrong numbers
+//     (one good event is lost when the garbage really sat between two events);
 //   - an event whose header or data runs past the end of the file (nothing can follow it) counts
 //     as truncated and ends the scan.
 // The scanner never reads outside the input span, allocates only the returned vector and
@@ -52,6 +56,7 @@ struct ScanStats {
   std::size_t garbage_regions = 0;  // stretches of bytes skipped while looking for a sync word
   std::size_t garbage_bytes = 0;
   std::size_t bad_headers = 0;      // sync word found but the header is implausible
+  std::size_t unterminated = 0;     // complete events not followed by a sync word (skipped)
   std::size_t truncated = 0;        // 0 or 1: the last event is cut off by the end of the file
   std::size_t event_number_gaps = 0;  // consecutive events whose numbers do not increase by 1
   // True when the input holds no recognisable event at all (not an LCM log).

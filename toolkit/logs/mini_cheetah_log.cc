@@ -95,7 +95,7 @@ std::size_t ChannelMessageSize(Channel c) {
 }
 
 std::size_t LogReadReport::Defects() const {
-  std::size_t n = scan.garbage_regions + scan.bad_headers + scan.truncated;
+  std::size_t n = scan.garbage_regions + scan.bad_headers + scan.unterminated + scan.truncated;
   for (const ChannelReport& c : channels) n += c.wrong_fingerprint + c.bad_size + c.out_of_order;
   return n;
 }
@@ -112,6 +112,8 @@ std::string LogReadReport::Warning() const {
     parts.push_back(Plural(scan.garbage_regions, "region(s) of bytes that are not events") + " (" +
                     std::to_string(scan.garbage_bytes) + " bytes skipped)");
   if (scan.bad_headers > 0) parts.push_back(Plural(scan.bad_headers, "event(s) with a corrupt header"));
+  if (scan.unterminated > 0)
+    parts.push_back(Plural(scan.unterminated, "event(s) followed by bytes that are not an event (skipped: possibly corrupted)"));
   if (scan.truncated > 0) parts.push_back("the last event is truncated");
   for (int i = 0; i < kNumChannels; ++i) {
     const ChannelReport& c = channels[static_cast<std::size_t>(i)];

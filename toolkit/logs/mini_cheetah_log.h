@@ -7,8 +7,8 @@
 //   state_estimator      state_estimator_lcmt      p, vWorld, vBody, rpy, ... fingerprint 0x86530874c8755cb7
 // Field meanings are in the .lcm files. Index = 3 * leg + joint, legs FR FL HR HL.
 //
-// Robust decoding: on top of the scanner's defects (garbage, bad headers, truncation), an
-// event of a known channel is skipped and counted when its payload does not start with the
+// Robust decoding: on top of the scanner's defects (garbage, bad headers, unterminated events,
+// truncation), an event of a known channel is skipped and counted when its payload does not start with the
 // type's fingerprint (wrong_fingerprint) or is not exactly the type's encoded size (bad_size:
 // short or long payloads), or when its timestamp does not increase over the previous event of
 // the same channel (out_of_order: time series must be strictly increasing). Events on other

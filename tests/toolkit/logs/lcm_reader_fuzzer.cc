@@ -35,7 +35,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     Check(!e.channel.empty() && e.channel.size() <= kMaxChannelLength);
     previous_end = static_cast<std::size_t>(e.data.data() + e.data.size() - data);
   }
-  Check(scan.stats.garbage_bytes <= size && scan.stats.truncated <= 1);
+  Check(scan.stats.garbage_bytes <= size && scan.stats.truncated <= 1 && scan.stats.unterminated <= size);
   const MiniCheetahLog log = DecodeMiniCheetahLog(bytes);
   Check(log.report.channels[0].decoded == log.leg_data.size());
   Check(log.report.channels[1].decoded == log.leg_command.size());

@@ -162,10 +162,39 @@ TEST(LcmLogCorruption, GarbageBetweenEventsIsSkipped) {
   for (int i = 0; i < 5; ++i) b.push_back(0);
   b.insert(b.end(), c.bytes.begin() + c.offsets[20], c.bytes.end());
   const MiniCheetahLog log = ReadCorrupted(dir.path(), b);
-  EXPECT_EQ(Decoded(log), 30u);
+  // The event before each garbage region is not trusted (the framing cannot tell garbage after
+  // it from garbage inside it): 28 of 30 decoded.
+  EXPECT_EQ(Decoded(log), 28u);
   EXPECT_EQ(log.report.scan.garbage_regions, 2u);
   EXPECT_EQ(log.report.scan.garbage_bytes, 37u + 8u);
-  EXPECT_EQ(log.report.Defects(), 2u);
+  EXPECT_EQ(log.report.scan.unterminated, 2u);
+  EXPECT_EQ(log.report.Defects(), 4u);
+}
+
+// Bytes inserted inside an event shift its payload: it must not be decoded into wrong numbers.
+TEST(LcmLogCorruption, GarbageInsideAnEventIsNotDecoded) {
+  TempDir dir;
+  CleanLog c = MakeClean(dir.path(), 10);
+  const std::size_t mid = c.offsets[9] + 100;  // inside event 9's payload
+  std::vector<std::uint8_t> b(c.bytes.begin(), c.bytes.begin() + mid);
+  for (int i = 0; i < 12; ++i) b.push_back(0x5a);
+  b.insert(b.end(), c.bytes.begin() + mid, c.bytes.end());
+  const MiniCheetahLog log = ReadCorrupted(dir.path(), b);
+  EXPECT_EQ(Decoded(log), 29u);
+  EXPECT_EQ(log.report.scan.unterminated, 1u);
+  EXPECT_EQ(log.report.scan.garbage_regions, 1u);
+  const MiniCheetahLog clean = ReadCorrupted(dir.path(), c.bytes);
+  // Every decoded message is one of the clean log's, bit for bit.
+  for (const auto& m : log.leg_data) {
+    bool found = false;
+    for (const auto& x : clean.leg_data) found = found || (x.timestamp_us == m.timestamp_us && SameBits(x.msg, m.msg));
+    EXPECT_TRUE(found);
+  }
+  for (const auto& m : log.leg_command) {
+    bool found = false;
+    for (const auto& x : clean.leg_command) found = found || (x.timestamp_us == m.timestamp_us && SameBits(x.msg, m.msg));
+    EXPECT_TRUE(found);
+  }
 }
 
 // liblcm's own reader gives up at the first defect: the reason for our scanner.
@@ -180,7 +209,7 @@ TEST(LcmLogCorruption, LcmLogFileStopsAtGarbage) {
   int n = 0;
   while (lf.readNextEvent() != nullptr) ++n;
   EXPECT_LT(n, 30);
-  EXPECT_EQ(Decoded(ReadMiniCheetahLog(dir.path() / "g.lcmlog")), 30u);
+  EXPECT_EQ(Decoded(ReadMiniCheetahLog(dir.path() / "g.lcmlog")), 29u);  // all but the event before the garbage
 }
 
 TEST(LcmLogCorruption, UnknownChannelsAreCountedByName) {
