@@ -11,9 +11,10 @@
 // Touchdown, per leg, two ways:
 //   encoder  the first sample (after arm_time) at which a joint's velocity error
 //            |qd - qd_des| exceeds qd_threshold — the landing controller's own detector; then
-//            refined back to the last sample whose joint acceleration |dqd/dt| was still below
-//            accel_threshold (the impact is where the rates start to jump, the threshold is
-//            crossed one or two samples later). Without a command channel, qd_des = 0.
+//            moved back to the first sample of the jump: the sample after the last one whose
+//            joint acceleration |dqd/dt| (from the previous sample) was below accel_threshold
+//            (the impact is where the rates start to jump; the velocity threshold may be
+//            crossed a sample or two later). Without a command channel, qd_des = 0.
 //   torque   the first sample at which the vertical (world) foot force estimated from tau_est
 //            pushes up with more than force_threshold. (In flight the leg's own inertia makes
 //            the estimate pull down by up to ~45 N when a joint target stops: |f| would fire.)

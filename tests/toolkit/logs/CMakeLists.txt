@@ -52,15 +52,10 @@ endif()
 set_tests_properties(lcm_reader_fuzz PROPERTIES FIXTURES_REQUIRED lcm_fuzz_seeds
                      LABELS "unit;fuzz" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1")
 
-# The landing analysis on logs of simulated PD drops (the analysis and log-writing sources of
-# analyses/ compiled in, like tests/analyses/drop_test does).
+# The landing analysis (analyses/log_analysis.h) on logs of simulated PD drops.
 landkit_add_test(log_analysis_test
   SOURCES log_analysis_test.cc
-          ${PROJECT_SOURCE_DIR}/analyses/closed_loop.cc
-          ${PROJECT_SOURCE_DIR}/analyses/drop_config.cc
-          ${PROJECT_SOURCE_DIR}/analyses/lcm_drop_log.cc
-          ${PROJECT_SOURCE_DIR}/analyses/log_analysis.cc
-  LIBS landkit_logs landkit_sim landkit_solvers
+  LIBS landkit_analyses
   LABELS integration)
 
 # `landkit drop --lcm-log` and `landkit log ...` end to end through the binary.

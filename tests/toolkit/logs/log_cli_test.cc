@@ -19,6 +19,7 @@
 
 #include "tests/analyses/cli_run.h"
 #include "tests/toolkit/logs/test_logs.h"
+#include "toolkit/common/error.h"
 #include "toolkit/fit/box_fit.h"
 
 namespace landkit::testing {
@@ -148,6 +149,37 @@ TEST_F(LogCli, FootAnglesAreReadByFitBox) {
     EXPECT_LT(x.p_rel_z, -0.1);
     EXPECT_NEAR(x.foot_angle_x, std::atan(x.p_rel_x / x.p_rel_z), 1e-12);
   }
+}
+
+// The hardware situation: the estimator paused in the air (the drop's --estimate-freeze). The
+// encoders still give the touchdown; the estimate's falling condition is flagged as not real,
+// and foot-angles marks its rows so fit-box does not use them.
+TEST_F(LogCli, FrozenEstimateIsFlagged) {
+  const RunResult drop = RunLandkit(
+      "drop --estimate-freeze --duration 0.8 --no-plots --out frozen --lcm-log frozen.lcmlog", Dir(),
+      Dir(), "OMP_NUM_THREADS=1 ");
+  ASSERT_EQ(drop.exit_code, 0) << drop.err;
+  const RunResult r = RunLandkit("log analyze frozen.lcmlog --out frozen_an --no-plots", Dir(), Dir());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("estimate frozen"), std::string::npos) << r.out;
+  const nlohmann::json s = nlohmann::json::parse(ReadAll(Dir() / "frozen_an" / "summary.json"));
+  EXPECT_TRUE(s["falling_condition"]["estimate_frozen"].get<bool>());
+  EXPECT_EQ(s["falling_condition"]["v_w_mps"][2].get<double>(), 0.0);  // the release estimate
+  std::stringstream events(ReadAll(Dir() / "frozen" / "events.csv"));
+  std::string line;
+  double first = INFINITY;
+  while (std::getline(events, line)) {
+    const std::vector<std::string> c = SplitCsvLine(line);
+    if (c.size() > 2 && c[1] == "touchdown" && c[2] == "world") first = std::min(first, std::stod(c[0]));
+  }
+  EXPECT_NEAR(s["touchdown_s"].get<double>(), first, 0.005);
+  // The kinematic height above the feet does not need the estimator's height.
+  EXPECT_GT(s["falling_condition"]["height_above_feet_m"].get<double>(), 0.25);
+  const RunResult feet = RunLandkit("log foot-angles frozen.lcmlog --out frozen_feet", Dir(), Dir());
+  EXPECT_EQ(feet.exit_code, 0) << feet.err;
+  EXPECT_NE(feet.err.find("frozen"), std::string::npos) << feet.err;
+  EXPECT_NE(ReadAll(Dir() / "frozen_feet" / "foot_table.csv").find("estimate_frozen"), std::string::npos);
+  EXPECT_THROW(fit::ReadFootTable(Dir() / "frozen_feet" / "foot_table.csv"), common::ConfigError);
 }
 
 TEST_F(LogCli, CorruptedLogIsReadWithAWarning) {
