@@ -14,7 +14,11 @@
 //                        f_ff, p_des, v_des and the Cartesian gains 0 (joint-level control, as
 //                        the landing controller and the PD baseline command the boards)
 //   state_estimator      the estimate the controller saw: p, vWorld, vBody = R^T vWorld, rpy,
-//                        omegaBody, omegaWorld = R omegaBody, quat (w, x, y, z) of R_WB
+//                        omegaBody, omegaWorld = R omegaBody, quat (w, x, y, z) of R_WB. With the
+//                        drop's state-estimate error (--estimate-error: bias and noise,
+//                        --estimate-freeze: the release estimate until the first contact, as on
+//                        the robot whose estimator was paused in the air) this is the perturbed
+//                        estimate, so sensor noise and the hardware situation reach the log.
 // Timestamps are the simulated tick times in microseconds (the first tick at 0).
 #pragma once
 
