@@ -15,6 +15,7 @@ option(LANDKIT_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitize
 option(LANDKIT_TSAN "Build with ThreadSanitizer (CI builds only the controller and plan-worker tests)" OFF)
 option(LANDKIT_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(LANDKIT_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(LANDKIT_MPI "Build the MPI executor of landkit envelope --mpi (OpenMPI)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-deprecated-declarations)
 if(LANDKIT_WERROR)
@@ -51,6 +52,7 @@ add_subdirectory(toolkit/integrate)
 add_subdirectory(toolkit/fit)
 add_subdirectory(plant)
 add_subdirectory(toolkit/sim)
+add_subdirectory(toolkit/logs)
 add_subdirectory(solvers)
 add_subdirectory(analyses)
 

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "analyses/commands.h"
+#include "analyses/lcm_drop_log.h"
 #include "analyses/solve_command.h"
 #include "plant/pd_controller.h"
 #include "plant/robot_loader.h"
@@ -161,7 +162,17 @@ nlohmann::json ScenarioToJson(const DropScenario& s) {
           {"latency_mode", PlanLatencyModeName(s.plan_latency.mode)},
           {"latency", s.plan_latency.latency},
           {"duration", s.duration},
-          {"settle_deadline", Finite(s.settle_deadline)}};
+          {"settle_deadline", Finite(s.settle_deadline)},
+          {"estimate_error",
+           {{"level", s.estimate_error.level},
+            {"rpy_bias", Vec3(s.estimate_error.rpy_bias)},
+            {"omega_bias", Vec3(s.estimate_error.omega_bias)},
+            {"v_bias", Vec3(s.estimate_error.v_bias)},
+            {"rpy_noise", s.estimate_error.rpy_noise},
+            {"omega_noise", s.estimate_error.omega_noise},
+            {"v_noise", s.estimate_error.v_noise},
+            {"freeze_airborne", s.estimate_error.freeze_airborne},
+            {"seed", s.estimate_error.seed}}}};
 }
 
 }  // namespace
@@ -169,6 +180,7 @@ nlohmann::json ScenarioToJson(const DropScenario& s) {
 DropCommandOptions::DropCommandOptions() {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   height = roll = pitch = yaw = wx = wy = wz = vx = vy = vz = friction = duration = latency = nan;
+  estimate_error_level = nan;
 }
 
 DropScenario ResolveDropScenario(const DropCommandOptions& o) {
@@ -199,6 +211,22 @@ DropScenario ResolveDropScenario(const DropCommandOptions& o) {
     if (o.common.config_path.empty()) s.controller_config.clear();
   }
   if (!o.common.config_path.empty()) s.controller_config = o.common.config_path;
+  if (!std::isnan(o.estimate_error_level) || o.estimate_freeze || o.estimate_seed >= 0) {
+    EstimateErrorOptions& e = s.estimate_error;
+    const bool empty_model = e.rpy_bias.isZero(0.0) && e.omega_bias.isZero(0.0) &&
+                             e.v_bias.isZero(0.0) && e.rpy_noise == 0.0 &&
+                             e.omega_noise == 0.0 && e.v_noise == 0.0;
+    if (empty_model) {  // no estimate_error block in the scenario: the reference model
+      const EstimateErrorOptions given = e;
+      e = EstimateErrorOptions::Reference();
+      e.level = given.level;
+      e.freeze_airborne = given.freeze_airborne;
+      e.seed = given.seed;
+    }
+    if (!std::isnan(o.estimate_error_level)) e.level = o.estimate_error_level;
+    if (o.estimate_freeze) e.freeze_airborne = true;
+    if (o.estimate_seed >= 0) e.seed = static_cast<std::uint64_t>(o.estimate_seed);
+  }
   if (s.controller_config.empty()) {
     s.controller_config =
         ResolveDefaultDataPath(s.controller == DropControllerType::kPd ? kDefaultPdConfig
@@ -343,6 +371,7 @@ int RunDropCommand(const DropCommandOptions& opt, const CliSession& session) {
   loop.control_divider = scenario.ControlDivider();
   loop.duration = scenario.duration;
   loop.outcome.settle_deadline = scenario.settle_deadline;
+  loop.estimate_error = scenario.estimate_error;
   loop.Validate();
 
   std::unique_ptr<plant::Controller> controller;
@@ -402,7 +431,15 @@ int RunDropCommand(const DropCommandOptions& opt, const CliSession& session) {
   world.Reset(MakeInitialState(model, scenario));
   ctx.EnsureOutDir();
   const double t_setup = ctx.ElapsedSeconds();
-  const ClosedLoopResult r = RunClosedLoop(model, world, *controller, probe.get(), loop);
+  // --lcm-log: record every tick (what the controller saw and commanded) around the controller.
+  std::unique_ptr<TickRecorder> recorder;
+  if (!opt.lcm_log.empty()) {
+    CheckLcmLogWritable(opt.lcm_log);
+    recorder = std::make_unique<TickRecorder>(
+        *controller, static_cast<std::size_t>(loop.duration / scenario.time_step) / loop.control_divider + 2);
+  }
+  plant::Controller& ticked = recorder ? static_cast<plant::Controller&>(*recorder) : *controller;
+  const ClosedLoopResult r = RunClosedLoop(model, world, ticked, probe.get(), loop);
   ctx.AddTiming("setup", t_setup);
   ctx.AddTiming("loop", r.loop_wall_time);
 
@@ -496,6 +533,10 @@ int RunDropCommand(const DropCommandOptions& opt, const CliSession& session) {
     std::cout << line << "\n";
   }
   std::cout << "  wrote " << ctx.out_dir().string() << "\n";
+  if (recorder) {
+    const std::size_t events = WriteDropLcmLog(opt.lcm_log, model, *recorder, r, loop.control_divider);
+    std::cout << "  wrote LCM log " << opt.lcm_log << " (" << events << " events)\n";
+  }
   return common::kExitOk;
 }
 
@@ -535,8 +576,17 @@ void RegisterDropCommand(CLI::App& app, CliSession& session) {
       ->check(finite);
   sub->add_option("--inject-failure-after", opt->inject_failure_after,
                   "landing (test hook): plan requests from this index on fail; -1 never");
+  sub->add_option("--estimate-error", opt->estimate_error_level,
+                  "state-estimate error level (scale of the bias/noise model), >= 0")
+      ->check(finite);
+  sub->add_flag("--estimate-freeze", opt->estimate_freeze,
+                "controller sees the release estimate until the first foot contact");
+  sub->add_option("--estimate-seed", opt->estimate_seed, "seed of the estimate noise, >= 0");
   sub->add_option("--robot", opt->robot_dir, "robot directory (URDF + robot.yaml)");
   sub->add_flag("!--no-plots", opt->plots, "skip the PNG plots");
+  sub->add_option("--lcm-log", opt->lcm_log,
+                  "also write the run as a Mini Cheetah LCM log (500 Hz: leg_control_data, "
+                  "leg_control_command, state_estimator)");
   sub->callback([opt, &session]() { session.exit_code = RunDropCommand(*opt, session); });
 }
 

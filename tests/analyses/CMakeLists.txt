@@ -5,13 +5,11 @@ landkit_add_test(cli_test
   LABELS integration)
 target_compile_definitions(cli_test PRIVATE LANDKIT_BINARY="$<TARGET_FILE:landkit>")
 add_dependencies(cli_test landkit)
-# `landkit drop`: the closed-loop harness in process (its sources compiled in) and the binary
-# end to end.
+# `landkit drop`: the closed-loop harness in process (linked from landkit_analyses) and the
+# binary end to end.
 landkit_add_test(drop_test
-  SOURCES drop_test.cc ${PROJECT_SOURCE_DIR}/analyses/closed_loop.cc
-          ${PROJECT_SOURCE_DIR}/analyses/drop_config.cc
-          ${PROJECT_SOURCE_DIR}/analyses/plan_latency.cc
-  LIBS landkit_sim landkit_solvers nlohmann_json::nlohmann_json
+  SOURCES drop_test.cc
+  LIBS landkit_analyses nlohmann_json::nlohmann_json
   LABELS integration)
 target_compile_definitions(drop_test PRIVATE LANDKIT_BINARY="$<TARGET_FILE:landkit>")
 add_dependencies(drop_test landkit)
@@ -27,3 +25,14 @@ landkit_add_test(solve_test
   LABELS integration)
 target_compile_definitions(solve_test PRIVATE LANDKIT_BINARY="$<TARGET_FILE:landkit>")
 add_dependencies(solve_test landkit)
+# `landkit envelope` end to end (the binary; MPI 2 ranks when built with -DLANDKIT_MPI=ON) and the
+# state-estimate error model in process.
+landkit_add_test(envelope_test
+  SOURCES envelope_test.cc
+  LIBS landkit_analyses nlohmann_json::nlohmann_json
+  LABELS integration)
+target_compile_definitions(envelope_test PRIVATE LANDKIT_BINARY="$<TARGET_FILE:landkit>")
+if(LANDKIT_MPI)
+  target_compile_definitions(envelope_test PRIVATE LANDKIT_TEST_MPI=1)
+endif()
+add_dependencies(envelope_test landkit)
