@@ -1,5 +1,7 @@
 #include "analyses/envelope_command.h"
 
+#include "analyses/plan_latency.h"
+
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -702,8 +704,8 @@ int RunEnvelope(const EnvelopeOptions& opt, const CliSession& session) {
   if (opt.spec_path.empty()) throw Err("--spec", "a sweep spec is required");
   SweepSpec spec = LoadSweepSpec(opt.spec_path);
   if (!opt.controllers.empty()) spec.controllers = ParseControllerList(opt.controllers);
-  if (!opt.latency_mode.empty()) solvers::ParseLatencyMode(opt.latency_mode);
-  if (!spec.latency_mode.empty()) solvers::ParseLatencyMode(spec.latency_mode);
+  if (!opt.latency_mode.empty()) ParsePlanLatencyMode(opt.latency_mode, "--latency-mode");
+  if (!spec.latency_mode.empty()) ParsePlanLatencyMode(spec.latency_mode, opt.spec_path);
   int shard = 0, shards = 1;
   ParseShard(opt.shard, &shard, &shards);
   if (opt.jobs < 0) throw Err("--jobs", "must be >= 1");

@@ -17,13 +17,14 @@ namespace landkit::analyses {
 
 bool EnvelopeMpiBuilt() { return false; }
 int EnvelopeMpiInit(int*) {
-  throw common::ConfigError("--mpi", "this landkit was built without MPI (configure with -DLANDKIT_MPI=ON)");
+  throw common::ConfigError("--mpi", "build",
+                            "this landkit was built without MPI (configure with -DLANDKIT_MPI=ON)");
 }
 void EnvelopeMpiFinalize() {}
 void EnvelopeMpiRun(const std::vector<std::string>&,
                     const std::function<std::string(const std::string&)>&,
                     const std::function<void(const std::string&)>&) {
-  throw common::ConfigError("--mpi", "this landkit was built without MPI");
+  throw common::ConfigError("--mpi", "build", "this landkit was built without MPI");
 }
 
 #else

@@ -1,5 +1,7 @@
 #include "analyses/envelope_run.h"
 
+#include "analyses/plan_latency.h"
+
 #include <algorithm>
 #include <cmath>
 #include <ctime>
@@ -96,13 +98,14 @@ EnvelopeRow RunEnvelopeDrop(const plant::RobotModel& model, const SweepSpec& spe
         solvers::LoadLandingControllerConfig(scenario.controller_config);
     cfg.controller.control_rate = scenario.control_rate;
     const std::string mode = latency_mode_flag.empty() ? spec.latency_mode : latency_mode_flag;
-    if (!mode.empty()) cfg.controller.worker.mode = solvers::ParseLatencyMode(mode);
-    latency_mode = solvers::LatencyModeName(cfg.controller.worker.mode);
+    PlanLatencyOptions plan_latency = scenario.plan_latency;
+    if (!mode.empty()) plan_latency.mode = ParsePlanLatencyMode(mode, "latency_mode");
+    latency_mode = PlanLatencyModeName(plan_latency.mode);
     cfg.controller.Validate();
     cfg.planner.Validate();
-    auto landing = std::make_unique<solvers::LandingController>(model, cfg.controller, cfg.planner);
-    probe = std::make_unique<LandingControllerProbe>(*landing);
-    controller = std::move(landing);
+    SimulatedLandingController landing = MakeSimulatedLandingController(model, cfg, plan_latency);
+    probe = std::make_unique<LandingControllerProbe>(*landing.controller, landing.latency);
+    controller = std::move(landing.controller);
   }
   sim::OdeWorld world(model, world_options);
   world.Reset(MakeInitialState(model, scenario));

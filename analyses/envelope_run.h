@@ -19,7 +19,7 @@
 //   drop_cpu_s                                process CPU time of the whole drop (all threads)
 // The last three columns measure the machine, not the drop: they differ between two runs of the
 // same condition. Everything before them is a deterministic function of (spec, seed, condition,
-// controller) when the plan latency mode is deterministic (kNondeterministicColumns).
+// controller) when the plan latency mode is fixed (kNondeterministicColumns).
 #pragma once
 
 #include <string>
@@ -42,7 +42,7 @@ struct EnvelopeRow {
 };
 
 // Runs condition `c` of `spec` under `controller` (latency_mode: empty = the spec's, else the
-// name of a solvers::LatencyMode) and formats its row. Throws common::ConfigError on setup
+// name of a PlanLatencyMode, plan_latency.h) and formats its row. Throws common::ConfigError on setup
 // errors (a controller file that does not load).
 EnvelopeRow RunEnvelopeDrop(const plant::RobotModel& model, const SweepSpec& spec,
                             const EnvelopeCondition& c, DropControllerType controller,

@@ -11,7 +11,7 @@
 //   samples: 500                  # random only: number of conditions
 //   controllers: [landing, pd]    # optional (default both); --controller overrides
 //   duration: 2.0                 # optional, s: overrides the base scenario's
-//   latency_mode: deterministic   # optional: plan latency mode of the landing controller
+//   latency_mode: fixed           # optional: simulated plan latency (fixed | solve_cpu | measured)
 //   claims:                       # optional: paper claims checked on the results
 //     - {name: "pitch within +-pi/3", axis: pitch, min: -1.0472, max: 1.0472,
 //        required_success: 0.9}
@@ -73,7 +73,7 @@ struct SweepSpec {
   std::vector<SweepAxis> axes;
   int samples = 0;          // random
   std::vector<DropControllerType> controllers{DropControllerType::kLanding, DropControllerType::kPd};
-  std::string latency_mode; // empty: the controller file's
+  std::string latency_mode; // empty: the drop scenario's
   std::vector<SweepClaim> claims;
 };
 

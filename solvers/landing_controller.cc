@@ -446,11 +446,10 @@ void LandingController::HandleRelease(double t) noexcept {
   e.warm_started = r.warm_started;
   e.injected_failure = incoming_.injected_failure;
   e.message = used ? r.message : (usable ? "feasible, arrived after touchdown" : r.message);
-  if (used) {
-    // How far the airborne joint goal moves with this plan.
+  if (used && has_plan_) {
+    // A re-plan: how far the airborne joint goal moves from the previous plan's pose.
     for (int j = 0; j < plant::kNumJoints; ++j) {
-      const double before =
-          has_plan_ ? active_.result.plan.q(j, plan_first_contact_) : airborne_goal_(j);
+      const double before = active_.result.plan.q(j, plan_first_contact_);
       const double after = r.plan.q(j, first);
       e.joint_jump = std::max(e.joint_jump, std::abs(std::clamp(after, q_lo_(j), q_hi_(j)) -
                                                      std::clamp(before, q_lo_(j), q_hi_(j))));

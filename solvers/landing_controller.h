@@ -232,9 +232,9 @@ struct ControllerEvent {
   double latency = 0.0;          // s, release time - request time
   double solve_wall_time = 0.0;  // s
   double solve_cpu_time = 0.0;   // s, CPU time of the worker thread on that solve
-  // kPlanReleased and used while airborne: largest change of the airborne joint goal (the plan's
-  // touchdown pose, or the landing crouch before the first plan), rad. The commanded q_des
-  // moves there along the rate-limited profile, so it never jumps itself.
+  // kPlanReleased of a re-plan used while airborne: largest change of the airborne joint goal
+  // (the plans' touchdown poses), rad; 0 for the first plan. The commanded q_des moves there
+  // along the rate-limited profile, so it never jumps itself.
   double joint_jump = 0.0;
   SolveStatus status = SolveStatus::kFailed;
   int iterations = 0;

@@ -3,7 +3,8 @@
 # crouch, so v_z comes from the fall: touchdown after sqrt(2 h / g) = 0.45 s at
 # v_z = -sqrt(2 g h) = -4.43 m/s (inside Table 1's [-6, -2] m/s). Starting in the air rather
 # than at touchdown gives the landing controller its flight time to plan (≈10 Hz requests,
-# 100 ms latency); the PD baseline is indifferent to it.
+# 100 ms latency: controller.latency_mode, analyses/plan_latency.h); the PD baseline is
+# indifferent to it.
 description: 1 m level drop from rest
 initial:
   height: 1.0                      # m, lowest foot sphere bottom above the ground

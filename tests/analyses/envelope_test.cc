@@ -129,7 +129,7 @@ TEST_F(EnvelopeCli, OneLandingStackDropEndToEnd) {
     return std::string("<missing>");
   };
   EXPECT_EQ(cell("controller"), "landing");
-  EXPECT_EQ(cell("latency_mode"), "deterministic");
+  EXPECT_EQ(cell("latency_mode"), "fixed");
   EXPECT_GE(std::stoi(cell("plans_requested")), 1);
   EXPECT_GE(std::stoi(cell("plans_feasible")), 1);
   EXPECT_TRUE(std::isfinite(std::stod(cell("td_detected_fr_s"))));
