@@ -51,8 +51,8 @@ void DropScenario::Validate(const std::string& source) const {
     fail("duration", "must be in (0, 60] s");
   if (std::isnan(settle_deadline) || settle_deadline < 0.0)
     fail("settle_deadline", "must be >= 0 s");
-  plan_latency.Validate(source);
   estimate_error.Validate(source);
+  plan_latency.Validate(source);
 }
 
 int DropScenario::ControlDivider() const {

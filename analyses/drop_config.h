@@ -50,8 +50,8 @@
 
 #include <Eigen/Core>
 
-#include "analyses/plan_latency.h"
 #include "analyses/estimate_error.h"
+#include "analyses/plan_latency.h"
 #include "plant/pd_controller.h"
 #include "plant/robot_model.h"
 #include "toolkit/sim/world.h"
