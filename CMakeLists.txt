@@ -36,7 +36,7 @@ find_package(urdfdom REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 
-# Layering (DESIGN.md §1): common <- plant <- solvers; toolkit/* beside; analyses on top.
+# Layering (see README.md): common <- plant <- solvers; toolkit/* beside; analyses on top.
 add_subdirectory(toolkit/common)
 add_subdirectory(toolkit/report)
 add_subdirectory(toolkit/integrate)

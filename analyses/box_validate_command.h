@@ -1,7 +1,8 @@
-// `landkit box-validate`: does a kinematic box help the landing NLP? (issue 6, validation).
+// `landkit box-validate`: does a kinematic box help the landing NLP? The validation of the box
+// fitted by `landkit fit-box` against the hand-tuned one.
 //
 //   landkit box-validate [--sample N=200] [--seed S] [--hand BOX.yaml] [--fitted BOX.yaml]
-//                        [--start two-stage|cold] [--budget 2] [--cpu-budget]
+//                        [--start two_stage|cold] [--budget 2] [--cpu-budget]
 //                        [--config NLP.yaml] [--robot DIR] [--out DIR]
 //
 // Run it with OMP_NUM_THREADS=1 (Debian's MUMPS uses OpenMP).
@@ -27,7 +28,8 @@
 //                  conditions: discordant ok counts with the exact McNemar (sign test) p-value,
 //                  median ratios of iterations and CPU time where both are ok;
 //   by_condition.csv  iterations and CPU time per condition, one column per box (plot data);
-//   box_validate.png (+ .gp): rates with intervals, iterations and CPU time per box;
+//   box_validate.png (+ .gp, from the template reports/box_validate.gp): rates with intervals,
+//                  iterations and CPU time per box;
 //   manifest.json. Summary on stdout, progress on stderr. Exit 0 (it measures, it does not
 // gate); bad input (missing box file, --sample < 1, ...) -> one line on stderr, exit 2.
 #pragma once
@@ -43,7 +45,7 @@ struct BoxValidateOptions {
   int sample = 200;
   std::string hand_box;    // --hand (empty: data/nlp/box_hand_tuned.yaml)
   std::string fitted_box;  // --fitted (empty: data/nlp/box_fitted.yaml)
-  std::string start = "two-stage";
+  std::string start = "two_stage";
   double budget = 2.0;     // s per solve (wall clock, or CPU with cpu_budget)
   bool cpu_budget = false;
   std::string robot_dir;

@@ -4,6 +4,8 @@
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
+#include <iostream>
 #include <sstream>
 #include <system_error>
 
@@ -99,6 +101,34 @@ double Percentile(std::vector<double> v, double p) {
   const size_t lo = static_cast<size_t>(std::floor(pos));
   const size_t hi = std::min(lo + 1, v.size() - 1);
   return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+std::string ReadTextFile(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) return "";
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+report::PlotStatus RenderPlotTemplate(common::RunContext& ctx, report::GnuplotRenderer& gnuplot,
+                                      const std::string& template_rel, const std::string& png_name,
+                                      const std::string& variables) {
+  const std::string body = ReadTextFile(ResolveDefaultDataPath(template_rel));
+  const std::string name = std::filesystem::path(png_name).stem().string();
+  if (body.empty()) {
+    std::cerr << "landkit " << ctx.command() << ": warning: plot template " << template_rel
+              << " not found; plot " << name << " skipped\n";
+    return report::PlotStatus::kFailed;
+  }
+  const report::PlotResult pr = gnuplot.RenderPng(ctx.OutputPath(png_name),
+                                                  "# Template: " + template_rel + "\n" + variables + body);
+  if (pr.status == report::PlotStatus::kFailed) {
+    std::cerr << "landkit " << ctx.command() << ": warning: plot " << name << " failed: " << pr.message << "\n";
+  } else {
+    ctx.manifest().outputs.push_back(name + ".gp");
+  }
+  return pr.status;
 }
 
 }  // namespace landkit::analyses

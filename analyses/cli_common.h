@@ -11,6 +11,7 @@
 
 #include "toolkit/common/error.h"
 #include "toolkit/common/run_context.h"
+#include "toolkit/report/gnuplot.h"
 
 namespace landkit::analyses {
 
@@ -61,5 +62,18 @@ std::string OmpNumThreadsText();
 
 // Throws ConfigError("--config", ...) if a config file was given to a command that has none.
 void RejectConfigFile(const std::string& command, const CommonOptions& options);
+
+// The text of a file; empty if it cannot be read.
+std::string ReadTextFile(const std::filesystem::path& path);
+
+// Draws out_dir/<png_name> from the gnuplot template `template_rel` (e.g. "reports/drop_body.gp",
+// found like default data) with `variables` (gnuplot assignments, one per line) put before it.
+// The script is kept beside the PNG as <name>.gp and listed in the manifest with the PNG. A
+// missing template or a failed plot is a warning on stderr ("landkit <command>: warning: ..."),
+// never an error: the CSV files stand on their own. Returns the plot's status (kFailed for a
+// missing template).
+report::PlotStatus RenderPlotTemplate(common::RunContext& ctx, report::GnuplotRenderer& gnuplot,
+                                      const std::string& template_rel, const std::string& png_name,
+                                      const std::string& variables);
 
 }  // namespace landkit::analyses

@@ -1,9 +1,9 @@
-// `landkit euler-error`: how far the continuous dynamics drift from what the forward-Euler
-// landing NLP believes (issue 5).
+// `landkit euler-error`: how far the continuous dynamics drift from what the landing NLP's
+// discretization (forward Euler or trapezoidal) believes.
 //
 //   landkit euler-error [--plans DIR | --sample N --seed S] [--transcriptions a,b]
 //                       [--analyses srbm,convergence,full] [--rtol R --atol A]
-//                       [--method cvode-adams|cvode-bdf|arkode-erk] [--repeat K]
+//                       [--method cvode_adams|cvode_bdf|arkode_erk] [--repeat K]
 //                       [--plot-plan I] [--budget S] [--robot DIR] [--out DIR]
 //
 // Plans: solved on the fly (two-stage start) for a seeded Table 1 sample (SampleConditions of
@@ -23,9 +23,9 @@
 // Writes knot_errors.csv (one row per plan and knot), plans.csv (one row per plan),
 // convergence.csv, error_vs_t.csv / error_vs_dt.csv of the chosen plan, final_error_hist.csv,
 // summary.json (medians, p90, worst cases per transcription), plots (error_vs_t, error_vs_dt,
-// final_error_hist; PNG + gnuplot script) and manifest.json. --repeat K re-runs the SRBM
-// analysis of the solved plans K times and reports the rate (the issue's >= 1,000 plans in
-// < 60 s target, solving excluded). Exit 0 when at least one plan was analysed, 1 otherwise.
+// final_error_hist; PNG + gnuplot script from the templates reports/euler_error_*.gp) and
+// manifest.json. --repeat K re-runs the SRBM analysis of the solved plans K times and reports
+// the rate (plans per second and CPU seconds per 1000 plans, solving excluded). Exit 0 when at least one plan was analysed, 1 otherwise.
 #pragma once
 
 #include <string>
@@ -42,7 +42,7 @@ struct EulerErrorOptions {
   std::string analyses = "srbm,convergence,full";
   double rtol = 1e-9;
   double atol = 1e-10;
-  std::string method = "cvode-adams";  // SRBM integrator; the full plant uses cvode-bdf
+  std::string method = "cvode_adams";  // SRBM integrator; the full plant uses cvode_bdf
   int repeat = 0;
   int plot_plan = -1;  // index into the analysed plans; -1 = the first
   double budget = 4.0;  // s of solver CPU time per solve

@@ -23,14 +23,6 @@ constexpr const char* kDefaultBaseBox = "data/nlp/box_hand_tuned.yaml";
 
 std::string Num(double v) { return common::FormatDouble(v); }
 
-std::string ReadText(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) return "";
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // Writes `box` in the LoadBoxParams format (data/nlp/box_hand_tuned.yaml) with provenance.
 void WriteBoxYaml(const std::filesystem::path& path, const solvers::BoxParams& box,
                   const std::string& provenance) {
@@ -223,19 +215,10 @@ int RunFitBoxCommand(const FitBoxOptions& opt, const CliSession& session) {
       "\nbase_x = " + Num(bx.Param("base").value) + "\nbase_y = " + Num(by.Param("base").value) +
       "\nb_max_x = " + Num(fitted.b_max_x) + "\nb_max_y = " + Num(fitted.b_max_y) +
       "\nv_max = " + Num(fitted.v_max) + "\n";
-  for (const char* name : {"foot_angle", "residuals", "box"}) {
-    const std::string rel = std::string("reports/fit_box_") + name + ".gp";
-    const std::string body = ReadText(ResolveDefaultDataPath(rel));
-    if (body.empty()) {
-      std::cerr << "landkit fit-box: warning: plot template " << rel << " not found; skipped\n";
-      continue;
-    }
+  for (const std::string name : {"foot_angle", "residuals", "box"}) {
     // Three stacked panels need the height (their y tics overlap at 600 px).
-    report::GnuplotRenderer& r = std::string(name) == "residuals" ? gp_tall : gp;
-    const report::PlotResult pr = r.RenderPng(
-        ctx.OutputPath(std::string("fit_box_") + name + ".png"), "# Template: " + rel + "\n" + vars + body);
-    if (pr.status == report::PlotStatus::kFailed)
-      std::cerr << "landkit fit-box: warning: plot " << name << " failed: " << pr.message << "\n";
+    RenderPlotTemplate(ctx, name == "residuals" ? gp_tall : gp, "reports/fit_box_" + name + ".gp",
+                       "fit_box_" + name + ".png", vars);
   }
 
   nlohmann::json config = {{"data", opt.data_path},    {"loss", fit::LossName(fo.loss)},

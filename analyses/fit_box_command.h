@@ -1,5 +1,5 @@
 // `landkit fit-box`: calibrates the velocity-dependent kinematic box from a foot table
-// (issue 6; the table format and the fits are documented in toolkit/fit/box_fit.h).
+// (the table format and the fits are documented in toolkit/fit/box_fit.h).
 //
 //   landkit fit-box --data F.csv [--loss huber|cauchy|none] [--loss-scale S] [--fit-v-max]
 //                   [--base-box BOX.yaml] [--bootstrap B=200] [--seed S] [--out DIR]

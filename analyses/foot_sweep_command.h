@@ -1,5 +1,5 @@
 // `landkit foot-sweep`: touchdown foot placements chosen freely by the landing NLP, the data of
-// the kinematic-box calibration (issue 6; table format in toolkit/fit/box_fit.h).
+// the kinematic-box calibration (table format in toolkit/fit/box_fit.h).
 //
 //   landkit foot-sweep [--pitch-step DEG] [--quick] [--budget S] [--cpu-budget] [--robot DIR]
 //                      [--out DIR]

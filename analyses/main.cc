@@ -1,7 +1,9 @@
 // `landkit`: the one binary of the project. Parses the command line with CLI11, runs the chosen
 // subcommand and maps outcomes to exit codes:
-//   0 ok, 1 the analysis ran but a requested check failed, 2 usage/config/input error.
-// Setup errors arrive as common::ConfigError and are printed as one line on stderr.
+//   0 ok, 1 the analysis ran but a requested check failed, 2 usage/config/input error,
+//   3 internal error (a bug).
+// Setup errors arrive as common::ConfigError, bugs as common::InternalError (or any other
+// exception); either is printed as one line on stderr (toolkit/common/error.h).
 #include <exception>
 #include <iostream>
 #include <string>
@@ -36,7 +38,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   const landkit::common::BuildInfo build = landkit::common::GetBuildInfo();
   app.set_version_flag("--version", "landkit " + build.landkit_version + " (" + build.git_revision + ")");
-  app.footer("Exit codes: 0 ok, 1 a requested check failed, 2 usage/config/input error.\n"
+  app.footer("Exit codes: 0 ok, 1 a requested check failed, 2 usage/config/input error, "
+             "3 internal error.\n"
              "Run `landkit <command> --help` for the options of a command.\n");
 
   landkit::analyses::RegisterModelCommand(app, session);
@@ -64,7 +67,7 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     // A bug or an unexpected library failure, not a user error; still one line, no trace.
     std::cerr << "landkit: internal error: " << OneLine(e.what()) << "\n";
-    return landkit::common::kExitCheckFailed;
+    return landkit::common::kExitInternal;
   }
   return session.exit_code;
 }

@@ -1,5 +1,6 @@
-// Torque–speed model of the Mini Cheetah actuators (DESIGN.md §3), the one the MIT simulator
-// uses, plus the joint's passive friction. Pure functions of (model, inputs); no allocation.
+// Torque–speed model of the Mini Cheetah actuators (its numbers are in
+// data/robots/mini_cheetah/robot.yaml), the one the MIT simulator uses, plus the joint's
+// passive friction. Pure functions of (model, inputs); no allocation.
 //
 // Per joint, from a desired joint torque tau_des at joint rate qd:
 //   1. board clamp:   tau = clamp(tau_des, +-torque_limit)         (17 / 17 / 26 N m)

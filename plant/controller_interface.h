@@ -1,6 +1,6 @@
 // The one interface where a world (toolkit/sim) and a controller (solvers/, or the baselines in
-// plant/pd_controller.h) meet. It lives in plant/ so that neither side includes the other
-// (DESIGN.md §1, PATTERNS.md "Controller interface").
+// plant/pd_controller.h) meet. It lives in plant/ so that neither side includes the other: the
+// controller can be deployed without the simulation, and the world can run any controller.
 //
 // Data flow per control tick:
 //   world sensors -> ControllerInput {t, q, qd (encoders), body state estimate}
@@ -19,6 +19,7 @@
 #include <Eigen/Core>
 
 #include "plant/robot_model.h"
+#include "toolkit/common/enum_names.h"
 
 namespace landkit::plant {
 
@@ -62,6 +63,15 @@ enum class ControllerStatus {
   kFallback,  // running a safe fallback (e.g. no feasible plan): command is still valid
   kFault,     // the controller could not compute a command; the output is a zero-torque command
 };
+inline constexpr common::EnumSpelling<ControllerStatus> kControllerStatusNames[] = {
+    {ControllerStatus::kOk, "ok"},
+    {ControllerStatus::kFallback, "fallback"},
+    {ControllerStatus::kFault, "fault"},
+};
+// "ok", "fallback", "fault" (a string literal: no allocation).
+inline const char* ControllerStatusName(ControllerStatus s) {
+  return common::EnumName(kControllerStatusNames, s);
+}
 
 struct ControllerOutput {
   JointCommand command;

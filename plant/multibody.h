@@ -3,7 +3,7 @@
 // (RNEA, zero joint acceleration) for the bias forces, Cholesky forward dynamics, contact-point
 // kinematics and the composite inertia of the whole robot.
 //
-// Model / data split (PATTERNS.md): the const RobotModel describes the robot; a RobotData made
+// Model / data split (as in Pinocchio): the const RobotModel describes the robot; a RobotData made
 // from it holds every intermediate result as fixed-size Eigen objects. Only the RobotData
 // constructor allocates (nothing else in this file does), and nothing here throws after setup.
 //

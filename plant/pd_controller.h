@@ -1,5 +1,5 @@
 // Baseline controllers implementing plant::Controller, for tests and as the baseline every
-// landing is compared with (DESIGN.md §6: "a plain joint-PD landing").
+// landing is compared with (a plain joint-PD landing: the robot held in a crouch by joint PD).
 //
 // - ZeroTorqueController: limp robot, zero command; status kOk.
 // - PdHoldController: joint PD holding fixed target angles (a landing crouch), zero feedforward.
@@ -23,7 +23,7 @@ class ZeroTorqueController final : public Controller {
 
 struct PdHoldOptions {
   // Target angles per joint type (ab/ad, hip, knee), applied to all four legs. Default: the
-  // crouch the landing NLP's initial guess uses (DESIGN.md §4).
+  // crouch the landing NLP's initial guess uses (solvers/initial_guess.h).
   std::array<double, kJointsPerLeg> q_target{0.0, -0.8, 1.6};
   // Gains per joint type. Defaults chosen on ODE drops of the PD crouch (feet 0.5 m above the
   // ground, 1 kHz, tests/toolkit/sim): Kp 25-80 with Kd 1-2 bounced and pitched (up to 38 deg,

@@ -1,5 +1,5 @@
 // SRBM parameters derived from the full multibody model, so that the single-rigid-body model the
-// landing NLP uses and the full plant cannot drift apart (PATTERNS.md).
+// landing NLP uses and the full plant cannot drift apart (one source of mass and inertia).
 //
 // Approximation made (the author's approach): the SRBM body is the whole robot frozen at
 // model.nominal_q. Its mass is the total mass and its inertia the composite inertia of all 13

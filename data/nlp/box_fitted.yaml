@@ -1,4 +1,4 @@
-# Kinematic box fitted by `landkit fit-box` (issue 6; toolkit/fit/box_fit.h), the "fitted" box of
+# Kinematic box fitted by `landkit fit-box` (toolkit/fit/box_fit.h), the "fitted" box of
 # `landkit box-validate`. Provenance (the values reproduced bit-identically 2026-12-14 from the
 # committed data):
 #   landkit foot-sweep --pitch-step 5 --budget 2 --out OUT     # -> data/box/foot_sweep_pitch5.csv

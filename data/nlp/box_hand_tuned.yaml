@@ -1,6 +1,6 @@
 # Kinematic box of the foot relative to its SRBM hip (solvers/landing_nlp.h BoxParams).
 # Provenance: the author's hand-tuned values (se-hwan/landing-controller, kin_box_limits and the
-# KNITRO landing problem; b_max_y = 0.25 as recorded in DESIGN.md §4). Widening per axis:
+# KNITRO landing problem; b_max_y = 0.25, the hand-tuned value this project started from). Widening per axis:
 # b = b_max * min(|v|, v_max) / v_max with v the initial body-frame COM velocity.
 b_max_x: 0.15          # m
 b_max_y: 0.25          # m

@@ -1,5 +1,6 @@
 # Landing NLP options (solvers/landing_nlp.h LandingNlpOptions). Strict: every key required.
-# Values: the author's final formulation (DESIGN.md §4) unless noted.
+# Values: the author's final formulation (the paper and its code, see solvers/landing_nlp.h)
+# unless noted.
 dt: [0.05, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02,
      0.02, 0.05, 0.05, 0.1, 0.2]     # s, N - 1 = 20 intervals, 0.75 s horizon
 transcription: trapezoidal_full     # forward_euler (the paper's) | trapezoidal | trapezoidal_full

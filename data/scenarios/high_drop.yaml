@@ -1,5 +1,5 @@
 # 2.5 m fall (v_z = -7 m/s), beyond Table 1; close to what the actuators can absorb
-# (DESIGN.md §6: about 320 J, a touchdown speed below about 8.5 m/s).
+# (the paper's hardware limit: about 320 J, a touchdown speed below about 8.5 m/s).
 description: high drop, v_z = -7 m/s
 condition:
   rpy: [0.0, 0.0, 0.0]

@@ -124,7 +124,7 @@ TEST_F(Cli, ModelPrintsTotalMass) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::smatch m;
   ASSERT_TRUE(std::regex_search(r.out, m, std::regex(R"(total mass\s+([0-9.]+) kg)"))) << r.out;
-  // DESIGN.md §3: 3.3 + 4 (0.54 + 0.634 + 0.064) + 12 x 0.055 rotors = 8.912 kg.
+  // The robot files (data/robots/mini_cheetah/README.md): 3.3 + 4 (0.54 + 0.634 + 0.064) + 12 x 0.055 rotors = 8.912 kg.
   EXPECT_NEAR(std::stod(m[1].str()), 8.912, 5e-3) << r.out;
   EXPECT_NE(r.out.find("SRBM"), std::string::npos);
   EXPECT_TRUE(r.err.empty()) << r.err;

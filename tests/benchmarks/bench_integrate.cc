@@ -21,7 +21,7 @@
 namespace landkit::integrate {
 namespace {
 
-// MIT convex-MPC SRBM values (DESIGN.md §3); the loader's composite inertia is close enough
+// MIT convex-MPC SRBM values (m = 9 kg, I = diag(0.07, 0.26, 0.242)); the loader's composite inertia is close enough
 // for a cost measurement.
 plant::SrbmParams Params() {
   plant::SrbmParams p;

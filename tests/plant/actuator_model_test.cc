@@ -1,4 +1,4 @@
-// Torque-speed model (plant/actuator_model.h) with the Mini Cheetah numbers of DESIGN.md §3,
+// Torque-speed model (plant/actuator_model.h) with the Mini Cheetah numbers (the MIT simulator's),
 // written out here so the test does not depend on the robot files.
 #include "plant/actuator_model.h"
 
@@ -46,7 +46,7 @@ TEST(ActuatorModel, BoardClampAtRest) {
 
 TEST(ActuatorModel, KneeFullTorqueBelowKneeSpeedReducedAbove) {
   const MotorParams m = MiniCheetahMotor();
-  // The motor-limited knee torque (3 N m x 9.33) holds to ~18.3 rad/s (DESIGN.md §3).
+  // The motor-limited knee torque (3 N m x 9.33) holds to ~18.3 rad/s.
   EXPECT_NEAR(FullTorqueSpeed(Joint(9.33, 28.0), m, 3.0 * 9.33 - 1e-9), 18.3, 0.05);
   JointTypeParams knee_unclamped = kKnee;
   knee_unclamped.torque_limit = 28.0;
@@ -69,7 +69,7 @@ TEST(ActuatorModel, KneeFullTorqueBelowKneeSpeedReducedAbove) {
 
 TEST(ActuatorModel, HipFullTorqueSpeed) {
   const MotorParams m = MiniCheetahMotor();
-  // The motor-limited 3 N m x 6 = 18 N m holds to ~28.5 rad/s (DESIGN.md §3).
+  // The motor-limited 3 N m x 6 = 18 N m holds to ~28.5 rad/s.
   EXPECT_NEAR(FullTorqueSpeed(Joint(6.0, 18.0), m, 17.99), 28.5, 0.05);
   EXPECT_NEAR(ActuatorTorque(kHip, m, 17.0, 28.0), 17.0, 1e-9);
   EXPECT_LT(ActuatorTorque(kHip, m, 17.0, 32.0), 16.0);

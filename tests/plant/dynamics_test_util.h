@@ -17,7 +17,7 @@ inline std::string RobotDir() { return LANDKIT_SOURCE_DIR "/data/robots/mini_che
 // The repository's Mini Cheetah (URDF + YAML), loaded once per call.
 inline RobotModel TestModel() { return LoadRobotModel(RobotDir()); }
 
-// A Mini Cheetah built by hand from the numbers of DESIGN.md section 3 (independent of the URDF
+// A Mini Cheetah built by hand from the MIT numbers (data/robots/mini_cheetah/README.md; independent of the URDF
 // loader; hip and knee turn about -y as in robot_model.h; the hip-link inertia's z moment is raised to 1.0e-3 kg m^2 so that it satisfies the
 // triangle inequality). Rotor masses are lumped into the link carrying the joint.
 inline RobotModel HandBuiltModel() {

@@ -128,7 +128,7 @@ TEST(RobotLoader, DefaultRobotStructure) {
 TEST(RobotLoader, DefaultRobotActuatorsAndLimits) {
   const RobotModel m = LoadRobotModel(kRobotDir);
   const double gear[3] = {6.0, 6.0, 9.33}, clamp[3] = {17.0, 17.0, 26.0};
-  // DESIGN.md §3: reflected rotor inertia gr^2 * 63e-6 ~ 2.27e-3 (ab/ad, hip), 5.48e-3 (knee).
+  // Reflected rotor inertia gr^2 * 63e-6 ~ 2.27e-3 (ab/ad, hip), 5.48e-3 (knee).
   const double reflected[3] = {2.27e-3, 2.27e-3, 5.48e-3};
   for (int t = 0; t < 3; ++t) {
     const JointTypeParams& p = m.joint_types[t];

@@ -1,8 +1,10 @@
-# landkit_common: errors, strict YAML config, CSV writer, manifest, small math helpers.
+# landkit_common: errors, enum spellings, strict YAML config, CSV writer, manifest, progress,
+# run context, small math helpers.
 # Depends on nothing of the project.
 add_library(landkit_common STATIC
   build_info.cc
   csv_writer.cc
+  enum_names.cc
   error.cc
   yaml_config.cc
   manifest.cc

@@ -41,17 +41,17 @@ CsvWriter::CsvWriter(const std::filesystem::path& path, std::vector<std::string>
                      CsvKind kind)
     : path_(path), columns_(std::move(columns)), kind_(kind) {
   const std::string file = path_.string();
-  if (columns_.empty()) throw ConfigError(file, "header", "a CSV file needs at least one column");
+  if (columns_.empty()) throw InternalError("CsvWriter " + file, "a CSV file needs at least one column");
   std::set<std::string> seen;
   for (const std::string& c : columns_) {
     if (!IsSnakeCaseName(c))
-      throw ConfigError(file, "header", "column name '" + c + "' is not snake_case ([a-z][a-z0-9_]*)");
+      throw InternalError("CsvWriter " + file, "column name '" + c + "' is not snake_case ([a-z][a-z0-9_]*)");
     if (!seen.insert(c).second)
-      throw ConfigError(file, "header", "column name '" + c + "' appears twice");
+      throw InternalError("CsvWriter " + file, "column name '" + c + "' appears twice");
   }
   if (kind_ == CsvKind::kTimeSeries && columns_.front() != "t")
-    throw ConfigError(file, "header",
-                      "a time series must have 't' as its first column, got '" + columns_.front() + "'");
+    throw InternalError("CsvWriter " + file,
+                        "a time series must have 't' as its first column, got '" + columns_.front() + "'");
   stream_.open(path_, std::ios::out | std::ios::trunc | std::ios::binary);
   if (!stream_) throw ConfigError(file, "open", "cannot open the file for writing");
   line_.reserve(columns_.size() * 24);
@@ -78,11 +78,11 @@ void CsvWriter::CheckTime(double t) {
 }
 
 void CsvWriter::WriteRow(std::span<const double> values) {
-  if (closed_) throw ConfigError(path_.string(), "write", "the file is already closed");
+  if (closed_) throw InternalError("CsvWriter " + path_.string(), "the file is already closed");
   if (values.size() != columns_.size())
-    throw ConfigError(path_.string(), "row " + std::to_string(rows_ + 1),
-                      "has " + std::to_string(values.size()) + " values, the header has " +
-                          std::to_string(columns_.size()));
+    throw InternalError("CsvWriter " + path_.string(), "row " + std::to_string(rows_ + 1) + " has " +
+                                                           std::to_string(values.size()) + " values, the header has " +
+                                                           std::to_string(columns_.size()));
   CheckTime(values[0]);
   for (std::size_t i = 0; i < values.size(); ++i) {
     if (i) line_ += ',';
@@ -93,11 +93,11 @@ void CsvWriter::WriteRow(std::span<const double> values) {
 }
 
 void CsvWriter::WriteRow(const std::vector<CsvCell>& cells) {
-  if (closed_) throw ConfigError(path_.string(), "write", "the file is already closed");
+  if (closed_) throw InternalError("CsvWriter " + path_.string(), "the file is already closed");
   if (cells.size() != columns_.size())
-    throw ConfigError(path_.string(), "row " + std::to_string(rows_ + 1),
-                      "has " + std::to_string(cells.size()) + " cells, the header has " +
-                          std::to_string(columns_.size()));
+    throw InternalError("CsvWriter " + path_.string(), "row " + std::to_string(rows_ + 1) + " has " +
+                                                           std::to_string(cells.size()) + " cells, the header has " +
+                                                           std::to_string(columns_.size()));
   if (kind_ == CsvKind::kTimeSeries) {
     const double* t = std::get_if<double>(&cells[0]);
     if (t == nullptr)

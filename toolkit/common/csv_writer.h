@@ -1,11 +1,13 @@
-// CSV output in the one format every landkit analysis writes (DESIGN.md §2), so files open
-// directly in PlotJuggler, pandas and gnuplot:
+// CSV output in the one format every landkit analysis writes, so files open directly in
+// PlotJuggler, pandas and gnuplot:
 // - exactly one header row of unique snake_case names ([a-z][a-z0-9_]*);
 // - time series: the first column is `t` (s) and time is finite and strictly increasing;
 // - numbers in shortest round-trip form (std::to_chars): parsing a cell with strtod gives back
 //   the identical double; non-finite values are written as nan, inf, -inf;
 // - text cells are quoted (RFC 4180) only when they contain a comma, quote or line break.
-// Every check throws ConfigError naming the file; I/O errors (cannot open, write failed) too.
+// The header and the row widths are chosen by the calling code: breaking those rules is a bug
+// and throws InternalError. Time values come from the data: a non-finite or non-increasing
+// time throws ConfigError naming the file, and so do I/O errors (cannot open, write failed).
 #pragma once
 
 #include <cstdint>
@@ -35,9 +37,9 @@ std::string FormatDouble(double value);
 
 class CsvWriter {
  public:
-  // Opens (truncates) `path` and writes the header. Throws ConfigError if a column name is not
-  // snake_case, repeated, if a time series does not start with `t`, or if the file cannot be
-  // opened. The parent directory must exist.
+  // Opens (truncates) `path` and writes the header. Throws InternalError if a column name is
+  // not snake_case, repeated, or if a time series does not start with `t`; ConfigError if the
+  // file cannot be opened. The parent directory must exist.
   CsvWriter(const std::filesystem::path& path, std::vector<std::string> columns,
             CsvKind kind = CsvKind::kTable);
   CsvWriter(const CsvWriter&) = delete;
@@ -45,8 +47,9 @@ class CsvWriter {
   // Closes the file; errors at this point are not reported (call Close() to see them).
   ~CsvWriter();
 
-  // Writes one row; values.size() must equal the column count. For a time series values[0] is
-  // t and must be finite and greater than the previous row's t. Throws ConfigError otherwise.
+  // Writes one row; values.size() must equal the column count (else InternalError). For a
+  // time series values[0] is t and must be finite and greater than the previous row's t
+  // (else ConfigError).
   // Does not allocate after the first rows have grown the internal line buffer.
   void WriteRow(std::span<const double> values);
   void WriteRow(std::initializer_list<double> values) {

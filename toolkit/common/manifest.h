@@ -1,4 +1,4 @@
-// The run manifest (DESIGN.md §2): one `manifest.json` beside every analysis's outputs saying
+// The run manifest: one `manifest.json` beside every analysis's outputs saying
 // how they were produced — command line, resolved config, git revision, seed, timings and
 // library versions — so any figure can be reproduced.
 #pragma once

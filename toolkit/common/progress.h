@@ -1,4 +1,4 @@
-// Progress of long work on stderr (DESIGN.md §2: count, rate, ETA; stdout carries only results).
+// Progress of long work on stderr (count, rate, ETA; stdout carries only results).
 // On a terminal one line is redrawn in place ('\r') at most every `tty_interval_s`; otherwise
 // (CI logs, files) a full line is printed at most every `log_interval_s`, so logs stay short.
 // Not thread-safe: one Progress per loop, updated from one thread.

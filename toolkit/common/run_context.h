@@ -1,6 +1,6 @@
 // What every analysis run carries: its output directory, its seed, its manifest under
-// construction and its start time. Made once by the CLI from the common options (DESIGN.md §2:
-// --out, --seed), passed to the analysis; libraries never pick output paths themselves.
+// construction and its start time. Made once by the CLI from the common options (--out,
+// --seed), passed to the analysis; libraries never pick output paths themselves.
 #pragma once
 
 #include <chrono>

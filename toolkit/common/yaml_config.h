@@ -1,4 +1,5 @@
-// Strict YAML -> struct helpers used by every config file of landkit (DESIGN.md §2).
+// Strict YAML -> struct helpers used by every config file of landkit: unknown and missing keys,
+// wrong types and out-of-range numbers are ConfigErrors naming the file and key.
 //
 // Usage:
 //   common::YamlReader r = common::YamlReader::FromFile(path);

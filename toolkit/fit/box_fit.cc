@@ -209,21 +209,9 @@ int CountDistinct(const std::vector<double>& v, double tol) {
 
 }  // namespace
 
-LossKind ParseLoss(const std::string& name) {
-  if (name == "none") return LossKind::kNone;
-  if (name == "huber") return LossKind::kHuber;
-  if (name == "cauchy") return LossKind::kCauchy;
-  throw ConfigError("--loss", name, "expected huber, cauchy or none");
-}
+LossKind ParseLoss(const std::string& name) { return common::ParseEnum(kLossNames, name, "--loss"); }
 
-const char* LossName(LossKind loss) {
-  switch (loss) {
-    case LossKind::kNone: return "none";
-    case LossKind::kHuber: return "huber";
-    case LossKind::kCauchy: return "cauchy";
-  }
-  return "?";
-}
+const char* LossName(LossKind loss) { return common::EnumName(kLossNames, loss); }
 
 const std::vector<std::string>& RequiredFootTableColumns() {
   static const std::vector<std::string> kRequired = {
@@ -319,7 +307,7 @@ void FitOptions::Validate() const {
 const FitParam& FitResult::Param(const std::string& name) const {
   for (const FitParam& p : params)
     if (p.name == name) return p;
-  throw std::out_of_range("FitResult: no parameter " + name);
+  throw common::InternalError("FitResult::Param", "no parameter " + name);
 }
 
 BootstrapResult BootstrapFit(const std::vector<FootSample>& rows,

@@ -1,4 +1,4 @@
-// Calibration of the velocity-dependent kinematic-box heuristic (DESIGN.md §4, issue 6) from
+// Calibration of the velocity-dependent kinematic-box heuristic (solvers/landing_nlp.h) from
 // touchdown foot placements, with Ceres (whose headers stay in box_fit.cc).
 //
 // Input: a tidy foot table, one row per (condition, leg), as written by `landkit foot-sweep` and
@@ -46,10 +46,14 @@
 #include <string>
 #include <vector>
 
+#include "toolkit/common/enum_names.h"
+
 namespace landkit::fit {
 
 enum class LossKind { kNone, kHuber, kCauchy };
-// "none" | "huber" | "cauchy"; throws common::ConfigError otherwise.
+inline constexpr common::EnumSpelling<LossKind> kLossNames[] = {
+    {LossKind::kNone, "none"}, {LossKind::kHuber, "huber"}, {LossKind::kCauchy, "cauchy"}};
+// "none" | "huber" | "cauchy"; throws common::ConfigError("--loss: ...") otherwise.
 LossKind ParseLoss(const std::string& name);
 const char* LossName(LossKind loss);
 
@@ -106,7 +110,7 @@ struct FitResult {
   double sigma_hat = 0.0;        // the scale used for the standard errors
   bool converged = false;
   std::string solver_message;
-  const FitParam& Param(const std::string& name) const;  // throws std::out_of_range
+  const FitParam& Param(const std::string& name) const;  // throws common::InternalError
 };
 
 // Fit (1). Params: slope_front, offset_front, slope_hind, offset_hind (rad/rad, rad).

@@ -1,6 +1,7 @@
 # landkit_integrate: SUNDIALS integrators (CVODE, ARKODE ERKStep) and fixed-step explicit
 # methods over any right-hand side f(t, x). SUNDIALS stays private: its headers appear only in
-# integrator.cc. May use plant (DESIGN.md §1); the library itself needs only common.
+# integrator.cc. May use plant (the layering of the top-level README); the library itself
+# needs only common.
 find_package(SUNDIALS REQUIRED COMPONENTS cvode arkode nvecserial sunmatrixdense sunlinsoldense
              sunnonlinsolfixedpoint)
 add_library(landkit_integrate STATIC

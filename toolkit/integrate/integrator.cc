@@ -1,5 +1,5 @@
 // SUNDIALS-backed implementation of integrator.h. The only file of landkit that includes
-// SUNDIALS headers (DESIGN.md §1).
+// SUNDIALS headers (heavy dependencies stay inside one .cc each).
 #include "toolkit/integrate/integrator.h"
 
 #include <cmath>
@@ -128,45 +128,28 @@ struct CallbackState {
 
 // ---- names ----
 
-std::string_view ToString(Method method) {
-  switch (method) {
-    case Method::kCvodeBdf: return "cvode-bdf";
-    case Method::kCvodeAdams: return "cvode-adams";
-    case Method::kArkodeErk: return "arkode-erk";
-  }
-  return "unknown";
+std::string_view ToString(Method method) { return common::EnumName(kMethodNames, method); }
+
+std::optional<Method> MethodFromString(std::string_view name, std::string_view what) {
+  return common::FindEnum(kMethodNames, name, what);
 }
 
-std::optional<Method> MethodFromString(std::string_view name) {
-  for (Method m : {Method::kCvodeBdf, Method::kCvodeAdams, Method::kArkodeErk}) {
-    if (ToString(m) == name) return m;
-  }
-  return std::nullopt;
+Method ParseMethod(std::string_view name, std::string_view what) {
+  return common::ParseEnum(kMethodNames, name, what);
 }
+
+std::string MethodNameList() { return common::EnumNameList(kMethodNames); }
 
 std::string_view ToString(IntegrationStatus status) {
-  switch (status) {
-    case IntegrationStatus::kOk: return "ok";
-    case IntegrationStatus::kRootFound: return "root_found";
-    case IntegrationStatus::kRhsFailure: return "rhs_failure";
-    case IntegrationStatus::kEventFailure: return "event_failure";
-    case IntegrationStatus::kTooMuchWork: return "too_much_work";
-    case IntegrationStatus::kTooMuchAccuracy: return "too_much_accuracy";
-    case IntegrationStatus::kErrorTestFailure: return "error_test_failure";
-    case IntegrationStatus::kConvergenceFailure: return "convergence_failure";
-    case IntegrationStatus::kInvalidInput: return "invalid_input";
-    case IntegrationStatus::kSolverFailure: return "solver_failure";
-  }
-  return "unknown";
+  return common::EnumName(kIntegrationStatusNames, status);
 }
 
 std::string_view ToString(FixedStepMethod method) {
-  switch (method) {
-    case FixedStepMethod::kForwardEuler: return "forward-euler";
-    case FixedStepMethod::kExplicitMidpoint: return "explicit-midpoint";
-    case FixedStepMethod::kRk4: return "rk4";
-  }
-  return "unknown";
+  return common::EnumName(kFixedStepMethodNames, method);
+}
+
+FixedStepMethod ParseFixedStepMethod(std::string_view name, std::string_view what) {
+  return common::ParseEnum(kFixedStepMethodNames, name, what);
 }
 
 int Order(FixedStepMethod method) {
@@ -226,11 +209,28 @@ std::string IntegratorOptions::Validate(int n) const {
       return "erk_order must be 0 (default), 2, 3, 4, 5, 6 or 8 (got " + std::to_string(erk_order) + ")";
     }
   }
-  if (jacobian && method != Method::kCvodeBdf) return "jacobian is used only by cvode-bdf";
+  if (jacobian && method != Method::kCvodeBdf) return "jacobian is used only by cvode_bdf";
   return {};
 }
 
 // ---- Impl ----
+
+namespace {
+
+// A SUNDIALS setup call failed: out of memory, or this file calls SUNDIALS wrongly. Options
+// were validated before (ConfigError), so it is never the user's input.
+[[noreturn]] void SetupFailed(const std::string& what, const std::string& detail = "") {
+  throw common::InternalError("integrator setup", what + " failed" + detail);
+}
+
+// `p` if it is not null (a SUNDIALS constructor succeeded), else SetupFailed(what).
+template <typename T>
+T* Require(T* p, const char* what) {
+  if (p == nullptr) SetupFailed(what);
+  return p;
+}
+
+}  // namespace
 
 struct Integrator::Impl {
   int n = 0;
@@ -254,11 +254,11 @@ struct Integrator::Impl {
 
   bool cvode() const { return IsCvode(options.method); }
   void Setup();
+  // A SUNDIALS setup call that returned an error flag.
   void Check(int flag, const char* what) const {
     if (flag < 0) {
-      throw std::runtime_error(std::string("integrator setup: ") + what + " failed (flag " +
-                               std::to_string(flag) + ")" +
-                               (cb.sundials_error.empty() ? "" : ": " + cb.sundials_error));
+      SetupFailed(what, " (flag " + std::to_string(flag) + ")" +
+                            (cb.sundials_error.empty() ? "" : ": " + cb.sundials_error));
     }
   }
 };
@@ -416,25 +416,20 @@ int SundialsDirection(EventDirection d) {
 
 void Integrator::Impl::Setup() {
   SUNContext raw_context = nullptr;
-  if (SUNContext_Create(nullptr, &raw_context) != 0 || raw_context == nullptr) {
-    throw std::runtime_error("integrator setup: SUNContext_Create failed");
-  }
-  context.reset(raw_context);
+  if (SUNContext_Create(nullptr, &raw_context) != 0) SetupFailed("SUNContext_Create");
+  context.reset(Require(raw_context, "SUNContext_Create"));
   SUNContext ctx = context.get();
 
-  y.reset(N_VNew_Serial(n, ctx));
-  if (!y) throw std::runtime_error("integrator setup: N_VNew_Serial failed");
+  y.reset(Require(N_VNew_Serial(n, ctx), "N_VNew_Serial"));
   N_VConst(0.0, y.get());
   if (options.atol_vector.size() > 0) {
-    abstol.reset(N_VNew_Serial(n, ctx));
-    if (!abstol) throw std::runtime_error("integrator setup: N_VNew_Serial failed");
+    abstol.reset(Require(N_VNew_Serial(n, ctx), "N_VNew_Serial"));
     Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(abstol.get()), n) = options.atol_vector;
   }
 
   if (cvode()) {
     const int lmm = options.method == Method::kCvodeBdf ? CV_BDF : CV_ADAMS;
-    void* raw = CVodeCreate(lmm, ctx);
-    if (raw == nullptr) throw std::runtime_error("integrator setup: CVodeCreate failed");
+    void* raw = Require(CVodeCreate(lmm, ctx), "CVodeCreate");
     mem.Reset(raw, true);
     void* m = mem.get();
     Check(CVodeSetErrHandlerFn(m, CaptureError, &cb), "CVodeSetErrHandlerFn");
@@ -446,27 +441,22 @@ void Integrator::Impl::Setup() {
       Check(CVodeSStolerances(m, options.rtol, options.atol), "CVodeSStolerances");
     }
     if (options.method == Method::kCvodeBdf) {
-      jac_matrix.reset(SUNDenseMatrix(n, n, ctx));
-      if (!jac_matrix) throw std::runtime_error("integrator setup: SUNDenseMatrix failed");
-      linear_solver.reset(SUNLinSol_Dense(y.get(), jac_matrix.get(), ctx));
-      if (!linear_solver) throw std::runtime_error("integrator setup: SUNLinSol_Dense failed");
+      jac_matrix.reset(Require(SUNDenseMatrix(n, n, ctx), "SUNDenseMatrix"));
+      linear_solver.reset(Require(SUNLinSol_Dense(y.get(), jac_matrix.get(), ctx), "SUNLinSol_Dense"));
       Check(CVodeSetLinearSolver(m, linear_solver.get(), jac_matrix.get()), "CVodeSetLinearSolver");
       if (options.jacobian) Check(CVodeSetJacFn(m, JacobianCallback), "CVodeSetJacFn");
     } else {
       // Adams is for nonstiff problems: fixed-point (functional) iteration needs no Jacobian.
-      nonlinear_solver.reset(SUNNonlinSol_FixedPoint(y.get(), 0, ctx));
-      if (!nonlinear_solver) throw std::runtime_error("integrator setup: SUNNonlinSol_FixedPoint failed");
+      nonlinear_solver.reset(Require(SUNNonlinSol_FixedPoint(y.get(), 0, ctx), "SUNNonlinSol_FixedPoint"));
       Check(CVodeSetNonlinearSolver(m, nonlinear_solver.get()), "CVodeSetNonlinearSolver");
     }
     if (options.cvode_max_order > 0) Check(CVodeSetMaxOrd(m, options.cvode_max_order), "CVodeSetMaxOrd");
     if (options.max_step > 0.0) Check(CVodeSetMaxStep(m, options.max_step), "CVodeSetMaxStep");
     if (options.initial_step > 0.0) Check(CVodeSetInitStep(m, options.initial_step), "CVodeSetInitStep");
   } else {
-    y_dense.reset(N_VNew_Serial(n, ctx));
-    if (!y_dense) throw std::runtime_error("integrator setup: N_VNew_Serial failed");
+    y_dense.reset(Require(N_VNew_Serial(n, ctx), "N_VNew_Serial"));
     last_good.resize(n);
-    void* raw = ERKStepCreate(RhsCallback, 0.0, y.get(), ctx);
-    if (raw == nullptr) throw std::runtime_error("integrator setup: ERKStepCreate failed");
+    void* raw = Require(ERKStepCreate(RhsCallback, 0.0, y.get(), ctx), "ERKStepCreate");
     mem.Reset(raw, false);
     void* m = mem.get();
     Check(ERKStepSetErrHandlerFn(m, CaptureError, &cb), "ERKStepSetErrHandlerFn");

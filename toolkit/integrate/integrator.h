@@ -28,6 +28,8 @@
 
 #include <Eigen/Core>
 
+#include "toolkit/common/enum_names.h"
+
 namespace landkit::integrate {
 
 using ConstVectorRef = Eigen::Ref<const Eigen::VectorXd>;
@@ -50,9 +52,19 @@ enum class Method {
   kArkodeErk,   // adaptive explicit Runge-Kutta (ERKStep), table/order chosen in the options
 };
 
-std::string_view ToString(Method method);
-// Accepts "cvode-bdf", "cvode-adams", "arkode-erk" (the CLI/YAML spellings).
-std::optional<Method> MethodFromString(std::string_view name);
+// Spellings (toolkit/common/enum_names.h); the hyphenated ones are the deprecated old forms.
+inline constexpr common::EnumSpelling<Method> kMethodNames[] = {
+    {Method::kCvodeBdf, "cvode_bdf", "cvode-bdf"},
+    {Method::kCvodeAdams, "cvode_adams", "cvode-adams"},
+    {Method::kArkodeErk, "arkode_erk", "arkode-erk"},
+};
+std::string_view ToString(Method method);  // "cvode_bdf", "cvode_adams", "arkode_erk"
+// The method spelled `name` (old hyphenated spellings with a deprecation warning); nullopt if
+// none. `what` names the option in the warning.
+std::optional<Method> MethodFromString(std::string_view name, std::string_view what = "method");
+// As MethodFromString; throws common::ConfigError("<what>: 'x' is not one of ...") if none.
+Method ParseMethod(std::string_view name, std::string_view what);
+std::string MethodNameList();  // "cvode_bdf, cvode_adams, arkode_erk"
 
 struct IntegratorOptions {
   Method method = Method::kCvodeBdf;
@@ -117,6 +129,18 @@ enum class IntegrationStatus {
   kSolverFailure,       // any other SUNDIALS failure (linear solver, memory, ...)
 };
 
+inline constexpr common::EnumSpelling<IntegrationStatus> kIntegrationStatusNames[] = {
+    {IntegrationStatus::kOk, "ok"},
+    {IntegrationStatus::kRootFound, "root_found"},
+    {IntegrationStatus::kRhsFailure, "rhs_failure"},
+    {IntegrationStatus::kEventFailure, "event_failure"},
+    {IntegrationStatus::kTooMuchWork, "too_much_work"},
+    {IntegrationStatus::kTooMuchAccuracy, "too_much_accuracy"},
+    {IntegrationStatus::kErrorTestFailure, "error_test_failure"},
+    {IntegrationStatus::kConvergenceFailure, "convergence_failure"},
+    {IntegrationStatus::kInvalidInput, "invalid_input"},
+    {IntegrationStatus::kSolverFailure, "solver_failure"},
+};
 std::string_view ToString(IntegrationStatus status);
 
 struct IntegrationStats {
@@ -156,8 +180,9 @@ struct IntegrationResult {
 // order history), which makes it cheap to integrate many short segments.
 class Integrator {
  public:
-  // Throws common::ConfigError if n < 1 or options.Validate(n) fails, std::runtime_error if
-  // SUNDIALS cannot allocate or set up (setup-time errors; run-time failures are statuses).
+  // Throws common::ConfigError if n < 1 or options.Validate(n) fails (the options carry user
+  // input such as tolerances), common::InternalError if SUNDIALS cannot allocate or set up
+  // (setup-time errors; run-time failures are statuses).
   Integrator(int n, IntegratorOptions options);
   ~Integrator();
   Integrator(const Integrator&) = delete;
@@ -210,7 +235,13 @@ enum class FixedStepMethod {
   kRk4,               // classical Runge-Kutta, order 4, 4 evaluations per step
 };
 
-std::string_view ToString(FixedStepMethod method);
+inline constexpr common::EnumSpelling<FixedStepMethod> kFixedStepMethodNames[] = {
+    {FixedStepMethod::kForwardEuler, "forward_euler", "forward-euler"},
+    {FixedStepMethod::kExplicitMidpoint, "explicit_midpoint", "explicit-midpoint"},
+    {FixedStepMethod::kRk4, "rk4"},
+};
+std::string_view ToString(FixedStepMethod method);  // "forward_euler", "explicit_midpoint", "rk4"
+FixedStepMethod ParseFixedStepMethod(std::string_view name, std::string_view what);
 int Order(FixedStepMethod method);
 
 struct FixedStepResult {

@@ -38,13 +38,9 @@ void PlanArrays::Validate() const {
   }
 }
 
-const char* InputHoldName(InputHold hold) {
-  return hold == InputHold::kZeroOrder ? "zero_order" : "linear";
-}
+const char* InputHoldName(InputHold hold) { return common::EnumName(kInputHoldNames, hold); }
 
-const char* RolloutModeName(RolloutMode mode) {
-  return mode == RolloutMode::kOpenLoop ? "open_loop" : "per_interval";
-}
+const char* RolloutModeName(RolloutMode mode) { return common::EnumName(kRolloutModeNames, mode); }
 
 KnotError StateError(const Vector12& plan, const Vector12& truth) {
   KnotError e;
@@ -76,7 +72,7 @@ void SrbmInputsAt(const PlanArrays& plan, InputHold hold, int k, double t, Vecto
 SrbmRolloutResult RolloutSrbm(const plant::SrbmParams& srbm, const PlanArrays& plan,
                               InputHold hold, RolloutMode mode, Integrator& integrator) {
   plan.Validate();
-  if (integrator.StateSize() != 12) throw common::ConfigError("RolloutSrbm: integrator size != 12");
+  if (integrator.StateSize() != 12) throw common::InternalError("RolloutSrbm", "integrator state size != 12");
   const int n = plan.NumKnots();
   SrbmRolloutResult out;
   out.x = Matrix12X::Constant(12, n, kNaN);
@@ -122,7 +118,7 @@ SrbmRolloutResult RolloutSrbm(const plant::SrbmParams& srbm, const PlanArrays& p
 Matrix12X DiscretizeSrbm(const plant::SrbmParams& srbm, const PlanArrays& plan,
                          FixedStepMethod method, int substeps, IntegrationStatus* status) {
   plan.Validate();
-  if (substeps < 1) throw common::ConfigError("DiscretizeSrbm: substeps must be >= 1");
+  if (substeps < 1) throw common::InternalError("DiscretizeSrbm", "substeps must be >= 1");
   const int n = plan.NumKnots();
   Matrix12X x = Matrix12X::Constant(12, n, kNaN);
   x.col(0) = plan.x.col(0);
@@ -190,7 +186,7 @@ ConvergenceResult ConvergenceStudy(const plant::SrbmParams& srbm, const PlanArra
 
 JointSpline::JointSpline(const PlanArrays& plan) {
   const int n = plan.NumKnots();
-  if (plan.q.cols() != n - 1) throw common::ConfigError("JointSpline: plan has no joint angles");
+  if (plan.q.cols() != n - 1) throw common::InternalError("JointSpline", "plan has no joint angles");
   t_ = plan.t;
   q_.resize(n);
   for (int k = 0; k + 1 < n; ++k) q_[k] = plan.q.col(k);
@@ -228,9 +224,7 @@ void JointSpline::Evaluate(double t, plant::JointVector* q, plant::JointVector* 
   *qdd = (e00 * p0 + e10 * m0 + e01 * p1 + e11 * m1) / (h * h);
 }
 
-const char* ForcePointName(ForcePoint point) {
-  return point == ForcePoint::kModelFeet ? "feet" : "footholds";
-}
+const char* ForcePointName(ForcePoint point) { return common::EnumName(kForcePointNames, point); }
 
 Vector12 TrunkStateAsSrbm(const Eigen::VectorXd& s) {
   Vector12 x;
@@ -281,7 +275,7 @@ FullPlantRolloutResult RolloutFullPlant(const plant::RobotModel& model, const Pl
                                         Integrator& integrator, const FullPlantOptions& opt) {
   plan.Validate();
   if (integrator.StateSize() != kFullPlantStateSize) {
-    throw common::ConfigError("RolloutFullPlant: integrator size != 13");
+    throw common::InternalError("RolloutFullPlant", "integrator state size != 13");
   }
   const int n = plan.NumKnots();
   // Locked joints need no joint angles from the plan.

@@ -1,13 +1,16 @@
-// Integration of the continuous dynamics under a landing plan's inputs: what the forward-Euler
-// landing NLP believes versus what the SRBM (and the full 18-DoF plant) actually do.
+// Integration of the continuous dynamics under a landing plan's inputs: what the landing NLP's
+// discretization (forward Euler or trapezoidal) believes versus what the SRBM (and the full
+// 18-DoF plant) actually do.
 //
 // The plan is taken as plain arrays (PlanArrays), not solvers::LandingPlan: toolkit/integrate
-// may use plant/ only (DESIGN.md §1). Knots k = 0..N-1 at times t[k]; interval k = 0..N-2 spans
+// may use plant/ only (the layering of the top-level README). Knots k = 0..N-1 at times t[k]; interval k = 0..N-2 spans
 // [t[k], t[k+1]] and carries the feet c_k (world, m), forces f_k (world, N) and joint angles
 // q_k (rad), 12 each, leg-major (FR, FL, HR, HL).
 //
 // Guarantees: no function throws for numerical trouble (integration failures are statuses in
-// the results); ConfigError only for mis-sized inputs. Results allocate (per call); the
+// the results); common::ConfigError for a malformed plan (it may come from a user's file),
+// common::InternalError for calls against the contract (an integrator of the wrong state size,
+// substeps < 1, a full-plant rollout of a plan without joint angles). Results allocate (per call); the
 // per-call SUNDIALS memory is the caller's Integrator, reused across plans.
 #pragma once
 
@@ -42,12 +45,16 @@ enum class InputHold {
   kZeroOrder,  // c_k, f_k constant on [t_k, t_k+1): what forward Euler assumes
   kLinear,     // linear from (c_k, f_k) at t_k to (c_k+1, f_k+1) at t_k+1; last interval held
 };
+inline constexpr common::EnumSpelling<InputHold> kInputHoldNames[] = {
+    {InputHold::kZeroOrder, "zero_order"}, {InputHold::kLinear, "linear"}};
 const char* InputHoldName(InputHold hold);  // "zero_order", "linear"
 
 enum class RolloutMode {
   kOpenLoop,     // one integration from x_0 over the whole horizon
   kPerInterval,  // each interval restarted from the plan's knot x_k: the one-step (local) error
 };
+inline constexpr common::EnumSpelling<RolloutMode> kRolloutModeNames[] = {
+    {RolloutMode::kOpenLoop, "open_loop"}, {RolloutMode::kPerInterval, "per_interval"}};
 const char* RolloutModeName(RolloutMode mode);  // "open_loop", "per_interval"
 
 // Difference between a plan state and a true state at one knot.
@@ -145,12 +152,14 @@ struct FullPlantRolloutResult {
 // Where the plan's forces f_k act on the full plant.
 enum class ForcePoint {
   kModelFeet,      // at the model's foot points (joint angles from the spline, the true trunk
-                   // pose): what the issue asks. A foot moves with the trunk, so once the trunk
+                   // pose): the plan's legs carry its forces. A foot moves with the trunk, so once the trunk
                    // deviates the force acts where the plan never put it, which feeds back
                    // (feet shifted ahead of the COM pitch the trunk further: open loop diverges).
   kPlanFootholds,  // at the plan's world footholds c_k, as a wrench on the trunk: the forces
                    // the SRBM sees; isolates leg inertia and the COM offset.
 };
+inline constexpr common::EnumSpelling<ForcePoint> kForcePointNames[] = {
+    {ForcePoint::kModelFeet, "feet"}, {ForcePoint::kPlanFootholds, "footholds"}};
 const char* ForcePointName(ForcePoint point);  // "feet", "footholds"
 
 struct FullPlantOptions {

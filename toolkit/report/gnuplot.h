@@ -1,4 +1,4 @@
-// PNG plots through gnuplot (pngcairo), the plot format of every landkit analysis (DESIGN.md §2).
+// PNG plots through gnuplot (pngcairo), the plot format of every landkit analysis.
 //
 // Each plot is a gnuplot script written beside its PNG (`<name>.gp` next to `<name>.png`) and
 // run with the PNG's directory as working directory, so data files are named relative to that

@@ -117,13 +117,13 @@ TEST(CsvWriter, TableDoesNotRequireIncreasingFirstColumn) {
 TEST(CsvWriter, RejectsDuplicateAndBadColumnNames) {
   testing::TempDir dir;
   const auto p = dir.path() / "h.csv";
-  EXPECT_THROW(CsvWriter(p, {"t", "x", "x"}, CsvKind::kTimeSeries), ConfigError);
-  EXPECT_THROW(CsvWriter(p, {"a", "Fz"}), ConfigError);
-  EXPECT_THROW(CsvWriter(p, {"a", "f z"}), ConfigError);
-  EXPECT_THROW(CsvWriter(p, {"a", "1x"}), ConfigError);
-  EXPECT_THROW(CsvWriter(p, {"a", ""}), ConfigError);
-  EXPECT_THROW(CsvWriter(p, std::vector<std::string>{}), ConfigError);
-  EXPECT_THROW(CsvWriter(p, {"time", "x"}, CsvKind::kTimeSeries), ConfigError);
+  EXPECT_THROW(CsvWriter(p, {"t", "x", "x"}, CsvKind::kTimeSeries), InternalError);
+  EXPECT_THROW(CsvWriter(p, {"a", "Fz"}), InternalError);
+  EXPECT_THROW(CsvWriter(p, {"a", "f z"}), InternalError);
+  EXPECT_THROW(CsvWriter(p, {"a", "1x"}), InternalError);
+  EXPECT_THROW(CsvWriter(p, {"a", ""}), InternalError);
+  EXPECT_THROW(CsvWriter(p, std::vector<std::string>{}), InternalError);
+  EXPECT_THROW(CsvWriter(p, {"time", "x"}, CsvKind::kTimeSeries), InternalError);
   EXPECT_NO_THROW(CsvWriter(p, {"t", "q_fr_abad", "tau2"}, CsvKind::kTimeSeries));
 }
 
@@ -133,7 +133,7 @@ TEST(CsvWriter, DuplicateColumnMessageNamesFileAndColumn) {
   try {
     CsvWriter csv(p, {"a", "b", "a"});
     FAIL() << "no exception";
-  } catch (const ConfigError& e) {
+  } catch (const InternalError& e) {
     EXPECT_NE(std::string(e.what()).find("dup.csv"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("'a'"), std::string::npos) << e.what();
   }
@@ -142,8 +142,8 @@ TEST(CsvWriter, DuplicateColumnMessageNamesFileAndColumn) {
 TEST(CsvWriter, RejectsRowOfWrongWidth) {
   testing::TempDir dir;
   CsvWriter csv(dir.path() / "w.csv", {"a", "b"});
-  EXPECT_THROW(csv.WriteRow({1.0}), ConfigError);
-  EXPECT_THROW(csv.WriteRow({1.0, 2.0, 3.0}), ConfigError);
+  EXPECT_THROW(csv.WriteRow({1.0}), InternalError);
+  EXPECT_THROW(csv.WriteRow({1.0, 2.0, 3.0}), InternalError);
   EXPECT_EQ(csv.rows_written(), 0u);
 }
 

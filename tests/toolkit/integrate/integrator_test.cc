@@ -261,7 +261,20 @@ TEST(Integrator, MethodNamesRoundTrip) {
   for (Method m : {Method::kCvodeBdf, Method::kCvodeAdams, Method::kArkodeErk}) {
     EXPECT_EQ(MethodFromString(ToString(m)), m);
   }
+  EXPECT_EQ(ToString(Method::kCvodeBdf), "cvode_bdf");
   EXPECT_FALSE(MethodFromString("rk45").has_value());
+  // The hyphenated spellings of earlier versions still work (with a deprecation warning).
+  EXPECT_EQ(MethodFromString("cvode-adams"), Method::kCvodeAdams);
+  EXPECT_EQ(ParseMethod("arkode-erk", "--method"), Method::kArkodeErk);
+  EXPECT_THROW(ParseMethod("rk45", "--method"), common::ConfigError);
+}
+
+TEST(Integrator, FixedStepMethodNames) {
+  for (const auto& s : kFixedStepMethodNames) {
+    EXPECT_EQ(ToString(s.value), s.name);
+    EXPECT_EQ(ParseFixedStepMethod(s.name, "method"), s.value);
+  }
+  EXPECT_EQ(ParseFixedStepMethod("forward-euler", "method"), FixedStepMethod::kForwardEuler);
 }
 
 TEST(Integrator, ErkTablesByOrderAndByName) {

@@ -3,7 +3,7 @@
 // constant and piecewise-constant inputs, and conservation laws of torque-free flight.
 //
 // SRBM parameters are built by hand from MIT's convex-MPC values (m = 9 kg,
-// I = diag(0.07, 0.26, 0.242) kg m^2, DESIGN.md §3) so that this test depends only on the
+// I = diag(0.07, 0.26, 0.242) kg m^2) so that this test depends only on the
 // header-only SRBM, not on the robot loader.
 #include <cmath>
 #include <random>
