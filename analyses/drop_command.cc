@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "analyses/commands.h"
+#include "analyses/lcm_drop_log.h"
 #include "analyses/solve_command.h"
 #include "plant/pd_controller.h"
 #include "plant/robot_loader.h"
@@ -158,8 +159,20 @@ nlohmann::json ScenarioToJson(const DropScenario& s) {
           {"controller", DropControllerName(s.controller)},
           {"control_rate", s.control_rate},
           {"controller_config", s.controller_config},
+          {"latency_mode", PlanLatencyModeName(s.plan_latency.mode)},
+          {"latency", s.plan_latency.latency},
           {"duration", s.duration},
-          {"settle_deadline", Finite(s.settle_deadline)}};
+          {"settle_deadline", Finite(s.settle_deadline)},
+          {"estimate_error",
+           {{"level", s.estimate_error.level},
+            {"rpy_bias", Vec3(s.estimate_error.rpy_bias)},
+            {"omega_bias", Vec3(s.estimate_error.omega_bias)},
+            {"v_bias", Vec3(s.estimate_error.v_bias)},
+            {"rpy_noise", s.estimate_error.rpy_noise},
+            {"omega_noise", s.estimate_error.omega_noise},
+            {"v_noise", s.estimate_error.v_noise},
+            {"freeze_airborne", s.estimate_error.freeze_airborne},
+            {"seed", s.estimate_error.seed}}}};
 }
 
 }  // namespace
@@ -167,6 +180,7 @@ nlohmann::json ScenarioToJson(const DropScenario& s) {
 DropCommandOptions::DropCommandOptions() {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   height = roll = pitch = yaw = wx = wy = wz = vx = vy = vz = friction = duration = latency = nan;
+  estimate_error_level = nan;
 }
 
 DropScenario ResolveDropScenario(const DropCommandOptions& o) {
@@ -189,11 +203,30 @@ DropScenario ResolveDropScenario(const DropCommandOptions& o) {
   set(o.vz, s.v_W.z());
   set(o.friction, s.friction);
   set(o.duration, s.duration);
+  if (!o.latency_mode.empty())
+    s.plan_latency.mode = ParsePlanLatencyMode(o.latency_mode, "--latency-mode");
+  set(o.latency, s.plan_latency.latency);
   if (!o.controller.empty()) {
     s.controller = ParseDropController(o.controller, "--controller");
     if (o.common.config_path.empty()) s.controller_config.clear();
   }
   if (!o.common.config_path.empty()) s.controller_config = o.common.config_path;
+  if (!std::isnan(o.estimate_error_level) || o.estimate_freeze || o.estimate_seed >= 0) {
+    EstimateErrorOptions& e = s.estimate_error;
+    const bool empty_model = e.rpy_bias.isZero(0.0) && e.omega_bias.isZero(0.0) &&
+                             e.v_bias.isZero(0.0) && e.rpy_noise == 0.0 &&
+                             e.omega_noise == 0.0 && e.v_noise == 0.0;
+    if (empty_model) {  // no estimate_error block in the scenario: the reference model
+      const EstimateErrorOptions given = e;
+      e = EstimateErrorOptions::Reference();
+      e.level = given.level;
+      e.freeze_airborne = given.freeze_airborne;
+      e.seed = given.seed;
+    }
+    if (!std::isnan(o.estimate_error_level)) e.level = o.estimate_error_level;
+    if (o.estimate_freeze) e.freeze_airborne = true;
+    if (o.estimate_seed >= 0) e.seed = static_cast<std::uint64_t>(o.estimate_seed);
+  }
   if (s.controller_config.empty()) {
     s.controller_config =
         ResolveDefaultDataPath(s.controller == DropControllerType::kPd ? kDefaultPdConfig
@@ -257,13 +290,13 @@ void WriteTimeseriesCsv(const std::filesystem::path& path, const ClosedLoopResul
 void WriteEventsCsv(const std::filesystem::path& path, const ClosedLoopResult& r) {
   common::CsvWriter csv(path,
                         {"t", "type", "source", "leg", "request_id", "t_request", "latency",
-                         "solve_wall_time", "status", "iterations", "plan_ok", "plan_used",
+                         "solve_wall_time", "solve_cpu_time", "joint_jump", "status", "iterations", "plan_ok", "plan_used",
                          "from", "to", "message"},
                         common::CsvKind::kTable);
   for (const LoopEvent& e : r.events) {
     csv.WriteRow(std::vector<common::CsvCell>{
         e.t, e.type, e.source, std::int64_t{e.leg}, std::int64_t{e.request_id}, e.t_request,
-        e.latency, e.solve_wall_time, e.status, std::int64_t{e.iterations},
+        e.latency, e.solve_wall_time, e.solve_cpu_time, e.joint_jump, e.status, std::int64_t{e.iterations},
         std::int64_t{e.plan_ok}, std::int64_t{e.plan_used}, e.from, e.to, e.message});
   }
   csv.Close();
@@ -338,6 +371,7 @@ int RunDropCommand(const DropCommandOptions& opt, const CliSession& session) {
   loop.control_divider = scenario.ControlDivider();
   loop.duration = scenario.duration;
   loop.outcome.settle_deadline = scenario.settle_deadline;
+  loop.estimate_error = scenario.estimate_error;
   loop.Validate();
 
   std::unique_ptr<plant::Controller> controller;
@@ -361,22 +395,22 @@ int RunDropCommand(const DropCommandOptions& opt, const CliSession& session) {
         solvers::LoadLandingControllerConfig(scenario.controller_config);
     // The loop's rate is the scenario's; the controller must tick at the rate it is told.
     cfg.controller.control_rate = scenario.control_rate;
-    if (!opt.latency_mode.empty())
-      cfg.controller.worker.mode = solvers::ParseLatencyMode(opt.latency_mode);
-    if (!std::isnan(opt.latency)) cfg.controller.worker.latency = opt.latency;
     if (opt.inject_failure_after != -2)
       cfg.controller.worker.inject_failure_after = opt.inject_failure_after;
     cfg.controller.Validate();
     cfg.planner.Validate();
-    auto landing = std::make_unique<solvers::LandingController>(model, cfg.controller, cfg.planner);
-    probe = std::make_unique<LandingControllerProbe>(*landing);
-    controller = std::move(landing);
+    // The plan latency is the simulation's (plan_latency.h): the real Ipopt worker inside a
+    // channel that releases its answers in simulated time.
+    SimulatedLandingController landing =
+        MakeSimulatedLandingController(model, cfg, scenario.plan_latency);
+    probe = std::make_unique<LandingControllerProbe>(*landing.controller, landing.latency);
+    controller = std::move(landing.controller);
     const solvers::LandingControllerOptions& c = cfg.controller;
     controller_json = {{"type", "landing"},
                        {"file", scenario.controller_config},
                        {"control_rate", c.control_rate},
-                       {"latency_mode", solvers::LatencyModeName(c.worker.mode)},
-                       {"latency", c.worker.latency},
+                       {"latency_mode", PlanLatencyModeName(scenario.plan_latency.mode)},
+                       {"latency", scenario.plan_latency.latency},
                        {"inject_failure_after", c.worker.inject_failure_after},
                        {"replan_period", c.replan_period},
                        {"request_timeout", c.request_timeout},
@@ -397,7 +431,15 @@ int RunDropCommand(const DropCommandOptions& opt, const CliSession& session) {
   world.Reset(MakeInitialState(model, scenario));
   ctx.EnsureOutDir();
   const double t_setup = ctx.ElapsedSeconds();
-  const ClosedLoopResult r = RunClosedLoop(model, world, *controller, probe.get(), loop);
+  // --lcm-log: record every tick (what the controller saw and commanded) around the controller.
+  std::unique_ptr<TickRecorder> recorder;
+  if (!opt.lcm_log.empty()) {
+    CheckLcmLogWritable(opt.lcm_log);
+    recorder = std::make_unique<TickRecorder>(
+        *controller, static_cast<std::size_t>(loop.duration / scenario.time_step) / loop.control_divider + 2);
+  }
+  plant::Controller& ticked = recorder ? static_cast<plant::Controller&>(*recorder) : *controller;
+  const ClosedLoopResult r = RunClosedLoop(model, world, ticked, probe.get(), loop);
   ctx.AddTiming("setup", t_setup);
   ctx.AddTiming("loop", r.loop_wall_time);
 
@@ -414,7 +456,21 @@ int RunDropCommand(const DropCommandOptions& opt, const CliSession& session) {
                      {"loop_wall_time_s", r.loop_wall_time},
                      {"tick_wall_time_s", r.tick_wall_time},
                      {"max_tick_wall_time_s", r.max_tick_wall_time},
+                     {"plan_wait_wall_time_s", r.plan_wait_wall_time},
+                     {"non_finite_torque_steps", r.non_finite_torque_steps},
                      {"real_time_factor", r.RealTimeFactor()}};
+  const TouchdownDetectionStats td = AnalyzeTouchdownDetection(r.events);
+  if (scenario.controller == DropControllerType::kLanding) {
+    nlohmann::json per_leg = nlohmann::json::object();
+    for (int leg = 0; leg < plant::kNumLegs; ++leg)
+      per_leg[kLeg[leg]] = {{"world_contact_s", Finite(td.t_contact[leg])},
+                            {"detected_s", Finite(td.t_detected[leg])},
+                            {"delay_s", Finite(td.delay[leg])}};
+    outcome["touchdown_detection"] = {{"legs", per_leg},
+                                      {"false_detections", td.false_detections},
+                                      {"missed", td.missed},
+                                      {"max_plan_switch_jump_rad", td.max_plan_switch_jump}};
+  }
   {
     std::ofstream out(ctx.OutputPath("outcome.json"));
     out << outcome.dump(2) << "\n";
@@ -467,8 +523,20 @@ int RunDropCommand(const DropCommandOptions& opt, const CliSession& session) {
                   "at %.3f s; phases %s",
                   requests, released, ok, used, t_detect, phases.c_str());
     std::cout << line << "\n";
+    double worst_delay = 0.0;
+    for (double d : td.delay)
+      if (std::isfinite(d)) worst_delay = std::max(worst_delay, d);
+    std::snprintf(line, sizeof(line),
+                  "  touchdown detection: %d false (in the air), %d missed, max delay %.1f ms; "
+                  "largest joint-goal change at a plan switch %.3f rad",
+                  td.false_detections, td.missed, 1e3 * worst_delay, td.max_plan_switch_jump);
+    std::cout << line << "\n";
   }
   std::cout << "  wrote " << ctx.out_dir().string() << "\n";
+  if (recorder) {
+    const std::size_t events = WriteDropLcmLog(opt.lcm_log, model, *recorder, r, loop.control_divider);
+    std::cout << "  wrote LCM log " << opt.lcm_log << " (" << events << " events)\n";
+  }
   return common::kExitOk;
 }
 
@@ -502,13 +570,23 @@ void RegisterDropCommand(CLI::App& app, CliSession& session) {
   sub->add_option("--controller", opt->controller, "landing | pd (default: the scenario's)");
   sub->add_option("--duration", opt->duration, "simulated time, s")->check(finite);
   sub->add_option("--latency-mode", opt->latency_mode,
-                  "landing: deterministic | measured plan latency");
-  sub->add_option("--latency", opt->latency, "landing: deterministic plan latency, s")
+                  "landing: plan latency in simulated time: fixed | solve_cpu (each plan "
+                  "after its solve's CPU time) | measured (wall time)");
+  sub->add_option("--latency", opt->latency, "landing: fixed plan latency, s")
       ->check(finite);
   sub->add_option("--inject-failure-after", opt->inject_failure_after,
                   "landing (test hook): plan requests from this index on fail; -1 never");
+  sub->add_option("--estimate-error", opt->estimate_error_level,
+                  "state-estimate error level (scale of the bias/noise model), >= 0")
+      ->check(finite);
+  sub->add_flag("--estimate-freeze", opt->estimate_freeze,
+                "controller sees the release estimate until the first foot contact");
+  sub->add_option("--estimate-seed", opt->estimate_seed, "seed of the estimate noise, >= 0");
   sub->add_option("--robot", opt->robot_dir, "robot directory (URDF + robot.yaml)");
   sub->add_flag("!--no-plots", opt->plots, "skip the PNG plots");
+  sub->add_option("--lcm-log", opt->lcm_log,
+                  "also write the run as a Mini Cheetah LCM log (500 Hz: leg_control_data, "
+                  "leg_control_command, state_estimator)");
   sub->callback([opt, &session]() { session.exit_code = RunDropCommand(*opt, session); });
 }
 

@@ -17,13 +17,27 @@
 //     rate: 500                    # Hz, control ticks; the world rate must be a multiple
 //     config: ../controllers/x.yaml  # optional, relative to the scenario file's directory;
 //                                  # absent: data/controllers/{pd_landing,landing}.yaml
+//     latency_mode: fixed          # optional, landing only: when plans reach the controller in
+//                                  # simulated time: fixed | solve_cpu | measured
+//                                  # (analyses/plan_latency.h); absent: fixed
+//     latency: 0.1                 # optional, s, fixed mode; absent: 0.1
 //   duration: 2.0                  # s of simulated time
 //   settle_deadline: 1.5           # optional, s: the run must be at rest by then (else the
 //                                  # classifier's default, no deadline)
+//   estimate_error:                # optional: what the controller sees (estimate_error.h)
+//     level: 1.0                   #   scale of the model below; 0 = no bias/noise
+//     rpy_bias: [0.05, 0.05, 0.05] #   optional, rad (absent: the level-1 reference model's)
+//     omega_bias: [0.1, 0.1, 0.1]  #   optional, rad/s
+//     v_bias: [0.2, 0.2, 0.2]      #   optional, m/s
+//     rpy_noise: 0.01              #   optional, rad (std dev per component, per tick)
+//     omega_noise: 0.05            #   optional, rad/s
+//     v_noise: 0.05                #   optional, m/s
+//     freeze_airborne: false       #   optional: hold the release estimate until touchdown
+//     seed: 1                      #   optional, noise stream
 //
 // Why the start is a release at rest from `height` (not a state at touchdown with
-// v_z = -sqrt(2 g h)): the landing controller plans while it falls (DESIGN.md §4, ≈10 Hz,
-// 100 ms latency); a run that starts at touchdown would give it no flight time to plan. The
+// v_z = -sqrt(2 g h)): the landing controller plans while it falls (≈10 Hz, ≈100 ms
+// latency); a run that starts at touchdown would give it no flight time to plan. The
 // touchdown speed of a release at rest from h is sqrt(2 g h) (4.43 m/s for 1 m), plus whatever
 // initial v_W the scenario adds.
 //
@@ -36,6 +50,8 @@
 
 #include <Eigen/Core>
 
+#include "analyses/estimate_error.h"
+#include "analyses/plan_latency.h"
 #include "plant/pd_controller.h"
 #include "plant/robot_model.h"
 #include "toolkit/sim/world.h"
@@ -59,8 +75,10 @@ struct DropScenario {
   DropControllerType controller = DropControllerType::kPd;
   double control_rate = 500.0;    // Hz
   std::string controller_config;  // resolved path; empty: the default of the controller type
+  PlanLatencyOptions plan_latency;  // landing controller: simulated plan latency
   double duration = 2.0;          // s
   double settle_deadline = std::numeric_limits<double>::infinity();  // s
+  EstimateErrorOptions estimate_error;  // default: the controller sees the truth
 
   // Throws common::ConfigError(source, <field>, why) for a non-finite value, height < 0,
   // |pitch| >= pi/2 (ZYX singularity), friction <= 0, a time step outside (0, 0.01], a control

@@ -16,6 +16,7 @@
 //   common::ConfigError only for an invalid option (unknown Ipopt option name or bad value).
 #pragma once
 
+#include <atomic>
 #include <map>
 #include <memory>
 #include <string>
@@ -49,6 +50,9 @@ struct IpoptOptions {
   int max_iter = 3000;             // Ipopt "max_iter"
   bool mu_adaptive = true;         // mu_strategy adaptive (else monotone)
   double mu_init = 0.1;            // Ipopt "mu_init" (used by monotone mu and cold starts)
+  // "mumps" (Ipopt's MUMPS, the reference) or "structured" (landkit's stage-wise KKT
+  // factorization behind Ipopt's PARDISO interface, solvers/kkt/; it needs the NLP's
+  // StageStructure() and falls back to MUMPS where that does not fit).
   std::string linear_solver = "mumps";
   int print_level = 0;             // Ipopt console output, 0..12
   // Use the NLP's VariableScaling() hints (nlp_scaling_method user-scaling) instead of
@@ -100,6 +104,10 @@ struct SolveResult {
   int num_hessian_evals = 0;
   int num_jacobian_evals = 0;
   bool reoptimized = false;       // this solve reused the structure (ReOptimizeTNLP)
+  // CPU time of the solving thread since the start of Solve() at each iteration callback
+  // (iteration 0 first): differences are the CPU cost of single iterations.
+  std::vector<double> iteration_cpu;
+  bool cancelled = false;         // stopped through the cancel flag (status kFailed)
   int derivative_test_errors = -1;  // -1 = not run; else entries flagged by Ipopt's checker
   std::string derivative_test_report;  // the checker's output when it ran
 };
@@ -124,9 +132,15 @@ class IpoptSolver {
   // Allocates (result vectors). Serialized process-wide (MUMPS).
   SolveResult Solve(SparseNlp& nlp, const WarmStart* warm = nullptr);
 
+  // A flag checked once per Ipopt iteration (intermediate callback): when it reads true the
+  // solve stops (status kFailed, cancelled = true). nullptr: none. The flag must outlive the
+  // solves that use it; it may be set from another thread.
+  void set_cancel_flag(const std::atomic<bool>* flag) { cancel_ = flag; }
+
  private:
   struct Impl;
   IpoptOptions options_;
+  const std::atomic<bool>* cancel_ = nullptr;
   std::unique_ptr<Impl> impl_;
 };
 
