@@ -17,6 +17,7 @@ PACKAGES=(
   coinor-libipopt-dev gnuplot-nox libode-dev libalglib-dev libsundials-dev libceres-dev
   liblcm-dev liblcm-bin libglib2.0-dev clang libclang-rt-14-dev
   openmpi-bin libopenmpi-dev
+  liblapack-dev libmumps-seq-dev
 )
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"

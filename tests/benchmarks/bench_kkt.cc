@@ -102,7 +102,9 @@ int main(int argc, char** argv) {
     o.budget_on_cpu_time = true;
     o.linear_solver = n;
     solvers.push_back(std::make_unique<LandingSolver>(model, srbm, landkit::solvers::LandingNlpOptions{}, o));
-    tallies.push_back(Tally{n});
+    Tally t;
+    t.name = n;
+    tallies.push_back(t);
   }
   std::ofstream csv;
   if (!csv_path.empty()) {

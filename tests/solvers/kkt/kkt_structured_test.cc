@@ -124,7 +124,9 @@ TEST_P(StructuredKktRandom, InertiaAndSolveMatchDense) {
     EXPECT_LT((x - ref).norm() / ref.norm(), 1e-7) << "trial " << trial;
   }
   // The indefinite cases must actually exercise a count above the number of rows.
-  if (c.hess_shift < -1.0) EXPECT_GT(wrong_inertia_seen, 0);
+  if (c.hess_shift < -1.0) {
+    EXPECT_GT(wrong_inertia_seen, 0);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(
