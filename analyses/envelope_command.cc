@@ -429,6 +429,10 @@ nlohmann::json Summarize(const SweepSpec& spec, const std::vector<std::string>& 
       col += 4;
     }
     vars += "series = '" + series + "'\n";
+    std::string bounds;  // the claimed range(s) on this axis, drawn as dashed lines
+    for (const SweepClaim& cl : spec.claims)
+      if (cl.axis == a.axis) bounds += common::FormatDouble(cl.min) + " " + common::FormatDouble(cl.max) + " ";
+    vars += "claim_bounds = '" + bounds + "'\n";
     RenderPlot(out_dir, name, "reports/envelope_curve.gp", vars, outputs);
   }
   if (!spec.random && spec.axes.size() == 2) {
