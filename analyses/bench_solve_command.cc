@@ -13,7 +13,9 @@
 #include "analyses/commands.h"
 #include "analyses/solve_command.h"
 #include "plant/robot_loader.h"
+#include "plant/rotation.h"
 #include "plant/srbm_params.h"
+#include "solvers/initial_guess.h"
 #include "solvers/landing_solver.h"
 #include "toolkit/common/csv_writer.h"
 #include "toolkit/common/progress.h"
@@ -114,6 +116,22 @@ void ApplyVariantSetting(const std::string& key, const std::string& value,
     nlp.weight_omega_running = number();
   } else if (key == "weight_force_rate") {
     nlp.weight_force_rate = number();
+  } else if (key == "objective") {
+    nlp.objective = solvers::ParseObjective(value);
+  } else if (key == "weight_foot") {
+    nlp.weight_foot = number();
+  } else if (key == "foot_slope_front") {
+    nlp.foot_slope_front = number();
+  } else if (key == "foot_slope_hind") {
+    nlp.foot_slope_hind = number();
+  } else if (key == "weight_force_effort") {
+    nlp.weight_force_effort = number();
+  } else if (key == "weight_joint") {
+    nlp.weight_joint = number();
+  } else if (key == "initial_feet") {
+    nlp.initial_feet = solvers::ParseInitialFeet(value);
+  } else if (key == "heading_frame") {
+    nlp.heading_frame = boolean();
   } else if (key == "guess_joint_angles") {
     if (value == "crouch") {
       nlp.guess_joint_angles = solvers::GuessJointAngles::kCrouch;
@@ -168,6 +186,76 @@ BenchVariant ParseVariant(const std::string& spec, const solvers::LandingNlpOpti
   }
   return v;
 }
+
+namespace {
+
+solvers::LandingWarmStart WarmFromResult(const solvers::LandingSolveResult& r) {
+  solvers::LandingWarmStart w;
+  w.plan = r.plan;
+  w.lambda = r.lambda;
+  w.z_l = r.z_l;
+  w.z_u = r.z_u;
+  return w;
+}
+
+// c moved by 1 % of each component's range, random sign per component; v_z kept <= 0.
+solvers::FallCondition NeighbourCondition(const solvers::FallCondition& c,
+                                          const ConditionRanges& r, std::mt19937_64& rng) {
+  std::bernoulli_distribution coin(0.5);
+  auto step = [&](double range) { return (coin(rng) ? 0.01 : -0.01) * range; };
+  solvers::FallCondition n = c;
+  for (int i = 0; i < 3; ++i) {
+    n.rpy(i) += step(2.0 * r.rpy_max(i));
+    n.omega_B(i) += step(2.0 * r.omega_max);
+  }
+  n.rpy(1) = std::clamp(n.rpy(1), -1.5, 1.5);
+  n.v_W.x() += step(2.0 * r.v_xy_max);
+  n.v_W.y() += step(2.0 * r.v_xy_max);
+  n.v_W.z() = std::min(0.0, n.v_W.z() + step(r.v_z_max - r.v_z_min));
+  return n;
+}
+
+// The condition after t seconds of ballistic flight (velocity gains g t downward; attitude
+// advanced with the body rate held, which torque-free flight nearly keeps over 0.1 s).
+solvers::FallCondition BallisticCondition(const solvers::FallCondition& c, double t, double g) {
+  solvers::FallCondition n = c;
+  n.v_W.z() -= g * t;
+  const int steps = 10;
+  for (int s = 0; s < steps; ++s)
+    n.rpy += (t / steps) * plant::EulerRateFromBodyRate<double>(n.rpy) * c.omega_B;
+  n.rpy(1) = std::clamp(n.rpy(1), -1.5, 1.5);
+  return n;
+}
+
+struct UniqueTally {
+  int n = 0, all_ok = 0, same = 0;
+  std::vector<double> diffs;
+};
+struct UniqueOutcome {
+  bool all_ok = false;
+  double max_rel_diff = std::nan("");
+};
+// Max over knots and state components of |x_a - x_b| / max(1, max_k |x_a(i, k)|) between the
+// first and every other solution; all_ok if every solve was ok.
+UniqueOutcome CompareSolutions(const std::vector<solvers::LandingSolveResult>& rs) {
+  UniqueOutcome o;
+  o.all_ok = !rs.empty();
+  for (const auto& r : rs) o.all_ok = o.all_ok && r.Ok();
+  if (!o.all_ok) return o;
+  const auto& a = rs.front().plan.x;
+  double worst = 0.0;
+  for (size_t j = 1; j < rs.size(); ++j) {
+    const auto& b = rs[j].plan.x;
+    for (int i = 0; i < 12; ++i) {
+      const double scale = std::max(1.0, a.row(i).cwiseAbs().maxCoeff());
+      worst = std::max(worst, (a.row(i) - b.row(i)).cwiseAbs().maxCoeff() / scale);
+    }
+  }
+  o.max_rel_diff = worst;
+  return o;
+}
+
+}  // namespace
 
 int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session) {
   if (opt.sample < 1) throw common::ConfigError("--sample", std::to_string(opt.sample), "must be >= 1");
@@ -243,6 +331,10 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
   std::vector<std::string> group_order;
   // best-start convergence: (sample/transcription) -> per condition ok by any start
   std::map<std::string, std::vector<int>> best;
+  std::map<std::string, UniqueTally> unique;
+  std::map<std::string, ConditionRanges> ranges_of = {{"table1", Table1Ranges()},
+                                                       {"beyond", BeyondRanges()}};
+  std::mt19937_64 warm_rng(ctx.MakeRng(2)());
 
   // One solver per (variant, transcription), built once: re-solves reuse the structure.
   struct Config {
@@ -268,13 +360,9 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
         const std::string tr_name = solvers::TranscriptionName(cfg.tr);
         const std::string best_key = sample_name + "/" + cfg.variant->name + "/" + tr_name;
         if (!best.count(best_key)) best[best_key].assign(conditions.size(), 0);
-        for (const solvers::StartKind st : starts) {
-          const solvers::FallCondition& c = conditions[i];
-          const double cpu0 = ThreadCpuSeconds();
-          const solvers::LandingSolveResult r = cfg.solver->Solve(c, st);
-          const double cpu = ThreadCpuSeconds() - cpu0;
-          const std::string group =
-              best_key + "/" + solvers::StartKindName(st);
+        auto record = [&](const std::string& st_name, const solvers::FallCondition& c,
+                          const solvers::LandingSolveResult& r, double cpu, bool count_best) {
+          const std::string group = best_key + "/" + st_name;
           if (!groups.count(group)) group_order.push_back(group);
           Group& g = groups[group];
           const bool ok = r.Ok();
@@ -282,7 +370,7 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
           ++g.by_status[solvers::SolveStatusName(r.status)];
           g.checker_ok += r.check.ok ? 1 : 0;
           g.ok += ok ? 1 : 0;
-          if (ok) best[best_key][i] = 1;
+          if (ok && count_best) best[best_key][i] = 1;
           const double tpi = r.iterations > 0 ? r.solve_time / r.iterations : std::nan("");
           g.time.push_back(r.solve_time);
           g.cpu.push_back(cpu);
@@ -312,7 +400,7 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
           const auto& k = r.check.first_contact_knot;
           csv.WriteRow(std::vector<common::CsvCell>{
               sample_name, std::int64_t(i), group, cfg.variant->name, tr_name,
-              solvers::StartKindName(st),
+              st_name,
               c.rpy.x(), c.rpy.y(), c.rpy.z(), c.omega_B.x(), c.omega_B.y(), c.omega_B.z(),
               c.v_W.x(), c.v_W.y(), c.v_W.z(), solvers::SolveStatusName(r.status),
               std::int64_t(ok), std::int64_t(r.check.ok), r.check.message,
@@ -323,7 +411,60 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
               r.check.open_loop_orientation_error, r.check.peak_total_normal_force,
               r.check.peak_omega, std::int64_t(r.check.restep), std::int64_t(r.check.below_ground),
               std::int64_t(k[0]), std::int64_t(k[1]), std::int64_t(k[2]), std::int64_t(k[3])});
+        };
+        std::unique_ptr<solvers::LandingSolveResult> first_ok;
+        std::vector<solvers::LandingSolveResult> for_unique;
+        for (const solvers::StartKind st : starts) {
+          const solvers::FallCondition& c = conditions[i];
+          const double cpu0 = ThreadCpuSeconds();
+          solvers::LandingSolveResult r = cfg.solver->Solve(c, st);
+          const double cpu = ThreadCpuSeconds() - cpu0;
+          record(solvers::StartKindName(st), c, r, cpu, true);
           progress.Increment();
+          if (r.Ok() && !first_ok) first_ok = std::make_unique<solvers::LandingSolveResult>(r);
+          if (opt.uniqueness > 0) for_unique.push_back(std::move(r));
+        }
+        const solvers::FallCondition& c0 = conditions[i];
+        if (opt.warm && first_ok) {
+          // Warm rows: from the exact solution, from it to a 1 %-of-range neighbour, and the
+          // re-plan 0.1 s of ballistic flight later (previous plan shifted by 0 and by 0.1 s).
+          auto warm_row = [&](const std::string& name, const solvers::FallCondition& c,
+                              const solvers::LandingWarmStart& w) {
+            const double cpu0 = ThreadCpuSeconds();
+            const solvers::LandingSolveResult r = cfg.solver->Solve(c, solvers::StartKind::kWarm, &w);
+            record(name, c, r, ThreadCpuSeconds() - cpu0, false);
+          };
+          solvers::LandingWarmStart exact = WarmFromResult(*first_ok);
+          warm_row("warm-exact", c0, exact);
+          warm_row("warm-neighbour", NeighbourCondition(c0, ranges_of[sample_name], warm_rng),
+                   exact);
+          const solvers::FallCondition later = BallisticCondition(c0, 0.1, srbm.gravity);
+          const solvers::LandingNlpOptions& no = cfg.solver->NlpOptions();
+          warm_row("replan-0.1s", later,
+                   solvers::MakeReplanWarmStart(srbm, no, *first_ok, later, 0.0));
+          warm_row("replan-0.1s-shifted", later,
+                   solvers::MakeReplanWarmStart(srbm, no, *first_ok, later, 0.1));
+        }
+        if (opt.uniqueness > 0) {
+          // Extra starts: primal warm starts from the physical guess with seeded noise.
+          std::uniform_real_distribution<double> u(-1.0, 1.0);
+          for (int s = 0; s < opt.uniqueness; ++s) {
+            solvers::LandingWarmStart w;
+            w.plan = solvers::MakePhysicalGuess(model, srbm, cfg.solver->NlpOptions(), c0);
+            for (int k = 1; k < w.plan.c.cols(); ++k)
+              for (int e = 0; e < 12; ++e) {
+                w.plan.c(e, k) += 0.03 * u(warm_rng);
+                w.plan.f(e, k) *= 1.0 + 0.3 * u(warm_rng);
+                w.plan.q(e, k) += 0.1 * u(warm_rng);
+              }
+            for_unique.push_back(cfg.solver->Solve(c0, solvers::StartKind::kWarm, &w));
+          }
+          UniqueTally& t = unique[best_key];
+          ++t.n;
+          const UniqueOutcome uo = CompareSolutions(for_unique);
+          t.all_ok += uo.all_ok ? 1 : 0;
+          t.same += uo.all_ok && uo.max_rel_diff <= 1e-3 ? 1 : 0;
+          t.diffs.push_back(uo.max_rel_diff);
         }
       }
     }
@@ -400,6 +541,16 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
     std::printf("best start per condition  %-*s %d/%zu = %.1f%% converged + checker clean\n",
                 width - 10, key.c_str(), n_ok, v.size(), 100.0 * rate);
     results["best_start/" + key] = rate;
+  }
+
+  for (const auto& [key, t] : unique) {
+    const double rate = t.n ? static_cast<double>(t.same) / t.n : 0.0;
+    std::printf("unique optimum (%d starts)  %-*s same plan %d/%d = %.1f%% (all starts ok %d; "
+                "max rel. knot-state diff median %.2e)\n",
+                static_cast<int>(starts.size()) + opt.uniqueness, width - 10, key.c_str(), t.same,
+                t.n, 100.0 * rate, t.all_ok, Percentile(t.diffs, 50));
+    results["unique/" + key] = {{"n", t.n}, {"same", t.same}, {"all_ok", t.all_ok},
+                                {"rate", rate}, {"max_rel_diff_median", Percentile(t.diffs, 50)}};
   }
 
   // Box plot of solve times per group, from a table with one column per group (padded
@@ -491,6 +642,12 @@ void RegisterBenchSolveCommand(CLI::App& app, CliSession& session) {
                   "comma list (forward_euler, trapezoidal, ...); default: the config's");
   sub->add_option("--budget", opt->budget, "wall-clock budget per solve, s")->capture_default_str();
   sub->add_flag("--only-beyond", opt->only_beyond, "only the sample beyond Table 1");
+  sub->add_flag("--warm", opt->warm,
+                "add warm-start rows per condition: warm-exact, warm-neighbour (1 % of range), "
+                "replan-0.1s (shift 0) and replan-0.1s-shifted");
+  sub->add_option("--uniqueness", opt->uniqueness,
+                  "extra perturbed primal starts per condition; reports how often every start "
+                  "gives the same plan (max knot-state difference <= 1e-3 relative)");
   sub->add_flag("--cpu-budget", opt->cpu_budget,
                 "count the budget in solver-thread CPU time (shared, overloaded machines)");
   sub->add_option("--robot", opt->robot_dir, "robot directory (URDF + robot.yaml)");
@@ -498,7 +655,9 @@ void RegisterBenchSolveCommand(CLI::App& app, CliSession& session) {
                   "NAME[:key=value,...] option overrides compared in one run (repeatable); keys: "
                   "transcription, knee_constraint, knee_min_height, scale_forces, "
                   "complementarity_eps, no_slip_eps, stage1_complementarity_eps, "
-                  "weight_omega_running, weight_force_rate, guess_joint_angles, mu_strategy, mu_init, tol, "
+                  "weight_omega_running, weight_force_rate, objective, weight_foot, foot_slope_front, "
+                  "foot_slope_hind, weight_force_effort, weight_joint, initial_feet, heading_frame, "
+                  "guess_joint_angles, mu_strategy, mu_init, tol, "
                   "nlp_scaling, ipopt.<raw Ipopt option>");
   sub->callback([opt, &session]() { session.exit_code = RunBenchSolveCommand(*opt, session); });
 }

@@ -3,7 +3,8 @@
 //   landkit bench-solve [--sample N=200] [--seed S] [--beyond | --only-beyond]
 //                       [--starts two-stage,cold] [--transcriptions forward_euler,trapezoidal]
 //                       [--budget 2] [--cpu-budget] [--config F] [--out DIR]
-//                       [--variant NAME[:key=value,key=value...]]...
+//                       [--variant NAME[:key=value,key=value...]]... [--warm]
+//                       [--uniqueness K]
 //
 // Run it with OMP_NUM_THREADS=1 (Debian's MUMPS uses OpenMP). On a shared, overloaded
 // machine use --cpu-budget: the budget then counts solver-thread CPU time, and the CSV's
@@ -23,8 +24,9 @@
 // overrides of the config's NLP options and of LandingIpoptDefaults(); groups are named
 // sample/variant/transcription/start. Keys (ApplyVariantSetting): the NLP options
 // transcription, knee_constraint, knee_min_height, scale_forces, complementarity_eps,
-// no_slip_eps, stage1_complementarity_eps, weight_omega_running, weight_force_rate,
-// guess_joint_angles; the Ipopt
+// no_slip_eps, stage1_complementarity_eps, weight_omega_running, weight_force_rate, objective
+// (terminal | regularized), weight_foot, foot_slope_front, foot_slope_hind,
+// weight_force_effort, weight_joint, initial_feet, heading_frame, guess_joint_angles; the Ipopt
 // fields mu_strategy (adaptive | monotone), mu_init, tol, nlp_scaling (gradient-based |
 // user-scaling); and any raw Ipopt option as ipopt.NAME=VALUE (e.g. ipopt.mumps_pivot_order=2).
 // Without --variant there is one variant, "default" (the config and the Ipopt defaults). The
@@ -51,6 +53,15 @@ struct BenchSolveOptions {
   bool cpu_budget = false;  // --cpu-budget: IpoptOptions::budget_on_cpu_time
   std::string robot_dir;
   std::vector<std::string> variants;  // --variant specs, see above
+  // --warm: after the starts, warm rows from the first ok solution of each condition:
+  // warm-exact (its own plan + multipliers), warm-neighbour (to a condition 1 % of each range
+  // away), replan-0.1s / replan-0.1s-shifted (the condition after 0.1 s of ballistic flight,
+  // MakeReplanWarmStart with shift 0 / 0.1 s). Not counted in the best-start rate.
+  bool warm = false;
+  // --uniqueness K: K more primal starts per condition (the physical guess with seeded noise
+  // on feet, forces and joint angles) besides --starts; summary: the share of conditions where
+  // every start was ok and all plans agree within 1e-3 relative (max knot-state difference).
+  int uniqueness = 0;
 };
 
 // One variant: a name and the options it solves with.

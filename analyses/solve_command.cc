@@ -131,7 +131,15 @@ nlohmann::json NlpOptionsToJson(const solvers::LandingNlpOptions& o) {
             {"omega", o.weight_omega},
             {"velocity", o.weight_velocity},
             {"omega_running", o.weight_omega_running},
-            {"force_rate", o.weight_force_rate}}},
+            {"force_rate", o.weight_force_rate},
+            {"foot", o.weight_foot},
+            {"force_effort", o.weight_force_effort},
+            {"joint", o.weight_joint}}},
+          {"objective", solvers::ObjectiveName(o.objective)},
+          {"foot_slope_front", o.foot_slope_front},
+          {"foot_slope_hind", o.foot_slope_hind},
+          {"initial_feet", solvers::InitialFeetName(o.initial_feet)},
+          {"heading_frame", o.heading_frame},
           {"stage1_complementarity_eps", o.stage1_complementarity_eps},
           {"knee_constraint", o.knee_constraint},
           {"knee_min_height", o.knee_min_height},
@@ -300,6 +308,67 @@ solvers::LandingPlan ReadKnotsCsv(const std::filesystem::path& path) {
   return p;
 }
 
+void WriteMultipliersCsv(const std::filesystem::path& path, const std::vector<double>& lambda,
+                         const std::vector<double>& z_l, const std::vector<double>& z_u) {
+  common::CsvWriter csv(path, {"index", "lambda", "z_l", "z_u"});
+  const size_t rows = std::max(lambda.size(), z_l.size());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (size_t i = 0; i < rows; ++i) {
+    csv.WriteRow({static_cast<double>(i), i < lambda.size() ? lambda[i] : nan,
+                  i < z_l.size() ? z_l[i] : nan, i < z_u.size() ? z_u[i] : nan});
+  }
+  csv.Close();
+}
+
+void ReadMultipliersCsv(const std::filesystem::path& path, int n, int m,
+                        solvers::LandingWarmStart& warm) {
+  std::ifstream in(path);
+  if (!in) throw common::ConfigError(path.string(), "file", "cannot open");
+  std::string line;
+  std::getline(in, line);
+  if (line != "index,lambda,z_l,z_u")
+    throw common::ConfigError(path.string(), "header", "not a multipliers.csv of `landkit solve`");
+  warm.lambda.clear();
+  warm.z_l.clear();
+  warm.z_u.clear();
+  int row = 0;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    std::stringstream ss(line);
+    std::string cell;
+    double v[4];
+    int c = 0;
+    while (c < 4 && std::getline(ss, cell, ',')) {
+      char* end = nullptr;
+      v[c] = std::strtod(cell.c_str(), &end);
+      if (end == cell.c_str()) c = 99;  // not a number
+      ++c;
+    }
+    if (c != 4 || static_cast<int>(v[0]) != row || !std::isfinite(v[0]))
+      throw common::ConfigError(path.string(), "row " + std::to_string(row + 2),
+                                "expected index,lambda,z_l,z_u numbers in order");
+    auto need = [&](bool finite, const char* what) {
+      if (!finite)
+        throw common::ConfigError(path.string(), "row " + std::to_string(row + 2),
+                                  std::string(what) + " must be finite");
+    };
+    if (row < m) {
+      need(std::isfinite(v[1]), "lambda");
+      warm.lambda.push_back(v[1]);
+    }
+    if (row < n) {
+      need(std::isfinite(v[2]) && std::isfinite(v[3]), "z_l and z_u");
+      warm.z_l.push_back(v[2]);
+      warm.z_u.push_back(v[3]);
+    }
+    ++row;
+  }
+  if (row != std::max(n, m))
+    throw common::ConfigError(path.string(), "rows",
+                              "expected " + std::to_string(std::max(n, m)) +
+                                  " rows (multipliers of a different NLP?)");
+}
+
 int RunSolveCommand(const SolveCommandOptions& opt, const CliSession& session) {
   common::RunContext ctx = MakeRunContext("solve", opt.common, session);
 
@@ -337,9 +406,10 @@ int RunSolveCommand(const SolveCommandOptions& opt, const CliSession& session) {
   }
 
   std::string nlp_source;
-  const solvers::LandingNlpOptions nlp_options =
+  solvers::LandingNlpOptions nlp_options =
       ResolveNlpOptions(opt.common.config_path, opt.box_params_path, opt.transcription,
                         &nlp_source);
+  if (!opt.objective.empty()) nlp_options.objective = solvers::ParseObjective(opt.objective);
   solvers::IpoptOptions ipopt = solvers::LandingIpoptDefaults();
   ipopt.wall_time_budget = opt.budget;
   ipopt.print_level = opt.print_level;
@@ -350,12 +420,22 @@ int RunSolveCommand(const SolveCommandOptions& opt, const CliSession& session) {
   const plant::RobotModel model = plant::LoadRobotModel(robot_dir.string());
   const plant::SrbmParams srbm = plant::MakeSrbmParams(model);
 
-  solvers::LandingWarmStart warm;
-  if (start == solvers::StartKind::kWarm) warm.plan = ReadKnotsCsv(opt.warm_from);
-
   ctx.EnsureOutDir();
   const double t_setup = ctx.ElapsedSeconds();
   solvers::LandingSolver solver(model, srbm, nlp_options, ipopt);
+  solvers::LandingWarmStart warm;
+  std::string warm_multipliers;  // path of the multipliers used, empty if primal only
+  if (start == solvers::StartKind::kWarm) {
+    warm.plan = ReadKnotsCsv(opt.warm_from);
+    // multipliers.csv beside the knots (written by every solve) makes it a primal-dual start.
+    const std::filesystem::path mult =
+        std::filesystem::path(opt.warm_from).parent_path() / "multipliers.csv";
+    if (!opt.warm_primal_only && std::filesystem::exists(mult)) {
+      const solvers::NlpSizes sz = solver.FullNlp().Sizes();
+      ReadMultipliersCsv(mult, sz.n, sz.m, warm);
+      warm_multipliers = mult.string();
+    }
+  }
   const solvers::LandingSolveResult r =
       solver.Solve(cond, start, start == solvers::StartKind::kWarm ? &warm : nullptr);
   ctx.AddTiming("setup", t_setup);
@@ -363,6 +443,7 @@ int RunSolveCommand(const SolveCommandOptions& opt, const CliSession& session) {
 
   const std::filesystem::path knots = ctx.OutputPath("knots.csv");
   WriteKnotsCsv(knots, r.plan);
+  WriteMultipliersCsv(ctx.OutputPath("multipliers.csv"), r.lambda, r.z_l, r.z_u);
 
   nlohmann::json summary = SolveResultToJson(r);
   summary["condition"] = ConditionToJson(cond);
@@ -428,6 +509,7 @@ int RunSolveCommand(const SolveCommandOptions& opt, const CliSession& session) {
   nlohmann::json config = {{"condition", ConditionToJson(cond)},
                            {"start", solvers::StartKindName(start)},
                            {"warm_from", opt.warm_from},
+                           {"warm_multipliers", warm_multipliers},
                            {"scenario", opt.scenario_path},
                            {"robot_dir", robot_dir.string()},
                            {"nlp_source", nlp_source},
@@ -480,7 +562,13 @@ void RegisterSolveCommand(CLI::App& app, CliSession& session) {
   sub->add_option("--vz", opt->vz, "COM velocity z (world, < 0 falling), m/s; default -3")
       ->check(finite);
   sub->add_option("--start", opt->start, "cold | two-stage | warm")->capture_default_str();
-  sub->add_option("--warm-from", opt->warm_from, "knots.csv of an earlier solve (implies warm)");
+  sub->add_option("--warm-from", opt->warm_from,
+                  "knots.csv of an earlier solve (implies warm; its multipliers.csv, if beside "
+                  "it, makes the start primal-dual)");
+  sub->add_flag("--warm-primal-only", opt->warm_primal_only,
+                "ignore the multipliers.csv beside --warm-from");
+  sub->add_option("--objective", opt->objective,
+                  "regularized | terminal (default: the config's)");
   sub->add_option("--scenario", opt->scenario_path, "scenario YAML (data/scenarios/)");
   sub->add_option("--box-params", opt->box_params_path, "kinematic-box parameters YAML");
   sub->add_option("--transcription", opt->transcription,

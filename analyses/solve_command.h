@@ -8,7 +8,8 @@
 // The condition comes from the scenario file (if given) and the flags override single values.
 // Writes to --out (default out/solve/): knots.csv (one row per knot: t, state, and the
 // interval's feet, forces, joint angles, torques — nan on the last knot, which has no
-// interval), summary.json, plots (grf, body_height, pitch_roll, foot_heights, joint_torques;
+// interval), multipliers.csv (index, lambda, z_l, z_u of the final NLP iterate, nan past
+// each vector's length; --warm-from reads it back from beside knots.csv), summary.json, plots (grf, body_height, pitch_roll, foot_heights, joint_torques;
 // PNG + gnuplot script each) and manifest.json. Exit 0 if the solve converged and the plan
 // checker is clean, 1 otherwise (files are written either way), 2 on bad input.
 #pragma once
@@ -33,6 +34,8 @@ struct SolveCommandOptions {
   std::string start = "two-stage";
   std::string warm_from;       // --warm-from: knots.csv of an earlier solve (start = warm)
   std::string transcription;   // empty: the config's
+  std::string objective;       // --objective: empty = the config's
+  bool warm_primal_only = false;  // --warm-primal-only: ignore multipliers.csv
   double budget = 2.0;         // s, whole solve
   int print_level = 0;         // Ipopt console output
   // Condition flags; NaN = not given (scenario value or 0; v_z default -3).
@@ -65,6 +68,12 @@ nlohmann::json SolveResultToJson(const solvers::LandingSolveResult& r);
 void WriteKnotsCsv(const std::filesystem::path& path, const solvers::LandingPlan& plan);
 // Reads a knots.csv written by WriteKnotsCsv back into a plan (the warm start of the CLI).
 solvers::LandingPlan ReadKnotsCsv(const std::filesystem::path& path);
+// multipliers.csv: one row per index 0..max(n, m)-1. Read fills warm.lambda (m), z_l, z_u (n);
+// throws common::ConfigError for a malformed file, non-finite entries or other sizes.
+void WriteMultipliersCsv(const std::filesystem::path& path, const std::vector<double>& lambda,
+                         const std::vector<double>& z_l, const std::vector<double>& z_u);
+void ReadMultipliersCsv(const std::filesystem::path& path, int n, int m,
+                        solvers::LandingWarmStart& warm);
 
 int RunSolveCommand(const SolveCommandOptions& options, const CliSession& session);
 

@@ -505,6 +505,7 @@ SolveResult IpoptSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
     opts["warm_start_slack_bound_frac"] = Num(warm->bound_push);
     opts["warm_start_mult_bound_push"] = Num(warm->mult_bound_push);
     opts["mu_init"] = Num(warm->mu_init);
+    if (warm->monotone_mu) opts["mu_strategy"] = Str("monotone");
   } else {
     opts["warm_start_init_point"] = Str("no");
     opts["mu_init"] = Num(options_.mu_init);

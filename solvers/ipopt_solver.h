@@ -69,13 +69,18 @@ struct IpoptOptions {
 
 // A primal-dual start. x alone (multipliers empty) is a primal start with Ipopt's normal
 // initialization; with lambda, z_l, z_u (sizes m, n, n) Ipopt's warm_start_init_point is used
-// with the pushes below. Note (DESIGN.md §4): with a terminal-only cost the multipliers of the
-// landing NLP are ~0 and carrying them gained nothing; tight pushes from a crude guess hurt.
+// with the pushes below. A primal-dual warm start only pays on a problem with a unique optimum
+// (with the landing NLP's terminal-only cost the multipliers are ~0 and carrying them gained
+// nothing); tight pushes from a crude guess hurt.
 struct WarmStart {
   std::vector<double> x, lambda, z_l, z_u;
   double bound_push = 1e-6;       // warm_start_bound_push and warm_start_bound_frac
   double mult_bound_push = 1e-6;  // warm_start_mult_bound_push
   double mu_init = 1e-4;          // mu_init for this solve (monotone mu honours it)
+  // Monotone mu for this solve whatever IpoptOptions::mu_adaptive says: the adaptive strategy
+  // ignores mu_init and raises mu in its first iterations, pushing a warm point back into the
+  // interior.
+  bool monotone_mu = true;
 };
 
 struct SolveResult {

@@ -578,6 +578,27 @@ Transcription ParseTranscription(const std::string& name) {
                     "' (expected forward_euler, trapezoidal or trapezoidal_full)");
 }
 
+const char* ObjectiveName(Objective o) {
+  return o == Objective::kTerminal ? "terminal" : "regularized";
+}
+
+Objective ParseObjective(const std::string& name) {
+  if (name == "terminal") return Objective::kTerminal;
+  if (name == "regularized") return Objective::kRegularized;
+  throw ConfigError("objective: unknown '" + name + "' (expected terminal or regularized)");
+}
+
+const char* InitialFeetName(InitialFeet f) {
+  return f == InitialFeet::kWorldVertical ? "world_vertical" : "body_frame";
+}
+
+InitialFeet ParseInitialFeet(const std::string& name) {
+  if (name == "world_vertical") return InitialFeet::kWorldVertical;
+  if (name == "body_frame") return InitialFeet::kBodyFrame;
+  throw ConfigError("initial_feet: unknown '" + name +
+                    "' (expected world_vertical or body_frame)");
+}
+
 void LandingNlpOptions::Validate() const {
   auto req = [](bool ok, const std::string& what) {
     if (!ok) throw ConfigError("landing NLP options: " + what);
@@ -603,11 +624,14 @@ void LandingNlpOptions::Validate() const {
   pos(terminal_omega_max, "terminal_omega_max");
   pos(z_ref, "z_ref");
   for (double w : {weight_z, weight_roll_pitch, weight_omega, weight_velocity, weight_omega_running,
-                   weight_force_rate})
+                   weight_force_rate, weight_foot, weight_force_effort, weight_joint})
     req(std::isfinite(w) && w >= 0, "cost weights must be finite and >= 0");
   req(std::isfinite(stage1_complementarity_eps) && stage1_complementarity_eps >= 0,
       "stage1_complementarity_eps must be finite and >= 0 (0 = same as complementarity_eps)");
   req(crouch_q.allFinite(), "crouch_q must be finite");
+  req(std::isfinite(foot_slope_front) && std::abs(foot_slope_front) <= 1.0 &&
+          std::isfinite(foot_slope_hind) && std::abs(foot_slope_hind) <= 1.0,
+      "foot_slope_front and foot_slope_hind must be in [-1, 1]");
   req(std::isfinite(knee_min_height), "knee_min_height must be finite");
   box.Validate();
 }
@@ -641,6 +665,18 @@ LandingNlpOptions LoadLandingNlpOptions(const std::string& yaml_path) {
   o.weight_omega_running = m.Double("weight_omega_running");
   o.weight_force_rate = m.Double("weight_force_rate");
   o.stage1_complementarity_eps = m.Double("stage1_complementarity_eps");
+  try {
+    o.objective = ParseObjective(m.String("objective"));
+    o.initial_feet = ParseInitialFeet(m.String("initial_feet"));
+  } catch (const ConfigError& e) {
+    throw ConfigError(yaml_path + ": " + e.what());
+  }
+  o.weight_foot = m.Double("weight_foot");
+  o.foot_slope_front = m.Double("foot_slope_front");
+  o.foot_slope_hind = m.Double("foot_slope_hind");
+  o.weight_force_effort = m.Double("weight_force_effort");
+  o.weight_joint = m.Double("weight_joint");
+  o.heading_frame = m.Bool("heading_frame");
   const std::string gq = m.String("guess_joint_angles");
   if (gq == "crouch") {
     o.guess_joint_angles = GuessJointAngles::kCrouch;
@@ -670,18 +706,37 @@ LandingNlpOptions LoadLandingNlpOptions(const std::string& yaml_path) {
 InitialState MakeInitialState(const plant::SrbmParams& srbm, const LandingNlpOptions& options,
                               const FallCondition& condition) {
   const Eigen::Matrix3d r = plant::RotationFromEulerZYX<double>(condition.rpy);
-  double lowest = 0.0;
-  for (int l = 0; l < 4; ++l) lowest = std::min(lowest, (r * srbm.hip_in_body[l]).z());
-  const double z1 =
-      options.l_td + std::abs(lowest) + std::abs(condition.v_W.z() * options.dt.front());
+  const Eigen::Vector3d down = options.initial_feet == InitialFeet::kBodyFrame
+                                   ? Eigen::Vector3d(r * Eigen::Vector3d(0, 0, -options.l_td))
+                                   : Eigen::Vector3d(0, 0, -options.l_td);
+  // Lowest of the feet (and of a foot below the COM itself), relative to the COM.
+  double lowest = down.z();
+  for (int l = 0; l < 4; ++l) lowest = std::min(lowest, (r * srbm.hip_in_body[l] + down).z());
+  const double z1 = -lowest + std::abs(condition.v_W.z() * options.dt.front());
   InitialState s;
   s.x0 << 0.0, 0.0, z1, condition.rpy, condition.omega_B, condition.v_W;
   const Eigen::Vector3d p(0.0, 0.0, z1);
-  for (int l = 0; l < 4; ++l) {
-    s.c0.segment<3>(3 * l) = p + r * srbm.hip_in_body[l] - Eigen::Vector3d(0, 0, options.l_td);
-  }
+  for (int l = 0; l < 4; ++l) s.c0.segment<3>(3 * l) = p + r * srbm.hip_in_body[l] + down;
   s.box_widening = options.box.Widening(r.transpose() * condition.v_W);
   return s;
+}
+
+std::array<Eigen::Vector2d, 4> NominalFootholds(const plant::SrbmParams& srbm,
+                                                const LandingNlpOptions& options,
+                                                const FallCondition& condition) {
+  const double yaw = condition.rpy.z();
+  const Eigen::Matrix2d rz = Eigen::Rotation2Dd(yaw).toRotationMatrix();
+  const Eigen::Vector2d v_h = rz.transpose() * condition.v_W.head<2>();
+  const double vz = std::max(std::abs(condition.v_W.z()), 1e-3);
+  std::array<Eigen::Vector2d, 4> n;
+  for (int l = 0; l < 4; ++l) {
+    const double slope = l < 2 ? options.foot_slope_front : options.foot_slope_hind;
+    Eigen::Vector2d d;
+    for (int a = 0; a < 2; ++a) d(a) = options.l_td * std::tan(slope * std::atan(v_h(a) / vz));
+    // Relative to where the COM is at the expected touchdown (knot 1), x = y = 0 at knot 0.
+    n[l] = condition.v_W.head<2>() * options.dt.front() + rz * (srbm.hip_in_body[l].head<2>() + d);
+  }
+  return n;
 }
 
 const std::string& NlpFamilyName(int family) {
@@ -715,6 +770,33 @@ struct LandingNlp::Impl {
     int slot_aa = 0, slot_bb = 0, slot_ab = 0;
   };
   std::vector<DiffTerm> obj_diff;
+  // Running quadratic terms w (sum_j a_j x_{var_j} - ref)^2 on up to 4 variables (foot
+  // placement, force effort, joint angles), with the Hessian slot of every pair (i >= j in the
+  // term's local order, mapped to the global lower triangle).
+  struct QuadTerm {
+    int n = 0;
+    int var[4] = {0, 0, 0, 0};
+    double a[4] = {0, 0, 0, 0};
+    double w = 0.0, ref = 0.0;
+    int slot[10] = {0};
+  };
+  std::vector<QuadTerm> quad;
+  // Foot-placement terms whose reference depends on the condition: quad index, leg, axis.
+  struct FootTerm {
+    int quad = 0, leg = 0, axis = 0;
+  };
+  std::vector<FootTerm> foot_terms;
+  void AddQuad(std::initializer_list<std::pair<int, double>> vars, double w, double ref) {
+    QuadTerm q;
+    for (const auto& [v, a] : vars) {
+      q.var[q.n] = v;
+      q.a[q.n] = a;
+      ++q.n;
+    }
+    q.w = w;
+    q.ref = ref;
+    quad.push_back(q);
+  }
   int m = 0;
 
   // Build-time helpers.
@@ -837,6 +919,10 @@ void LandingNlp::Impl::Finalize(int n) {
     hkeys.push_back(Key(d.b, d.b));
     hkeys.push_back(Key(std::max(d.a, d.b), std::min(d.a, d.b)));
   }
+  for (const QuadTerm& q : quad)
+    for (int i = 0; i < q.n; ++i)
+      for (int j = 0; j <= i; ++j)
+        hkeys.push_back(Key(std::max(q.var[i], q.var[j]), std::min(q.var[i], q.var[j])));
   std::sort(jkeys.begin(), jkeys.end());
   jkeys.erase(std::unique(jkeys.begin(), jkeys.end()), jkeys.end());
   std::sort(hkeys.begin(), hkeys.end());
@@ -878,6 +964,12 @@ void LandingNlp::Impl::Finalize(int n) {
     d.slot_aa = hslot(d.a, d.a);
     d.slot_bb = hslot(d.b, d.b);
     d.slot_ab = hslot(std::max(d.a, d.b), std::min(d.a, d.b));
+  }
+  for (QuadTerm& q : quad) {
+    int s = 0;
+    for (int i = 0; i < q.n; ++i)
+      for (int j = 0; j <= i; ++j)
+        q.slot[s++] = hslot(std::max(q.var[i], q.var[j]), std::min(q.var[i], q.var[j]));
   }
   jac_rows.resize(jkeys.size());
   jac_cols.resize(jkeys.size());
@@ -1096,7 +1188,8 @@ LandingNlp::LandingNlp(const plant::RobotModel& model, const plant::SrbmParams& 
     im.obj_weight.push_back(wts[i]);
     im.obj_ref.push_back(i == 2 ? options_.z_ref : 0.0);
   }
-  if (options_.weight_omega_running > 0.0) {
+  const bool running = options_.objective == Objective::kRegularized;
+  if (running && options_.weight_omega_running > 0.0) {
     for (int k = 1; k + 1 < num_knots; ++k) {
       for (int i = 0; i < 3; ++i) {
         im.obj_var.push_back(L.Omega(k) + i);
@@ -1105,11 +1198,32 @@ LandingNlp::LandingNlp(const plant::RobotModel& model, const plant::SrbmParams& 
       }
     }
   }
-  if (options_.weight_force_rate > 0.0) {
+  if (running && options_.weight_force_rate > 0.0) {
     // (ft_{k+1} - ft_k)^2 per leg and axis in the scaled forces (units of m g / 4).
     for (int k = 0; k + 1 < ni; ++k)
       for (int i = 0; i < 12; ++i)
         im.obj_diff.push_back({L.Force(k + 1) + i, L.Force(k) + i, options_.weight_force_rate});
+  }
+  if (running && options_.weight_foot > 0.0) {
+    // c_k,a - n_a per leg and horizontal axis; the world target n is set by SetCondition.
+    for (int k = 1; k < ni; ++k)
+      for (int l = 0; l < 4; ++l)
+        for (int a = 0; a < 2; ++a) {
+          im.foot_terms.push_back({static_cast<int>(im.quad.size()), l, a});
+          im.AddQuad({{L.Foot(k, l) + a, 1.0}}, options_.weight_foot * options_.dt[k], 0.0);
+        }
+  }
+  if (running && options_.weight_force_effort > 0.0) {
+    for (int k = 0; k < ni; ++k)
+      for (int i = 0; i < 12; ++i)
+        im.AddQuad({{L.Force(k) + i, 1.0}}, options_.weight_force_effort * options_.dt[k], 0.0);
+  }
+  if (running && options_.weight_joint > 0.0 && options_.kinematics) {
+    for (int k = 0; k < ni; ++k)
+      for (int l = 0; l < 4; ++l)
+        for (int j = 0; j < 3; ++j)
+          im.AddQuad({{L.Joint(k, l) + j, 1.0}}, options_.weight_joint * options_.dt[k],
+                     options_.crouch_q(j));
   }
   im.Finalize(L.NumVariables());
 
@@ -1128,6 +1242,11 @@ void LandingNlp::SetCondition(const FallCondition& condition) {
   condition_ = condition;
   initial_ = MakeInitialState(srbm_, options_, condition_);
   UpdateBounds();
+  if (!impl_->foot_terms.empty()) {
+    const std::array<Eigen::Vector2d, 4> n = NominalFootholds(srbm_, options_, condition_);
+    for (const Impl::FootTerm& t : impl_->foot_terms)
+      impl_->quad[t.quad].ref = n[t.leg](t.axis);
+  }
   x_init_ = PhysicalGuess();
 }
 
@@ -1292,6 +1411,11 @@ double LandingNlp::Objective(std::span<const double> x) {
     const double e = x[d.a] - x[d.b];
     f += d.w * e * e;
   }
+  for (const Impl::QuadTerm& q : im.quad) {
+    double e = -q.ref;
+    for (int i = 0; i < q.n; ++i) e += q.a[i] * x[q.var[i]];
+    f += q.w * e * e;
+  }
   return f;
 }
 
@@ -1304,6 +1428,11 @@ void LandingNlp::ObjectiveGradient(std::span<const double> x, std::span<double> 
     const double e = 2.0 * d.w * (x[d.a] - x[d.b]);
     grad[d.a] += e;
     grad[d.b] -= e;
+  }
+  for (const Impl::QuadTerm& q : im.quad) {
+    double e = -q.ref;
+    for (int i = 0; i < q.n; ++i) e += q.a[i] * x[q.var[i]];
+    for (int i = 0; i < q.n; ++i) grad[q.var[i]] += 2.0 * q.w * e * q.a[i];
   }
 }
 
@@ -1361,6 +1490,13 @@ void LandingNlp::HessianValues(std::span<const double> x, double sigma,
     values[d.slot_aa] += 2.0 * sigma * d.w;
     values[d.slot_bb] += 2.0 * sigma * d.w;
     values[d.slot_ab] -= 2.0 * sigma * d.w;
+  }
+  for (const Impl::QuadTerm& q : im.quad) {
+    int s = 0;
+    for (int i = 0; i < q.n; ++i)
+      for (int j = 0; j <= i; ++j) {
+        values[q.slot[s++]] += 2.0 * sigma * q.w * q.a[i] * q.a[j];
+      }
   }
   im.AddHessian<EulerRateKernel>(kKindEulerRate, x, lambda, values);
   im.AddHessian<LegMomentKernel>(kKindLegMoment, x, lambda, values);

@@ -10,8 +10,8 @@
 //             force_scale = m g / 4 (measured to remove restorations, DESIGN.md §4); 1 if
 //             options.scale_forces is false. LandingPlan always holds physical forces (N).
 //   q_k  (12) joint angles (only if options.kinematics), rad
-// x_0 and c_0 are fixed through equal bounds (x_0 from the FallCondition, c_0 at the nominal
-// stance l_td below the SRBM hips).
+// x_0 and c_0 are fixed through equal bounds (x_0 from the FallCondition, c_0 l_td below the
+// SRBM hips, straight down or along the body axis: options.initial_feet).
 //
 // Constraint rows (families, in this order of family index):
 //   dynamics         12 / interval, = 0: the selected Transcription of the SRBM (plant/srbm.h)
@@ -33,9 +33,11 @@
 // pitch_max at k >= 1), terminal (z, roll, pitch, omega at k = N-1), contact_bounds (c_z >= 0,
 // f_z >= 0), joint_limits.
 //
-// Cost: terminal, sum_i Q_i (x_{N-1,i} - x_ref,i)^2 with x_ref = 0 except z = z_ref, plus the
-// optional running regularizations weight_omega_running * sum_{k=1}^{N-2} dt_k |omega_k|^2 and
-// weight_force_rate * sum_k |ft_{k+1} - ft_k|^2 (scaled forces).
+// Cost: terminal, sum_i Q_i (x_{N-1,i} - x_ref,i)^2 with x_ref = 0 except z = z_ref; with
+// options.objective = kRegularized plus the running terms weight_omega_running *
+// sum_{k=1}^{N-2} dt_k |omega_k|^2, weight_force_rate * sum_k |ft_{k+1} - ft_k|^2 (scaled
+// forces), foot placement toward a velocity-aligned world foothold, force effort and joint
+// angles near the crouch (see LandingNlpOptions).
 //
 // Derivatives: every nonlinear row is a sum of small element functions (<= 9 local inputs,
 // each local input a variable or a difference of two), evaluated with the forward-mode AD
@@ -54,6 +56,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "plant/robot_model.h"
 #include "plant/srbm.h"
@@ -105,6 +108,29 @@ Transcription ParseTranscription(const std::string& name);  // throws common::Co
 
 enum class GuessJointAngles { kCrouch, kInverseKinematics };
 
+// Which cost the NLP minimizes.
+// - kTerminal: the author's terminal-only cost. It is zero on every feasible plan that ends at
+//   the reference, so the optimum is a manifold: the multipliers carry no information and a
+//   solver started near one solution drifts to another (warm starts do not grip, feet land
+//   wherever the start put them).
+// - kRegularized: the terminal cost plus small running terms that make the optimum unique and
+//   physically meaningful: foot placement near a velocity-aligned nominal foothold, force
+//   effort (which also spreads the load evenly over the stance legs and over time), force
+//   rate, body rate and joint angles near the crouch (see the weight_* fields).
+enum class Objective { kTerminal, kRegularized };
+const char* ObjectiveName(Objective o);              // "terminal", "regularized"
+Objective ParseObjective(const std::string& name);  // throws common::ConfigError
+
+// Where the fixed feet of knot 0 are.
+// - kWorldVertical: l_td straight below each SRBM hip in the world (the first implementation).
+//   At a 60 deg roll such a foot needs an ab/ad angle at the optimizer's +-pi/3 limit: rolls of
+//   about +-1 rad were infeasible.
+// - kBodyFrame: l_td along the body's -z axis below each hip, i.e. where legs hanging in the
+//   crouch actually are whatever the attitude (ab/ad angle 0).
+enum class InitialFeet { kWorldVertical, kBodyFrame };
+const char* InitialFeetName(InitialFeet f);              // "world_vertical", "body_frame"
+InitialFeet ParseInitialFeet(const std::string& name);  // throws common::ConfigError
+
 struct LandingNlpOptions {
   // N-1 interval lengths, s (N = dt.size() + 1). Author: 0.05, 0.02 x 15, 0.05, 0.05, 0.1, 0.2.
   std::vector<double> dt = {0.05, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02,
@@ -143,6 +169,41 @@ struct LandingNlpOptions {
   // the force history (the author's re-step rule rejects a leg whose f_z dips below 5 N after
   // its touchdown). 0 = off.
   double weight_force_rate = 0.0;
+  // The objective variant. With kTerminal every running weight (weight_omega_running,
+  // weight_force_rate and the four below) is ignored. Default kTerminal: on 10 Table 1
+  // conditions (bench-solve, 2 s CPU budget, two-stage) the regularized objective with the
+  // weights below was converged + checker-clean on 3/10 (mostly re-steps: a lightly loaded
+  // leg lifts off again), the terminal cost on 10/10; the regularized variant stays selectable
+  // for its unique optimum until its weights are tuned (reports/solve_benchmark.md).
+  Objective objective = Objective::kTerminal;
+  // Running foot placement (kRegularized): weight_foot * sum_{k=1}^{N-2} dt_k *
+  // |c_k,xy - n_xy|^2 per leg, cost per m^2 s. The nominal foothold n is fixed in the world:
+  // the COM's x, y at the expected touchdown (knot 1, ballistic) plus hip_xy + d in the heading
+  // frame (yaw of the initial attitude), d = l_td * tan(s * atan(v_h / |v_z|)) per horizontal
+  // axis, v_h the initial COM velocity in the heading frame and s the foot slope of the leg
+  // pair: the touchdown foot angle follows the COM velocity direction with a slope of order 0.6
+  // in the author's stored solutions, front legs steeper than hind. A target fixed in the
+  // world (not relative to the moving COM) costs a planted foot nothing extra as the body moves
+  // on, so it gives no reason to unload a leg and re-place it (measured: a COM-relative target
+  // made plans re-step). Convex quadratic in c with a constant Hessian.
+  double weight_foot = 1.0;
+  double foot_slope_front = 0.7;
+  double foot_slope_hind = 0.5;
+  // Force effort (kRegularized): weight_force_effort * sum_k dt_k |ft_k|^2 over all legs, in
+  // the scaled forces (units of m g / 4). For a given impulse it prefers an even split over
+  // legs and time (the minimum-peak distribution). Cost per s.
+  double weight_force_effort = 1e-3;
+  // Joint angles near the crouch (kRegularized): weight_joint * sum_k dt_k |q_k - crouch_q|^2,
+  // cost per rad^2 s. It picks one joint configuration inside the FK tolerance box.
+  double weight_joint = 1e-2;
+  // Where the fixed feet of knot 0 are (see InitialFeet). Default kWorldVertical: body_frame
+  // makes rolls of about +-60 deg feasible, but on 10 Table 1 conditions it was ok on 8/10
+  // against 10/10 (reports/solve_benchmark.md); select it for strongly rolled falls.
+  InitialFeet initial_feet = InitialFeet::kWorldVertical;
+  // LandingSolver solves in the heading frame (the initial yaw removed: yaw 0, v_W rotated by
+  // -yaw) and rotates the plan back, so that the same fall at another yaw is the same problem
+  // and gives the same plan, rotated. The friction pyramid is then aligned with the heading.
+  bool heading_frame = true;
   // Relax-then-tighten across the two-stage start: complementarity and no-slip eps of stage 1
   // (stage 2 uses the values above). 0 = stage 1 uses the same eps as the full problem.
   // Default 1e-2: measured on the Table 1 sample (reports/solve_benchmark.md) fewer iterations
@@ -174,12 +235,19 @@ struct LandingPlan {
 // Knot-0 quantities derived from a condition (shared by the NLP, the guess and the checker).
 struct InitialState {
   Eigen::Matrix<double, 12, 1> x0;   // p = (0, 0, z_1), Theta, omega_B, pdot_W
-  Eigen::Matrix<double, 12, 1> c0;   // feet l_td straight below the SRBM hips (world)
+  Eigen::Matrix<double, 12, 1> c0;   // feet l_td below the SRBM hips (options.initial_feet)
   Eigen::Vector2d box_widening;      // b(v) with v the initial body-frame COM velocity
 };
-// z_1 = l_td + |lowest SRBM hip below the COM at the initial attitude| + |v_z dt_0|.
+// z_1 = |v_z dt_0| + the depth of the lowest knot-0 foot below the COM (at least l_td), so the
+// lowest foot is exactly one first step above the ground: the problem always expects
+// touchdown after the first interval and never needs the true height above the ground.
 InitialState MakeInitialState(const plant::SrbmParams& srbm, const LandingNlpOptions& options,
                               const FallCondition& condition);
+// The foot-placement nominal of the regularized objective (see LandingNlpOptions::weight_foot):
+// world x, y of each leg's target foothold (knot 0 has the COM at x = y = 0).
+std::array<Eigen::Vector2d, 4> NominalFootholds(const plant::SrbmParams& srbm,
+                                                const LandingNlpOptions& options,
+                                                const FallCondition& condition);
 
 // Family indices (FamilyName gives the strings above).
 enum NlpFamily : int {

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 
+#include <Eigen/Geometry>
+
 #include "solvers/initial_guess.h"
 #include "toolkit/common/error.h"
 
@@ -110,12 +112,20 @@ LandingNlp& LandingSolver::Stage1() {
   return *stage1_;
 }
 
-LandingSolveResult LandingSolver::Solve(const FallCondition& condition, StartKind start,
+LandingSolveResult LandingSolver::Solve(const FallCondition& world_condition, StartKind start,
                                         const LandingWarmStart* warm) {
   const Clock::time_point t0 = Clock::now();
-  ValidateCondition(condition);
+  ValidateCondition(world_condition);
   LandingSolveResult out;
   out.start = start;
+  // Heading frame: remove the initial yaw (rotate the horizontal velocity with it).
+  FallCondition condition = world_condition;
+  const double yaw0 = nlp_options_.heading_frame ? world_condition.rpy.z() : 0.0;
+  if (yaw0 != 0.0) {
+    condition.rpy.z() = 0.0;
+    condition.v_W = Eigen::AngleAxisd(-yaw0, Eigen::Vector3d::UnitZ()) * world_condition.v_W;
+  }
+  out.heading_yaw = yaw0;
   full_->SetCondition(condition);  // resets the initial point to the physical guess
   WarmStart ws;
   const WarmStart* ws_ptr = nullptr;
@@ -132,7 +142,7 @@ LandingSolveResult LandingSolver::Solve(const FallCondition& condition, StartKin
                                 "knot count differs from the NLP's " +
                                     std::to_string(nlp_options_.NumKnots()));
     }
-    full_->SetInitialPoint(full_->Pack(warm->plan));
+    full_->SetInitialPoint(full_->Pack(yaw0 != 0.0 ? RotatePlanYaw(warm->plan, -yaw0) : warm->plan));
     if (!warm->lambda.empty()) {
       if (static_cast<int>(warm->lambda.size()) != full_->Sizes().m ||
           static_cast<int>(warm->z_l.size()) != n || static_cast<int>(warm->z_u.size()) != n) {
@@ -143,6 +153,10 @@ LandingSolveResult LandingSolver::Solve(const FallCondition& condition, StartKin
       ws.lambda = warm->lambda;
       ws.z_l = warm->z_l;
       ws.z_u = warm->z_u;
+      ws.bound_push = warm->bound_push;
+      ws.mult_bound_push = warm->mult_bound_push;
+      ws.mu_init = warm->mu_init;
+      ws.monotone_mu = warm->monotone_mu;
       ws_ptr = &ws;
     }
   } else if (start == StartKind::kTwoStage && nlp_options_.kinematics) {
@@ -178,9 +192,72 @@ LandingSolveResult LandingSolver::Solve(const FallCondition& condition, StartKin
   out.z_l = r.z_l;
   out.z_u = r.z_u;
   AddStage(out, std::move(r));
+  // Checked in the frame it was solved in (the friction pyramid is aligned with it).
   out.check = CheckPlan(model_, srbm_, nlp_options_, condition, out.plan, check_options_);
+  if (yaw0 != 0.0) out.plan = RotatePlanYaw(out.plan, yaw0);
   out.wall_time = Seconds(t0, Clock::now());
   return out;
+}
+
+LandingPlan RotatePlanYaw(const LandingPlan& plan, double yaw) {
+  const Eigen::Matrix3d rz = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  LandingPlan p = plan;
+  for (int k = 0; k < p.x.cols(); ++k) {
+    p.x.block<3, 1>(0, k) = rz * plan.x.block<3, 1>(0, k);
+    p.x(5, k) = plan.x(5, k) + yaw;
+    p.x.block<3, 1>(9, k) = rz * plan.x.block<3, 1>(9, k);
+  }
+  for (int k = 0; k < p.c.cols(); ++k)
+    for (int l = 0; l < 4; ++l) {
+      p.c.block<3, 1>(3 * l, k) = rz * plan.c.block<3, 1>(3 * l, k);
+      p.f.block<3, 1>(3 * l, k) = rz * plan.f.block<3, 1>(3 * l, k);
+    }
+  return p;
+}
+
+LandingWarmStart MakeReplanWarmStart(const plant::SrbmParams& srbm,
+                                     const LandingNlpOptions& options,
+                                     const LandingSolveResult& previous,
+                                     const FallCondition& next, double shift) {
+  const int nk = options.NumKnots(), ni = nk - 1;
+  const LandingPlan& old = previous.plan;
+  if (old.x.cols() != nk || old.c.cols() != ni || old.f.cols() != ni || old.q.cols() != ni ||
+      static_cast<int>(old.t.size()) != nk) {
+    throw common::ConfigError("re-plan warm start", "previous plan",
+                              "knot count differs from the NLP's " + std::to_string(nk));
+  }
+  if (!std::isfinite(shift) || shift < 0.0)
+    throw common::ConfigError("re-plan warm start", "shift", "must be finite and >= 0");
+  LandingWarmStart w;
+  w.plan = old;
+  const double t_end = old.t.back();
+  for (int k = 0; k < nk; ++k) {
+    const double t = std::min(old.t[k] + shift, t_end);
+    int j = 0;
+    while (j + 1 < ni && old.t[j + 1] <= t) ++j;  // interval containing t
+    const double s = std::clamp((t - old.t[j]) / (old.t[j + 1] - old.t[j]), 0.0, 1.0);
+    w.plan.x.col(k) = (1.0 - s) * old.x.col(j) + s * old.x.col(j + 1);
+    if (k < ni) {
+      w.plan.c.col(k) = old.c.col(j);
+      w.plan.f.col(k) = old.f.col(j);
+      w.plan.q.col(k) = old.q.col(j);
+      w.plan.tau.col(k) = old.tau.col(j);
+    }
+  }
+  // Re-anchor to the next problem (world frame: MakeInitialState puts the COM at x = y = 0).
+  const InitialState init = MakeInitialState(srbm, options, next);
+  const Eigen::Vector3d offset = init.x0.head<3>() - w.plan.x.block<3, 1>(0, 0);
+  for (int k = 0; k < nk; ++k) w.plan.x.block<3, 1>(0, k) += offset;
+  for (int k = 0; k < ni; ++k)
+    for (int l = 0; l < 4; ++l) w.plan.c.block<2, 1>(3 * l, k) += offset.head<2>();
+  w.plan.x.col(0) = init.x0;
+  w.plan.c.col(0) = init.c0;
+  // The yaw is measured from the next condition's heading in a heading-frame solve; the plan
+  // stays in the world frame (Solve rotates it).
+  w.lambda = previous.lambda;
+  w.z_l = previous.z_l;
+  w.z_u = previous.z_u;
+  return w;
 }
 
 LandingSolveResult SolveLanding(const plant::RobotModel& model, const plant::SrbmParams& srbm,

@@ -28,6 +28,19 @@ weight_omega: 10.0
 weight_velocity: 10.0
 weight_omega_running: 0.0           # running cost w dt_k |omega_k|^2, k = 1..N-2 (0 = off)
 weight_force_rate: 0.0             # w sum_k |ft_{k+1} - ft_k|^2, ft = f / (m g / 4) (0 = off)
+objective: terminal                 # terminal (the author's terminal-only cost; running weights
+                                    # ignored) | regularized (+ the running terms below; measured:
+                                    # 3/10 ok vs 10/10 on Table 1, re-steps; not tuned yet)
+weight_foot: 1.0                    # running foot placement w dt_k |(c - p)_xy - nominal|^2,
+                                    # nominal = hip + l_td tan(slope atan(v_h / |v_z|))
+foot_slope_front: 0.7               # foot angle / velocity angle of the nominal, front legs
+foot_slope_hind: 0.5                # hind legs
+weight_force_effort: 1.0e-3         # running w dt_k |ft_k|^2 (scaled forces)
+weight_joint: 1.0e-2                # running w dt_k |q_k - crouch_q|^2
+initial_feet: world_vertical        # world_vertical (l_td straight down: rolls ~60 deg infeasible)
+                                    # | body_frame (l_td along the body -z below the hips: rolls of
+                                    # 60 deg converge; measured 8/10 vs 10/10 ok on Table 1)
+heading_frame: true                 # solve with the initial yaw removed (yaw-invariant problem)
 stage1_complementarity_eps: 1.0e-2  # N m, two-stage: stage 1 eps (relax-then-tighten; 0 = off;
                                     # measured: 55 vs 69 iterations, more plans clean)
 guess_joint_angles: crouch          # crouch | ik (crouch measured better single-stage)

@@ -137,6 +137,22 @@ TEST_F(SolveCli, LevelDropWritesKnotsSummaryPlotsAndManifest) {
   EXPECT_EQ(ws.at("start"), "warm");
   EXPECT_EQ(ws.at("stages").size(), 1u);
   EXPECT_LT(ws.at("iterations").get<int>(), s.at("iterations").get<int>());
+  // multipliers.csv beside knots.csv makes it a primal-dual warm start that grips.
+  EXPECT_TRUE(std::filesystem::exists(out / "multipliers.csv"));
+  const nlohmann::json wm = nlohmann::json::parse(ReadAll(warm / "manifest.json"));
+  EXPECT_EQ(wm.at("config").at("warm_multipliers"), (out / "multipliers.csv").string());
+  EXPECT_LE(ws.at("iterations").get<int>(), 3);
+
+  // A truncated multipliers.csv is a usage error naming the file.
+  const auto bad = dir_.path() / "bad_mult";
+  std::filesystem::create_directories(bad);
+  std::filesystem::copy_file(out / "knots.csv", bad / "knots.csv");
+  {
+    std::ofstream f(bad / "multipliers.csv");
+    f << "index,lambda,z_l,z_u\n0,1,0,0\n";
+  }
+  ExpectUsageError("solve --vz -3 --warm-from '" + (bad / "knots.csv").string() + "'",
+                   "multipliers.csv");
 }
 
 TEST_F(SolveCli, ScenarioFileGivesTheConditionAndFlagsOverrideIt) {

@@ -20,7 +20,9 @@ struct Case {
   Transcription transcription;
   bool kinematics;
   bool knee = false;
-  bool regularized = false;  // the running costs on omega and on force changes
+  // The regularized objective with every running term on (omega, force rate, foot placement,
+  // force effort, joint angles), weights raised so each is visible; else terminal only.
+  bool regularized = false;
 };
 
 class NlpDerivatives : public ::testing::TestWithParam<Case> {
@@ -31,9 +33,13 @@ class NlpDerivatives : public ::testing::TestWithParam<Case> {
     options_.transcription = GetParam().transcription;
     options_.kinematics = GetParam().kinematics;
     options_.knee_constraint = GetParam().knee;
+    options_.objective = GetParam().regularized ? Objective::kRegularized : Objective::kTerminal;
     if (GetParam().regularized) {
       options_.weight_omega_running = 0.3;
       options_.weight_force_rate = 0.2;
+      options_.weight_foot = 3.0;
+      options_.weight_force_effort = 0.1;
+      options_.weight_joint = 0.5;
     }
     nlp_ = std::make_unique<LandingNlp>(model_, srbm_, options_);
     FallCondition c;
@@ -222,7 +228,8 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{Transcription::kTrapezoidalFull, true},
                       Case{Transcription::kForwardEuler, true, true},
                       Case{Transcription::kTrapezoidalFull, true, true, true},
-                      Case{Transcription::kForwardEuler, false}, Case{Transcription::kTrapezoidal, false}),
+                      Case{Transcription::kForwardEuler, false}, Case{Transcription::kTrapezoidal, false},
+                      Case{Transcription::kTrapezoidalFull, false, false, true}),
     [](const ::testing::TestParamInfo<Case>& info) {
       return std::string(TranscriptionName(info.param.transcription)) +
              (info.param.kinematics ? "_full" : "_stage1") + (info.param.knee ? "_knee" : "") +

@@ -86,6 +86,14 @@ TEST_F(LandingProblem, DefaultYamlMatchesTheBuiltInDefaults) {
   EXPECT_DOUBLE_EQ(o.complementarity_eps, options_.complementarity_eps);
   EXPECT_DOUBLE_EQ(o.weight_omega_running, options_.weight_omega_running);
   EXPECT_DOUBLE_EQ(o.stage1_complementarity_eps, options_.stage1_complementarity_eps);
+  EXPECT_EQ(o.objective, options_.objective);
+  EXPECT_DOUBLE_EQ(o.weight_foot, options_.weight_foot);
+  EXPECT_DOUBLE_EQ(o.foot_slope_front, options_.foot_slope_front);
+  EXPECT_DOUBLE_EQ(o.foot_slope_hind, options_.foot_slope_hind);
+  EXPECT_DOUBLE_EQ(o.weight_force_effort, options_.weight_force_effort);
+  EXPECT_DOUBLE_EQ(o.weight_joint, options_.weight_joint);
+  EXPECT_EQ(o.initial_feet, options_.initial_feet);
+  EXPECT_EQ(o.heading_frame, options_.heading_frame);
 }
 
 TEST_F(LandingProblem, StrictYamlRejectsUnknownAndMissingKeys) {
@@ -139,12 +147,31 @@ TEST_F(LandingProblem, InitialHeightPutsTheLowestFootOneStepAboveTheGround) {
   double lowest_foot = 1e9;
   for (int l = 0; l < 4; ++l) lowest_foot = std::min(lowest_foot, s.c0(3 * l + 2));
   EXPECT_NEAR(lowest_foot, 4.0 * options_.dt[0], 1e-12);
-  // Each foot l_td straight below its hip.
+  // Each foot l_td below its hip along the body's -z axis (body_frame feet).
   const Eigen::Matrix3d r = plant::RotationFromEulerZYX<double>(c.rpy);
+  LandingNlpOptions bf = options_;
+  bf.initial_feet = InitialFeet::kBodyFrame;
+  const InitialState sb = MakeInitialState(srbm_, bf, c);
+  lowest_foot = 1e9;
+  for (int l = 0; l < 4; ++l) lowest_foot = std::min(lowest_foot, sb.c0(3 * l + 2));
+  EXPECT_NEAR(lowest_foot, 4.0 * options_.dt[0], 1e-12);
   for (int l = 0; l < 4; ++l) {
-    const Eigen::Vector3d hip = s.x0.head<3>() + r * srbm_.hip_in_body[l];
-    EXPECT_NEAR((hip - s.c0.segment<3>(3 * l)).norm(), options_.l_td, 1e-12);
+    const Eigen::Vector3d hip = sb.x0.head<3>() + r * srbm_.hip_in_body[l];
+    EXPECT_NEAR((hip - sb.c0.segment<3>(3 * l)).norm(), options_.l_td, 1e-12);
+    EXPECT_LT((r.transpose() * (sb.c0.segment<3>(3 * l) - hip) -
+               Eigen::Vector3d(0, 0, -options_.l_td)).norm(), 1e-12);
   }
+  // world_vertical: straight below in the world, and still one step above the ground.
+  LandingNlpOptions wv = options_;
+  wv.initial_feet = InitialFeet::kWorldVertical;
+  const InitialState sw = MakeInitialState(srbm_, wv, c);
+  lowest_foot = 1e9;
+  for (int l = 0; l < 4; ++l) {
+    lowest_foot = std::min(lowest_foot, sw.c0(3 * l + 2));
+    const Eigen::Vector3d hip = sw.x0.head<3>() + r * srbm_.hip_in_body[l];
+    EXPECT_LT((hip - sw.c0.segment<3>(3 * l) - Eigen::Vector3d(0, 0, wv.l_td)).norm(), 1e-12);
+  }
+  EXPECT_NEAR(lowest_foot, 4.0 * options_.dt[0], 1e-12);
   // b(v) uses the body-frame velocity, per axis, saturating at v_max.
   const Eigen::Vector3d v_B = r.transpose() * c.v_W;
   EXPECT_NEAR(s.box_widening.x(), 0.15 * std::min(std::abs(v_B.x()), 2.0) / 2.0, 1e-12);

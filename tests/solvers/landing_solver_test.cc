@@ -162,6 +162,65 @@ TEST_F(LandingSolverTest, WarmStartFromNearbySolutionReusesStructureAndIsCheaper
   EXPECT_TRUE(hot.check.ok) << hot.check.message;
 }
 
+// The regularized objective has a unique optimum whose multipliers mean something: started
+// from its own primal-dual solution, Ipopt needs (almost) no iterations; and the re-plan warm
+// start of a condition 0.1 s later converges from the previous plan.
+TEST_F(LandingSolverTest, PrimalDualWarmStartFromItsOwnSolutionNeedsAFewIterations) {
+  LandingNlpOptions o;
+  o.objective = Objective::kRegularized;
+  LandingSolver solver(*model_, *srbm_, o, TestIpopt());
+  FallCondition c = Level(-3.0);
+  c.rpy = Eigen::Vector3d(0.0, 0.3, 0.0);
+  const LandingSolveResult base = solver.Solve(c, StartKind::kTwoStage);
+  ASSERT_TRUE(base.Ok()) << base.message << " / " << base.check.message;
+  LandingWarmStart warm;
+  warm.plan = base.plan;
+  warm.lambda = base.lambda;
+  warm.z_l = base.z_l;
+  warm.z_u = base.z_u;
+  const LandingSolveResult again = solver.Solve(c, StartKind::kWarm, &warm);
+  ASSERT_TRUE(again.Ok()) << again.message;
+  EXPECT_LE(again.iterations, 3);
+  EXPECT_LT((again.plan.x - base.plan.x).cwiseAbs().maxCoeff(), 1e-3);
+
+  FallCondition later = c;
+  later.v_W.z() -= srbm_->gravity * 0.1;
+  const LandingWarmStart replan = MakeReplanWarmStart(*srbm_, o, base, later, 0.0);
+  const InitialState init = MakeInitialState(*srbm_, o, later);
+  EXPECT_EQ(replan.plan.x.col(0), init.x0);
+  EXPECT_EQ(replan.plan.c.col(0), init.c0);
+  EXPECT_EQ(replan.lambda.size(), base.lambda.size());
+  const LandingSolveResult next = solver.Solve(later, StartKind::kWarm, &replan);
+  EXPECT_TRUE(next.Ok()) << next.message << " / " << next.check.message;
+  EXPECT_THROW(MakeReplanWarmStart(*srbm_, o, base, later, -1.0), common::ConfigError);
+}
+
+// In the heading frame the same fall at another yaw is the same problem: the plan is the
+// first one rotated about the vertical.
+TEST_F(LandingSolverTest, HeadingFrameMakesThePlanIndependentOfYaw) {
+  LandingNlpOptions o;
+  ASSERT_TRUE(o.heading_frame);
+  LandingSolver solver(*model_, *srbm_, o, TestIpopt());
+  FallCondition a;
+  a.rpy = Eigen::Vector3d(0.1, -0.2, 0.0);
+  a.omega_B = Eigen::Vector3d(0.2, 0.1, -0.3);
+  a.v_W = Eigen::Vector3d(0.6, -0.4, -3.0);
+  const double yaw = 1.1;
+  FallCondition b = a;
+  b.rpy.z() = yaw;
+  b.v_W = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * a.v_W;
+  const LandingSolveResult ra = solver.Solve(a, StartKind::kTwoStage);
+  const LandingSolveResult rb = solver.Solve(b, StartKind::kTwoStage);
+  ASSERT_TRUE(ra.Ok()) << ra.message;
+  ASSERT_TRUE(rb.Ok()) << rb.message;
+  EXPECT_EQ(ra.iterations, rb.iterations);
+  const LandingPlan rotated = RotatePlanYaw(ra.plan, yaw);
+  EXPECT_LT((rotated.x - rb.plan.x).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT((rotated.c - rb.plan.c).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT((rotated.f - rb.plan.f).cwiseAbs().maxCoeff(), 1e-4);
+  EXPECT_NEAR(rb.heading_yaw, yaw, 1e-15);
+}
+
 TEST_F(LandingSolverTest, BadInputsThrowConfigError) {
   LandingNlpOptions o;
   LandingSolver solver(*model_, *srbm_, o, TestIpopt());
