@@ -1,4 +1,4 @@
-// `landkit bench-solve`: the landing-solve benchmark of issue 3.
+// `landkit bench-solve`: the landing-solve benchmark.
 //
 //   landkit bench-solve [--sample N=200] [--seed S] [--beyond | --only-beyond]
 //                       [--starts two-stage,cold] [--transcriptions forward_euler,trapezoidal]
@@ -10,7 +10,7 @@
 // machine use --cpu-budget: the budget then counts solver-thread CPU time, and the CSV's
 // cpu_time column is the figure to read (wall time measures the neighbours too).
 //
-// Draws a seeded sample of falling conditions uniformly over Table 1 (DESIGN.md §4: roll
+// Draws a seeded sample of falling conditions uniformly over the paper's Table 1 (roll
 // +-pi/4, pitch +-pi/3, yaw +-pi/2, omega +-1 rad/s, v_x,y +-1.5 m/s, v_z in [-6, -2] m/s)
 // and, with --beyond, a second sample beyond it (v_z in [-8, -0.5], |pitch| <= 1.3,
 // |roll| <= 1.0, the rest as Table 1), reported separately. Solves every condition x start x

@@ -1,4 +1,4 @@
-// The closed loop of `landkit drop` (PATTERNS.md "Closed loops are composed in analyses/"):
+// The closed loop of `landkit drop` (closed loops are composed here, in analyses/):
 // a sim::World, a plant::Controller ticked at the control rate, the motor board that evaluates
 // the controller's JointCommand at every physics step on the latest encoder readings
 // (controller_interface.h), and a recorder that keeps one row per physics step plus the

@@ -388,7 +388,7 @@ int RunDropCommand(const DropCommandOptions& opt, const CliSession& session) {
                        {"kd", pd.kd}};
   } else {
     // Debian's MUMPS uses OpenMP; on a small machine its threads compete with the simulation
-    // and the solver thread (DESIGN.md §4: half the time in the kernel). One thread unless the
+    // and the solver thread (measured: half the time in the kernel). One thread unless the
     // user chose otherwise; recorded in the manifest.
     ::setenv("OMP_NUM_THREADS", "1", 0);
     solvers::LandingControllerConfig cfg =

@@ -8,7 +8,7 @@
 // exact Hessian by the chain rule, so d2(out)/d(in)^2 is exact to round-off. Sizes are
 // compile-time; everything lives on the stack, no allocation. Works with Eigen matrices
 // (NumTraits below) so the templated plant code (rotation.h, leg_kinematics.h) runs on it.
-// Why hand-written: nested AutoDiffScalar/Jets cost 8 ms per Hessian here (DESIGN.md §4); a
+// Why hand-written: nested AutoDiffScalar/Jets cost 8 ms per Hessian on this problem (measured); a
 // packed symmetric second-order type does each product in N (N + 1) / 2 multiply-adds.
 #pragma once
 

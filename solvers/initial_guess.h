@@ -1,4 +1,4 @@
-// The physical initial guess of the landing NLP (DESIGN.md §4) and joint-angle lifting for the
+// The physical initial guess of the landing NLP (flight, then a deceleration easing to rest) and joint-angle lifting for the
 // two-stage start. Free functions of (model, options, condition); allocate their outputs.
 //
 // The guess: flight with the NLP's own discrete dynamics (zero force) until the expected

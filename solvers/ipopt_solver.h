@@ -1,7 +1,7 @@
 // Ipopt adapter: solves any SparseNlp (sparse_nlp.h) with Ipopt 3.11 + MUMPS and returns the
 // outcome as a value (SolveResult). Ipopt headers appear only in ipopt_solver.cc.
 //
-// Guarantees and limits (DESIGN.md §8):
+// Guarantees and limits (of Debian's Ipopt 3.11 + MUMPS):
 // - One IpoptSolver keeps one IpoptApplication for its lifetime. Solving the same SparseNlp
 //   object again (same sizes) calls ReOptimizeTNLP, which keeps the problem structure and the
 //   symbolic analysis; a different problem goes through OptimizeTNLP.

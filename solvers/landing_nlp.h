@@ -1,4 +1,4 @@
-// The landing NLP of DESIGN.md §4 (Jeon, Kim & Kim, ICRA 2022) as a solver-independent
+// The landing NLP of Jeon, Kim & Kim (ICRA 2022) as a solver-independent
 // SparseNlp: a contact-implicit trajectory optimization over the single-rigid-body model with
 // leg kinematics, exact sparse first and second derivatives.
 //
@@ -7,7 +7,7 @@
 //   x_k  (12) SRBM state [p_W, Theta = (roll, pitch, yaw) ZYX, omega_B, pdot_W]
 //   c_k  (12) foot positions in the world, leg-major (FR, FL, HR, HL), m
 //   ft_k (12) SCALED ground reaction forces in the world: f = force_scale * ft,
-//             force_scale = m g / 4 (measured to remove restorations, DESIGN.md §4); 1 if
+//             force_scale = m g / 4 (measured to remove Ipopt restorations); 1 if
 //             options.scale_forces is false. LandingPlan always holds physical forces (N).
 //   q_k  (12) joint angles (only if options.kinematics), rad
 // x_0 and c_0 are fixed through equal bounds (x_0 from the FallCondition, c_0 l_td below the
@@ -65,7 +65,7 @@
 
 namespace landkit::solvers {
 
-// The problem input z in R^9 (DESIGN.md §4).
+// The problem input z in R^9: the falling condition at the first knot.
 struct FallCondition {
   Eigen::Vector3d rpy = Eigen::Vector3d::Zero();      // roll, pitch, yaw (ZYX), rad
   Eigen::Vector3d omega_B = Eigen::Vector3d::Zero();  // body angular velocity, rad/s

@@ -1,7 +1,7 @@
 // The landing solve driver: builds the landing NLP(s), picks the start, runs Ipopt and checks
 // the returned plan with the independent plan checker.
 //
-// Starts (DESIGN.md §4, issue 3):
+// Starts:
 // - cold:      the full problem from the physical guess (MakePhysicalGuess).
 // - two-stage: stage 1 = the problem without joint angles, FK, torque and joint limits
 //              (options.kinematics = false) from the physical guess; joint angles by IK of
@@ -37,7 +37,7 @@ const char* StartKindName(StartKind start);  // "cold", "two-stage", "warm"
 // Throws common::ConfigError for anything but "cold", "two-stage" (or "two_stage"), "warm".
 StartKind ParseStartKind(const std::string& name);
 
-// The Ipopt options of the measured recipe (DESIGN.md §4): tol 1e-4, constr_viol_tol 1e-4
+// The Ipopt options of the measured recipe (reports/solve_benchmark.md): tol 1e-4, constr_viol_tol 1e-4
 // (below the plan checker's 1e-3), mu_strategy adaptive, Ipopt's gradient-based scaling
 // (force scaling is inside the NLP), 2 s wall-clock budget.
 IpoptOptions LandingIpoptDefaults();

@@ -1,4 +1,4 @@
-// Index bookkeeping of the landing NLP's decision vector, in one place (PATTERNS.md).
+// Index bookkeeping of the landing NLP's decision vector, in one place.
 //
 // Order, interleaved per knot so that the KKT matrix stays banded:
 //   [x_0, c_0, ft_0, (q_0), x_1, c_1, ft_1, (q_1), ..., x_{N-2}, c_{N-2}, ft_{N-2}, (q_{N-2}),

@@ -1,4 +1,4 @@
-// Whole-body controller (WBIC, after Cheetah-Software's KinWBC + WBIC; DESIGN.md §5) on the
+// Whole-body controller (WBIC, after Cheetah-Software's KinWBC + WBIC) on the
 // full floating-base dynamics of plant/multibody.h.
 //
 // One Compute() call, given the measured state, which feet are in stance and a command:

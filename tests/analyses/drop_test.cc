@@ -2,7 +2,7 @@
 // - the harness ticks the controller at the control rate and records every physics step;
 // - scenario files are strict and the initial state puts the lowest foot at the drop height;
 // - end to end through the binary: the PD baseline lands a 0.5 m level drop; a 1 m drop with
-//   0.3 rad roll under the PD baseline (DESIGN.md §6: plain joint PD flipped at >= 0.3 rad);
+//   0.3 rad roll under the PD baseline (plain joint PD was measured to flip at >= 0.3 rad);
 //   the output files and their headers; bad inputs exit 2 with one line;
 // - the landing controller: 0.5 m, 1 m (the default scenario) and 2 m level, 1 m / 0.3 rad
 //   roll and 1 m / 30 deg nose-down succeed, an injected solver failure takes the PD fallback.
@@ -333,7 +333,7 @@ TEST_F(DropCli, PdBaselineLandsHalfMetreLevelDrop) {
         << leg;
 }
 
-// DESIGN.md §6 recorded that plain joint PD flipped on every roll >= 0.3 rad. What this
+// Plain joint PD was measured to flip on every roll >= 0.3 rad. What this
 // baseline does at 1 m with 0.3 rad roll is recorded here as measured (see the assertion).
 TEST_F(DropCli, PdBaselineOneMetreWithRoll) {
   const RunResult r =

@@ -1,6 +1,6 @@
 // Evaluation cost of the landing NLP's callbacks (constraints, Jacobian, Lagrangian Hessian) at
 // the physical guess of a Table-1-like condition, N = 21, per transcription and for stage 1.
-// Targets (issue 3): Hessian <= 0.3 ms, Jacobian <= 0.1 ms per evaluation.
+// Targets: Hessian <= 0.3 ms, Jacobian <= 0.1 ms per evaluation.
 //   build/tests/benchmarks/bench_nlp_eval --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
 #include <random>
 

@@ -29,7 +29,7 @@ class LandingSolverTest : public ::testing::Test {
     c.v_W = Eigen::Vector3d(0, 0, vz);
     return c;
   }
-  // Terminal bounds of DESIGN.md §4 with the checker's tolerance.
+  // The NLP's terminal bounds with the checker's tolerance.
   static void ExpectTerminalInBounds(const LandingNlpOptions& o, const LandingPlan& plan) {
     const int last = static_cast<int>(plan.x.cols()) - 1;
     const double tol = 1e-3;

@@ -1,5 +1,5 @@
 // Test fixture for the landing NLP tests: the Mini Cheetah fields the NLP reads, filled from the
-// facts of DESIGN.md §3 (leg geometry, SRBM hips, optimizer joint limits, board torque limits),
+// published Mini Cheetah facts (leg geometry, SRBM hips, optimizer joint limits, board torque limits),
 // so these tests do not depend on the URDF loader. SRBM: total mass 8.91 kg and MIT's convex-MPC
 // inertia diag(0.07, 0.26, 0.242) kg m^2 (any positive-definite inertia exercises the code).
 #pragma once

@@ -71,7 +71,7 @@ inline QpProblem MakeRandomFeasibleQp(std::mt19937_64& rng, int n, int m_eq, int
   return p;
 }
 
-// The whole-body controller's QP shape (DESIGN.md §5): z = [δ_fb (6), δ_f (3 per stance
+// The whole-body controller's QP shape (wbc.h): z = [δ_fb (6), δ_f (3 per stance
 // foot)], cost diag(0.1 × 6, 1 × 3k), g = 0; equality: the floating-base rows
 // A_fb δ_fb − Σ J_iᵀ δ_f,i = rhs (J_iᵀ = [I; [p_i]×], p_i the foot position relative to the
 // base); inequalities per foot on f = f_plan + δ_f: f_z ≥ 0, f_z ≤ f_max, μ f_z ± f_x ≥ 0,

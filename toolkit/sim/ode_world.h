@@ -1,7 +1,7 @@
 // The Mini Cheetah in the Open Dynamics Engine (ODE 0.16, double precision), built from a
 // plant::RobotModel (never from files). ODE headers appear only in ode_world.cc.
 //
-// What is modelled (DESIGN.md §3, §6):
+// What is modelled:
 // - 13 rigid bodies (trunk + 12 leg links, rotor masses lumped as in the model). ODE needs the
 //   COM at the body origin, so each ODE body sits at its link's COM with the link's axes; link
 //   frames, geometry offsets and sensors are converted with the model's COM offsets.
@@ -10,7 +10,7 @@
 //   foot centred at the FK foot point, against a ground plane z = 0. Robot geoms never collide
 //   with each other. Contacts: friction pyramid with dContactApprox1 (so mu is a coefficient,
 //   not a force bound), no restitution, soft contact ERP 0.2 / CFM 1e-5 by default, at most
-//   4 contacts per geom pair. With these settings DESIGN.md §6 measured <= 1 mm penetration for
+//   4 contacts per geom pair. With these settings we measured <= 1 mm penetration for
 //   drops up to 1.5 m.
 // - Stepping: dWorldStep (the direct solver; QuickStep is unreliable here), 1 kHz by default.
 // - Actuators: each step, the desired torque goes through plant::ActuatorTorque (board clamp

@@ -1,4 +1,4 @@
-// Classification of a recorded drop into the outcome classes of DESIGN.md §6, with metrics.
+// Classification of a recorded drop into the outcome classes below, with metrics.
 // Engine-independent: works on samples taken from any World after every step.
 //
 // Classes, checked in this order (the first that applies is the class; every condition found
@@ -9,7 +9,7 @@
 //                 touchdown on (the start attitude itself may exceed it: Table 1 has 45° rolls)
 //   body_contact  the trunk box touched the ground, or came closer than min_trunk_clearance,
 //                 or "bottomed out": a joint at its stop with its foot loaded while the trunk
-//                 was lower than bottom_out_clearance (DESIGN.md §6: at 6–8 m the knees hit
+//                 was lower than bottom_out_clearance (measured: at 6–8 m the knees hit
 //                 their stops and the trunk ends ~3 cm up without touching)
 //   knee_contact  a knee sphere touched the ground
 //   slipped       a stance foot slid more than max_slip horizontally during one contact phase

@@ -1,4 +1,4 @@
-// The simulation world interface (PATTERNS.md "Worlds and integrators"): reset to a state, step
+// The simulation world interface: reset to a state, step
 // with a desired joint-torque command, report time, ground-truth state, sensors and contacts.
 // Engine-independent; OdeWorld (ode_world.h) implements it with the Open Dynamics Engine.
 //

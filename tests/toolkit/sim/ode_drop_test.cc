@@ -1,6 +1,6 @@
 // Drops of the whole robot in ODE under the PD-hold baseline, classified by ClassifyRun:
 // a level 0.5 m drop lands (`success`); with 0.6 rad of roll the baseline tips over, as
-// DESIGN.md §6 records for plain joint PD (it flipped on every roll >= 0.3 rad).
+// measured earlier for plain joint PD (it flipped on every roll >= 0.3 rad).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -64,7 +64,7 @@ TEST(OdeDrop, PdCrouchLevelDropFromHalfMetreLands) {
 }
 
 // The outcome of a 1 m level drop does not hinge on the step size or the contact softness
-// (DESIGN.md §6: unchanged at 0.5 ms steps and CFM 1e-4 / 1e-6).
+// (measured: unchanged at 0.5 ms steps and CFM 1e-4 / 1e-6).
 TEST(OdeDrop, OneMetreOutcomeRobustToStepAndContactSoftness) {
   OdeWorldOptions fine;
   fine.time_step = 5e-4;

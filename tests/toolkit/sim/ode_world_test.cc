@@ -44,7 +44,7 @@ double StandingHeight(const plant::RobotModel& m, const JointVector& q) {
 
 // Free flight, limp robot at rest in its joints: every body moves ballistically. dWorldStep is
 // semi-implicit Euler (v += g h, then x += v h), whose position lags the closed form by exactly
-// g h t / 2 (DESIGN.md §6): z_n = z0 + vz t - g t^2 / 2 - g h t / 2.
+// g h t / 2 (first-order stepping): z_n = z0 + vz t - g t^2 / 2 - g h t / 2.
 TEST(OdeWorld, FreeFlightMatchesBallisticToFirstOrderInStep) {
   const plant::RobotModel& m = Model();
   double previous_error = 0.0;
