@@ -1,7 +1,7 @@
 // Cost of integrating the SRBM over one landing plan: 0.75 s, 21 knots (the author's spacing
 // dt = [0.05, 0.02 x 15, 0.05, 0.05, 0.1, 0.2] s), inputs held constant per interval, the method
 // restarted at every knot (IntegrateSegments). One benchmark iteration = one plan; 64 seeded
-// plans are cycled. Issue 5's target: 1,000 plans' SRBM analysis in < 60 s, i.e. < 60 ms per
+// plans are cycled. Target: 1,000 plans' SRBM analysis in < 60 s, i.e. < 60 ms per
 // plan for everything the analysis integrates per plan.
 //
 // Run: build/tests/benchmarks/bench_integrate --benchmark_repetitions=5
