@@ -39,8 +39,8 @@
 #include <vector>
 
 #include "analyses/cli_common.h"
-#include "solvers/ipopt_solver.h"
-#include "solvers/landing_nlp.h"
+#include "solvers/planning/ipopt_solver.h"
+#include "solvers/planning/landing_nlp.h"
 
 namespace landkit::analyses {
 

@@ -28,7 +28,7 @@
 #include "plant/controller_interface.h"
 #include "plant/robot_model.h"
 #include "analyses/plan_latency.h"
-#include "solvers/landing_controller.h"
+#include "solvers/control/landing_controller.h"
 #include "toolkit/sim/outcome.h"
 #include "toolkit/sim/world.h"
 

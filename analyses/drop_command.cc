@@ -14,7 +14,7 @@
 #include "analyses/solve_command.h"
 #include "plant/pd_controller.h"
 #include "plant/robot_loader.h"
-#include "solvers/landing_controller.h"
+#include "solvers/control/landing_controller.h"
 #include "toolkit/common/csv_writer.h"
 #include "toolkit/report/gnuplot.h"
 #include "toolkit/sim/ode_world.h"

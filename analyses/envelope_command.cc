@@ -31,7 +31,7 @@
 #include "analyses/envelope_run.h"
 #include "analyses/envelope_spec.h"
 #include "plant/robot_loader.h"
-#include "solvers/plan_worker.h"
+#include "solvers/control/plan_worker.h"
 #include "toolkit/common/csv_writer.h"
 #include "toolkit/common/error.h"
 #include "toolkit/report/gnuplot.h"

@@ -11,7 +11,7 @@
 #include "analyses/closed_loop.h"
 #include "plant/leg_kinematics.h"
 #include "plant/pd_controller.h"
-#include "solvers/landing_controller.h"
+#include "solvers/control/landing_controller.h"
 #include "toolkit/common/csv_writer.h"
 #include "toolkit/common/error.h"
 #include "toolkit/sim/ode_world.h"

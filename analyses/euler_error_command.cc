@@ -18,7 +18,7 @@
 #include "analyses/solve_command.h"
 #include "plant/robot_loader.h"
 #include "plant/srbm_params.h"
-#include "solvers/landing_solver.h"
+#include "solvers/planning/landing_solver.h"
 #include "toolkit/common/csv_writer.h"
 #include "toolkit/common/enum_names.h"
 #include "toolkit/common/progress.h"

@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "analyses/commands.h"
-#include "solvers/landing_nlp.h"
+#include "solvers/planning/landing_nlp.h"
 #include "toolkit/common/csv_writer.h"
 #include "toolkit/fit/box_fit.h"
 #include "toolkit/report/gnuplot.h"

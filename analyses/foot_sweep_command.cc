@@ -11,7 +11,7 @@
 #include "plant/robot_loader.h"
 #include "plant/rotation.h"
 #include "plant/srbm_params.h"
-#include "solvers/landing_solver.h"
+#include "solvers/planning/landing_solver.h"
 #include "toolkit/common/csv_writer.h"
 #include "toolkit/common/progress.h"
 #include "toolkit/fit/box_fit.h"

@@ -55,7 +55,7 @@
 
 #include "plant/controller_interface.h"
 #include "plant/robot_model.h"
-#include "solvers/landing_nlp.h"
+#include "solvers/planning/landing_nlp.h"
 #include "toolkit/logs/mini_cheetah_log.h"
 
 namespace landkit::analyses {

@@ -1,5 +1,5 @@
 // Plan latency as a property of the simulation. The landing controller only ever polls its plan
-// channel (solvers/plan_worker.h); on hardware a plan arrives when its solve has finished. In
+// channel (solvers/control/plan_worker.h); on hardware a plan arrives when its solve has finished. In
 // a simulation the simulated time does not run with the wall clock (faster or slower than real
 // time, on a loaded or an idle machine), so "when the solve finished" would make every run
 // depend on the machine. SimulatedLatencyChannel wraps the real PlanWorker and decides, in
@@ -28,8 +28,8 @@
 #include <string>
 
 #include "plant/robot_model.h"
-#include "solvers/landing_controller.h"
-#include "solvers/plan_worker.h"
+#include "solvers/control/landing_controller.h"
+#include "solvers/control/plan_worker.h"
 
 namespace landkit::analyses {
 

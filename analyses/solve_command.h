@@ -20,9 +20,9 @@
 #include <nlohmann/json.hpp>
 
 #include "analyses/cli_common.h"
-#include "solvers/ipopt_solver.h"
-#include "solvers/landing_nlp.h"
-#include "solvers/landing_solver.h"
+#include "solvers/planning/ipopt_solver.h"
+#include "solvers/planning/landing_nlp.h"
+#include "solvers/planning/landing_solver.h"
 
 namespace landkit::analyses {
 

@@ -23,7 +23,7 @@ class ZeroTorqueController final : public Controller {
 
 struct PdHoldOptions {
   // Target angles per joint type (ab/ad, hip, knee), applied to all four legs. Default: the
-  // crouch the landing NLP's initial guess uses (solvers/initial_guess.h).
+  // crouch the landing NLP's initial guess uses (solvers/planning/initial_guess.h).
   std::array<double, kJointsPerLeg> q_target{0.0, -0.8, 1.6};
   // Gains per joint type. Defaults chosen on ODE drops of the PD crouch (feet 0.5 m above the
   // ground, 1 kHz, tests/toolkit/sim): Kp 25-80 with Kd 1-2 bounced and pitched (up to 38 deg,

@@ -1,5 +1,5 @@
 // Single-rigid-body model (SRBM) of the Mini Cheetah: the continuous dynamics the landing NLP
-// discretizes (solvers/landing_nlp.h). Templated on the scalar type; header-only; no allocation.
+// discretizes (solvers/planning/landing_nlp.h). Templated on the scalar type; header-only; no allocation.
 //
 // State x (12) = [p_W (3), Theta = (roll, pitch, yaw) ZYX (3), omega_B (3), pdot_W (3)].
 // Inputs: foot positions c_W (12, leg-major) and ground reaction forces f_W (12, leg-major).

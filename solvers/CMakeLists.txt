@@ -1,12 +1,10 @@
-# landkit_solvers: landing NLP, Ipopt adapter, QP, WBC, controller. Depends on plant + common.
-# Ipopt is PRIVATE: its headers appear only in ipopt_solver.cc.
-add_library(landkit_solvers STATIC)
-target_link_libraries(landkit_solvers PUBLIC landkit_plant landkit_common PRIVATE PkgConfig::IPOPT)
-# Structured KKT solver (libpardiso.so, loaded by Ipopt for linear_solver "structured").
-add_subdirectory(kkt)
-target_link_libraries(landkit_solvers PUBLIC landkit_kkt)
-include(nlp.cmake)    # landing NLP description, initial guess, solution checker
-include(ipopt.cmake)  # Ipopt adapter
-include(qp.cmake)     # dense QP solver
-include(wbc.cmake)    # whole-body controller (WBIC)
-include(controller.cmake OPTIONAL)  # real-time landing controller + plan worker
+# solvers/: the two halves of the landing stack, one library each.
+#   planning/  landkit_planning: landing NLP, initial guess, plan checker, Ipopt adapter, landing
+#              solve driver, and the structured KKT solver Ipopt loads (planning/kkt).
+#   control/   landkit_control: dense QP, whole-body controller, real-time landing controller and
+#              its plan worker. Depends on landkit_planning (the controller requests plans).
+# landkit_solvers is the umbrella that links both, for analyses, tests and benchmarks.
+add_subdirectory(planning)
+add_subdirectory(control)
+add_library(landkit_solvers INTERFACE)
+target_link_libraries(landkit_solvers INTERFACE landkit_planning landkit_control)

@@ -32,7 +32,7 @@
 #include "plant/robot_loader.h"
 #include "plant/rotation.h"
 #include "tests/analyses/cli_run.h"
-#include "tests/solvers/controller_test_util.h"
+#include "tests/solvers/control/controller_test_util.h"
 #include "tests/toolkit/common/test_dir.h"
 #include "toolkit/common/error.h"
 #include "toolkit/sim/ode_world.h"

@@ -17,7 +17,7 @@
 #include "analyses/plan_latency.h"
 #include "plant/pd_controller.h"
 #include "plant/robot_loader.h"
-#include "solvers/landing_controller.h"
+#include "solvers/control/landing_controller.h"
 #include "toolkit/sim/ode_world.h"
 
 namespace {

@@ -1,5 +1,5 @@
 // Linear-solver benchmark of the landing NLP: Ipopt + MUMPS (the reference) against the
-// structured KKT solver (solvers/kkt/), the same seeded conditions solved by both in one run.
+// structured KKT solver (solvers/planning/kkt/), the same seeded conditions solved by both in one run.
 //
 //   OMP_NUM_THREADS=1 build/tests/benchmarks/bench_kkt [--sample 40] [--seed 1]
 //       [--start two-stage|cold] [--budget 2] [--beyond] [--csv FILE]
@@ -24,8 +24,8 @@
 
 #include "plant/robot_loader.h"
 #include "plant/srbm_params.h"
-#include "solvers/kkt/structured_solver.h"
-#include "solvers/landing_solver.h"
+#include "solvers/planning/kkt/structured_solver.h"
+#include "solvers/planning/landing_solver.h"
 
 namespace {
 

@@ -6,8 +6,8 @@
 
 #include <benchmark/benchmark.h>
 
-#include "solvers/landing_nlp.h"
-#include "tests/solvers/nlp_test_model.h"
+#include "solvers/planning/landing_nlp.h"
+#include "tests/solvers/planning/nlp_test_model.h"
 
 namespace {
 

@@ -16,9 +16,9 @@
 #include <random>
 #include <vector>
 
-#include "solvers/qp_solver.h"
-#include "tests/solvers/qp_alglib_oracle.h"
-#include "tests/solvers/qp_test_problems.h"
+#include "solvers/control/qp_solver.h"
+#include "tests/solvers/control/qp_alglib_oracle.h"
+#include "tests/solvers/control/qp_test_problems.h"
 
 namespace {
 

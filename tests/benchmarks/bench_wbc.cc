@@ -13,8 +13,8 @@
 #include <random>
 #include <vector>
 
-#include "solvers/wbc.h"
-#include "tests/solvers/wbc_test_util.h"
+#include "solvers/control/wbc.h"
+#include "tests/solvers/control/wbc_test_util.h"
 
 namespace {
 

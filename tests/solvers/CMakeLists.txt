@@ -1,6 +1,3 @@
-include(nlp.cmake)
-include(ipopt.cmake)
-include(qp.cmake)
-include(wbc.cmake)
-include(controller.cmake)
-include(kkt.cmake)
+# Tests of solvers/, one folder per library.
+add_subdirectory(planning)
+add_subdirectory(control)

@@ -1,4 +1,4 @@
-// Calibration of the velocity-dependent kinematic-box heuristic (solvers/landing_nlp.h) from
+// Calibration of the velocity-dependent kinematic-box heuristic (solvers/planning/landing_nlp.h) from
 // touchdown foot placements, with Ceres (whose headers stay in box_fit.cc).
 //
 // Input: a tidy foot table, one row per (condition, leg), as written by `landkit foot-sweep` and

@@ -1,0 +1,995 @@
+#include "solvers/control/landing_controller.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <utility>
+
+#include <Eigen/Geometry>
+
+#include "plant/actuator_model.h"
+#include "plant/leg_kinematics.h"
+#include "plant/rotation.h"
+#include "plant/srbm_params.h"
+#include "toolkit/common/error.h"
+#include "toolkit/common/yaml_config.h"
+
+namespace landkit::solvers {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr double kPi = 3.14159265358979323846;
+
+double WrapAngle(double a) { return std::remainder(a, 2.0 * kPi); }
+
+bool BodyFinite(const plant::BodyState& b) {
+  return b.p_W.allFinite() && b.R_WB.allFinite() && b.rpy.allFinite() && b.omega_B.allFinite() &&
+         b.v_W.allFinite();
+}
+
+void RequireFinite(const char* key, double v) {
+  if (!std::isfinite(v)) throw common::ConfigError("LandingControllerOptions", key, "must be finite");
+}
+void RequirePositive(const char* key, double v) {
+  if (!std::isfinite(v) || !(v > 0.0)) {
+    throw common::ConfigError("LandingControllerOptions", key, "must be finite and > 0");
+  }
+}
+void RequireNonNegative(const char* key, double v) {
+  if (!std::isfinite(v) || v < 0.0) {
+    throw common::ConfigError("LandingControllerOptions", key, "must be finite and >= 0");
+  }
+}
+void RequireGains(const char* key, const JointTypeArray& g) {
+  for (double v : g) RequireNonNegative(key, v);
+}
+void RequireFiniteArray(const char* key, const JointTypeArray& a) {
+  for (double v : a) RequireFinite(key, v);
+}
+
+plant::JointVector PerJoint(const JointTypeArray& a) {
+  plant::JointVector v;
+  for (int j = 0; j < plant::kNumJoints; ++j) v(j) = a[j % 3];
+  return v;
+}
+
+WbcTaskGains ReadGains(common::YamlReader r) {
+  WbcTaskGains g;
+  g.kp = r.Double("kp");
+  g.kd = r.Double("kd");
+  return g;
+}
+
+}  // namespace
+
+const char* LandingPhaseName(LandingPhase phase) {
+  switch (phase) {
+    case LandingPhase::kAirborne: return "airborne";
+    case LandingPhase::kStance: return "stance";
+    case LandingPhase::kFinal: return "final";
+    case LandingPhase::kFallback: return "fallback";
+  }
+  return "unknown";
+}
+
+const char* TouchdownDetectionName(TouchdownDetection d) {
+  switch (d) {
+    case TouchdownDetection::kMomentum: return "momentum";
+    case TouchdownDetection::kJointVelocity: return "joint_velocity";
+    case TouchdownDetection::kFootHeight: return "foot_height";
+    case TouchdownDetection::kEither: return "either";
+  }
+  return "unknown";
+}
+
+TouchdownDetection ParseTouchdownDetection(const std::string& name) {
+  if (name == "momentum") return TouchdownDetection::kMomentum;
+  if (name == "joint_velocity") return TouchdownDetection::kJointVelocity;
+  if (name == "foot_height") return TouchdownDetection::kFootHeight;
+  if (name == "either") return TouchdownDetection::kEither;
+  throw common::ConfigError("touchdown detection", name,
+                            "expected momentum, joint_velocity, foot_height or either");
+}
+
+const char* ControllerEventTypeName(ControllerEventType type) {
+  switch (type) {
+    case ControllerEventType::kPhaseChange: return "phase_change";
+    case ControllerEventType::kPlanRequest: return "plan_request";
+    case ControllerEventType::kPlanReleased: return "plan_released";
+    case ControllerEventType::kPlanAbandoned: return "plan_abandoned";
+    case ControllerEventType::kTouchdown: return "touchdown";
+    case ControllerEventType::kWbcFailure: return "wbc_failure";
+    case ControllerEventType::kInvalidEstimate: return "invalid_estimate";
+    case ControllerEventType::kFault: return "fault";
+  }
+  return "unknown";
+}
+
+void LandingControllerOptions::Validate() const {
+  RequirePositive("control_rate", control_rate);
+  RequireGains("airborne_kp", airborne_kp);
+  RequireGains("airborne_kd", airborne_kd);
+  RequireFiniteArray("airborne_q", airborne_q);
+  RequirePositive("target_max_velocity", target_max_velocity);
+  RequirePositive("target_max_acceleration", target_max_acceleration);
+  RequirePositive("replan_period", replan_period);
+  RequirePositive("request_timeout", request_timeout);
+  RequireNonNegative("replan_tolerance", replan_tolerance);
+  worker.Validate();
+  RequirePositive("touchdown_qd_threshold", touchdown_qd_threshold);
+  RequirePositive("touchdown_force_threshold", touchdown_force_threshold);
+  RequirePositive("observer_gain", observer_gain);
+  RequireFinite("touchdown_foot_height", touchdown_foot_height);
+  RequireFinite("ground_height", ground_height);
+  RequireNonNegative("touchdown_arm_time", touchdown_arm_time);
+  RequireNonNegative("detection_delay", detection_delay);
+  wbc.Validate();
+  RequirePositive("stand_height", stand_height);
+  RequireNonNegative("stand_ramp_time", stand_ramp_time);
+  if (max_wbc_failures < 1) {
+    throw common::ConfigError("LandingControllerOptions", "max_wbc_failures", "must be >= 1");
+  }
+  RequireFiniteArray("fallback_q", fallback_q);
+  RequireGains("fallback_kp", fallback_kp);
+  RequireGains("fallback_kd", fallback_kd);
+  if (event_capacity < 16) {
+    throw common::ConfigError("LandingControllerOptions", "event_capacity", "must be >= 16");
+  }
+}
+
+LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path) {
+  LandingControllerConfig cfg;
+  LandingControllerOptions& o = cfg.controller;
+  common::YamlReader r = common::YamlReader::FromFile(yaml_path);
+  o.control_rate = r.PositiveDouble("control_rate");
+  {
+    common::YamlReader a = r.Child("airborne");
+    o.airborne_kp = a.DoubleArray<3>("kp");
+    o.airborne_kd = a.DoubleArray<3>("kd");
+    o.airborne_q = a.DoubleArray<3>("q");
+    o.target_max_velocity = a.PositiveDouble("target_max_velocity");
+    o.target_max_acceleration = a.PositiveDouble("target_max_acceleration");
+  }
+  {
+    common::YamlReader p = r.Child("planning");
+    o.replan_period = p.PositiveDouble("replan_period");
+    o.request_timeout = p.PositiveDouble("request_timeout");
+    o.predict_touchdown = p.Bool("predict_touchdown");
+    o.replan_tolerance = p.DoubleInRange("replan_tolerance", 0.0, 10.0);
+    o.skip_late_replans = p.Bool("skip_late_replans");
+    o.worker.inject_failure_after = p.Int("inject_failure_after");
+  }
+  {
+    common::YamlReader t = r.Child("touchdown");
+    o.touchdown_detection = ParseTouchdownDetection(t.String("detection"));
+    o.touchdown_force_threshold = t.PositiveDouble("force_threshold");
+    o.observer_gain = t.PositiveDouble("observer_gain");
+    o.touchdown_qd_threshold = t.PositiveDouble("qd_threshold");
+    o.touchdown_foot_height = t.Double("foot_height");
+    o.ground_height = t.Double("ground_height");
+    o.touchdown_arm_time = t.DoubleInRange("arm_time", 0.0, 10.0);
+    o.detection_delay = t.DoubleInRange("detection_delay", 0.0, 1.0);
+  }
+  {
+    common::YamlReader s = r.Child("stance");
+    o.stand_height = s.PositiveDouble("stand_height");
+    o.stance_force_feedback = s.Bool("force_feedback");
+    o.stand_ramp_time = s.DoubleInRange("stand_ramp_time", 0.0, 10.0);
+    o.max_wbc_failures = s.IntInRange("max_wbc_failures", 1, 1000000);
+  }
+  {
+    common::YamlReader w = r.Child("wbc");
+    o.wbc.body_position = ReadGains(w.Child("body_position"));
+    o.wbc.body_orientation = ReadGains(w.Child("body_orientation"));
+    o.wbc.swing_foot = ReadGains(w.Child("swing_foot"));
+    o.wbc.weight_floating_base = w.PositiveDouble("weight_floating_base");
+    o.wbc.weight_force = w.PositiveDouble("weight_force");
+    o.wbc.mu = w.PositiveDouble("mu");
+    o.wbc.fz_max = w.PositiveDouble("fz_max");
+    o.wbc.pinv_threshold = w.PositiveDouble("pinv_threshold");
+    o.wbc.joint_kp = w.DoubleArray<3>("joint_kp");
+    o.wbc.joint_kd = w.DoubleArray<3>("joint_kd");
+  }
+  {
+    common::YamlReader f = r.Child("fallback");
+    o.fallback_q = f.DoubleArray<3>("q");
+    o.fallback_kp = f.DoubleArray<3>("kp");
+    o.fallback_kd = f.DoubleArray<3>("kd");
+  }
+  o.event_capacity = r.IntInRange("event_capacity", 16, 10000000);
+  {
+    common::YamlReader p = r.Child("planner");
+    const std::filesystem::path dir = std::filesystem::path(yaml_path).parent_path();
+    cfg.planner.nlp = LoadLandingNlpOptions((dir / p.String("nlp")).string());
+    // The knee bound of the controller's plans (the NLP file's bounds the knee joint centre;
+    // the world's knee is a sphere, so the controller asks for its radius plus a margin).
+    cfg.planner.nlp.knee_min_height = p.DoubleInRange("knee_min_height", -1.0, 1.0);
+    cfg.planner.cold_start = ParseStartKind(p.String("cold_start"));
+    cfg.planner.warm_start = p.Bool("warm_start");
+    cfg.planner.cold_retry_after_warm_failure = p.Bool("cold_retry_after_warm_failure");
+    cfg.planner.ipopt = LandingIpoptDefaults();
+    cfg.planner.ipopt.wall_time_budget = p.PositiveDouble("wall_time_budget");
+    cfg.planner.ipopt.max_iter = p.IntInRange("max_iter", 1, 100000);
+  }
+  r.Finish();
+  try {
+    o.Validate();
+    cfg.planner.Validate();
+  } catch (const common::ConfigError& e) {
+    throw common::ConfigError(yaml_path + ": " + e.what());
+  }
+  return cfg;
+}
+
+PlanSample::PlanSample() {
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+    foot[leg].setZero();
+    foot_v[leg].setZero();
+    force[leg].setZero();
+  }
+}
+
+void SamplePlan(const LandingPlan& plan, double t, PlanSample* out) noexcept {
+  const int n = static_cast<int>(plan.x.cols());
+  const int ni = n - 1;
+  if (n < 2 || static_cast<int>(plan.t.size()) != n || plan.c.cols() != ni ||
+      plan.f.cols() != ni || plan.q.cols() != ni) {
+    *out = PlanSample();
+    return;
+  }
+  if (!std::isfinite(t)) t = plan.t[0];
+  t = std::clamp(t, plan.t[0], plan.t[n - 1]);
+  int k = 0;
+  while (k < ni - 1 && t >= plan.t[k + 1]) ++k;
+  const double dt = plan.t[k + 1] - plan.t[k];
+  const double s = dt > 0.0 ? std::clamp((t - plan.t[k]) / dt, 0.0, 1.0) : 0.0;
+  const double inv_dt = dt > 0.0 ? 1.0 / dt : 0.0;
+  out->interval = k;
+  out->s = s;
+  const auto x0 = plan.x.col(k);
+  const auto x1 = plan.x.col(k + 1);
+  out->p = (1.0 - s) * x0.segment<3>(0) + s * x1.segment<3>(0);
+  out->rpy = (1.0 - s) * x0.segment<3>(3) + s * x1.segment<3>(3);
+  out->omega_B = (1.0 - s) * x0.segment<3>(6) + s * x1.segment<3>(6);
+  out->v = (1.0 - s) * x0.segment<3>(9) + s * x1.segment<3>(9);
+  out->a = (x1.segment<3>(9) - x0.segment<3>(9)) * inv_dt;
+  out->omegadot_B = (x1.segment<3>(6) - x0.segment<3>(6)) * inv_dt;
+  const bool next_foot = k + 1 < ni;
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+    const Eigen::Vector3d c0 = plan.c.col(k).segment<3>(3 * leg);
+    out->force[leg] = plan.f.col(k).segment<3>(3 * leg);
+    if (next_foot) {
+      const Eigen::Vector3d c1 = plan.c.col(k + 1).segment<3>(3 * leg);
+      out->foot[leg] = (1.0 - s) * c0 + s * c1;
+      out->foot_v[leg] = (c1 - c0) * inv_dt;
+    } else {
+      out->foot[leg] = c0;
+      out->foot_v[leg].setZero();
+    }
+  }
+  out->q = plan.q.col(k);
+}
+
+void PlanSampleToWbcCommand(const PlanSample& sample, const PlanAlignment& alignment,
+                            WbcCommand* command) noexcept {
+  const Eigen::Matrix3d rz = plant::RotZ<double>(alignment.yaw);
+  command->p_W = rz * sample.p + alignment.offset;
+  command->v_W = rz * sample.v;
+  command->a_W = rz * sample.a;
+  const Eigen::Vector3d rpy(sample.rpy.x(), sample.rpy.y(), sample.rpy.z() + alignment.yaw);
+  command->R_WB = plant::RotationFromEulerZYX<double>(rpy);
+  // d/dt (R ω_B) = R ω̇_B + R (ω_B × ω_B) = R ω̇_B.
+  command->omega_W = command->R_WB * sample.omega_B;
+  command->omegadot_W = command->R_WB * sample.omegadot_B;
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+    command->p_W_foot[leg] = rz * sample.foot[leg] + alignment.offset;
+    command->v_W_foot[leg] = rz * sample.foot_v[leg];
+    command->a_W_foot[leg].setZero();
+    command->f_plan_W[leg] = rz * sample.force[leg];
+  }
+}
+
+LandingController::LandingController(const plant::RobotModel& model,
+                                     const LandingControllerOptions& options,
+                                     const IpoptPlanSourceOptions& planner)
+    : LandingController(model, options, std::make_unique<IpoptPlanSource>(model, planner)) {}
+
+LandingController::LandingController(const plant::RobotModel& model,
+                                     const LandingControllerOptions& options,
+                                     std::unique_ptr<PlanSource> source)
+    : LandingController(model, options,
+                        std::unique_ptr<PlanChannel>(std::make_unique<PlanWorker>(
+                            std::move(source), (options.Validate(), options.worker)))) {}
+
+LandingController::LandingController(const plant::RobotModel& model,
+                                     const LandingControllerOptions& options,
+                                     std::unique_ptr<PlanChannel> channel)
+    : model_(model),
+      options_((options.Validate(), options)),
+      mass_(model.TotalMass()),
+      srbm_inertia_B_(plant::MakeSrbmParams(model).inertia_B),
+      planner_(std::move(channel)),
+      wbc_(model_, options.wbc),
+      obs_data_(model_) {
+  if (!planner_) throw common::ConfigError("LandingController", "channel", "must not be null");
+  for (int j = 0; j < plant::kNumJoints; ++j) {
+    const plant::JointTypeParams& jt = model_.Joint(j);
+    if (jt.q_min < jt.q_max && std::isfinite(jt.q_min) && std::isfinite(jt.q_max)) {
+      q_lo_(j) = jt.q_min;
+      q_hi_(j) = jt.q_max;
+    } else {
+      q_lo_(j) = -kPi;
+      q_hi_(j) = kPi;
+    }
+    tau_limit_(j) = jt.torque_limit;
+  }
+  airborne_kp_ = PerJoint(options_.airborne_kp);
+  airborne_kd_ = PerJoint(options_.airborne_kd);
+  airborne_goal_ = PerJoint(options_.airborne_q).cwiseMax(q_lo_).cwiseMin(q_hi_);
+  fallback_q_ = PerJoint(options_.fallback_q).cwiseMax(q_lo_).cwiseMin(q_hi_);
+  fallback_kp_ = PerJoint(options_.fallback_kp);
+  fallback_kd_ = PerJoint(options_.fallback_kd);
+  incoming_.result.plan = MakePlanBuffer(planner_->NumKnots());
+  active_.result.plan = MakePlanBuffer(planner_->NumKnots());
+  events_.resize(options_.event_capacity);
+  target_q_ = airborne_goal_;
+  target_qd_.setZero();
+  last_qd_des_.setZero();
+}
+
+LandingController::~LandingController() = default;
+
+void LandingController::Push(const ControllerEvent& e) noexcept {
+  const int cap = static_cast<int>(events_.size());
+  const int idx = (event_head_ + event_count_) % cap;
+  events_[idx] = e;
+  if (event_count_ < cap) {
+    ++event_count_;
+  } else {
+    event_head_ = (event_head_ + 1) % cap;
+    ++events_dropped_;
+  }
+}
+
+long LandingController::DrainEvents(std::vector<ControllerEvent>* out) {
+  const int cap = static_cast<int>(events_.size());
+  for (int i = 0; i < event_count_; ++i) out->push_back(events_[(event_head_ + i) % cap]);
+  event_head_ = 0;
+  event_count_ = 0;
+  return events_dropped_;
+}
+
+void LandingController::SetPhase(double t, LandingPhase to, const char* why) noexcept {
+  if (to == phase_) return;
+  ControllerEvent e;
+  e.type = ControllerEventType::kPhaseChange;
+  e.t = t;
+  e.from = phase_;
+  e.to = to;
+  e.message = why;
+  Push(e);
+  phase_ = to;
+}
+
+void LandingController::Reset(const plant::ControllerInput& first) {
+  planner_->Reset();
+  event_head_ = 0;
+  event_count_ = 0;
+  events_dropped_ = 0;
+  phase_ = LandingPhase::kAirborne;
+  t_reset_ = std::isfinite(first.t) ? first.t : 0.0;
+  t_prev_ = t_reset_;
+  next_request_t_ = t_reset_;
+  has_plan_ = false;
+  plan_first_contact_ = -1;
+  target_q_ = first.q.allFinite() ? first.q.cwiseMax(q_lo_).cwiseMin(q_hi_) : airborne_goal_;
+  target_qd_.setZero();
+  last_qd_des_.setZero();
+  leg_touched_.fill(false);
+  t_touchdown_ = -1.0;
+  no_plan_at_touchdown_ = false;
+  plan_t_touchdown_ = 0.0;
+  alignment_ = PlanAlignment();
+  ground_z_ = 0.0;
+  wbc_failures_ = 0;
+  wbc_failures_total_ = 0;
+  faults_total_ = 0;
+  last_latency_ = 0.0;
+  has_requested_ = false;
+  invalid_streak_ = false;
+  stance_.fill(false);
+  obs_ready_ = false;
+  obs_cmd_valid_ = false;
+  for (Eigen::Vector3d& f : obs_force_) f.setZero();
+  reset_done_ = true;
+  ControllerEvent e;
+  e.type = ControllerEventType::kPhaseChange;
+  e.t = t_reset_;
+  e.from = LandingPhase::kAirborne;
+  e.to = LandingPhase::kAirborne;
+  e.message = "reset";
+  Push(e);
+}
+
+Eigen::Vector3d LandingController::FootWorld(const plant::ControllerInput& in,
+                                             int leg) const noexcept {
+  const Eigen::Vector3d q_leg = in.q.segment<3>(3 * leg);
+  return in.body.p_W + in.body.R_WB * plant::FootPositionInBody<double>(model_.legs, leg, q_leg);
+}
+
+void LandingController::HandleRelease(double t) noexcept {
+  if (!planner_->Poll(t, &incoming_)) return;
+  const PlanSourceResult& r = incoming_.result;
+  int first = -1;
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+    const int k = r.first_contact_knot[leg];
+    if (k >= 0 && (first < 0 || k < first)) first = k;
+  }
+  const bool usable = r.ok && first >= 0 && first < planner_->NumKnots() - 1 &&
+                      r.plan.x.allFinite() && r.plan.f.allFinite() && r.plan.c.allFinite() &&
+                      r.plan.q.allFinite();
+  const bool used = usable && phase_ == LandingPhase::kAirborne;
+  last_latency_ = incoming_.t_release - incoming_.t_request;
+  ControllerEvent e;
+  e.type = ControllerEventType::kPlanReleased;
+  e.t = t;
+  e.request_id = incoming_.request_id;
+  e.t_request = incoming_.t_request;
+  e.latency = incoming_.t_release - incoming_.t_request;
+  e.solve_wall_time = incoming_.solve_wall_time;
+  e.solve_cpu_time = incoming_.solve_cpu_time;
+  e.status = r.status;
+  e.iterations = r.iterations;
+  e.plan_ok = usable;
+  e.plan_used = used;
+  e.warm_started = r.warm_started;
+  e.injected_failure = incoming_.injected_failure;
+  e.message = used ? r.message : (usable ? "feasible, arrived after touchdown" : r.message);
+  if (used && has_plan_) {
+    // A re-plan: how far the airborne joint goal moves from the previous plan's pose.
+    for (int j = 0; j < plant::kNumJoints; ++j) {
+      const double before = active_.result.plan.q(j, plan_first_contact_);
+      const double after = r.plan.q(j, first);
+      e.joint_jump = std::max(e.joint_jump, std::abs(std::clamp(after, q_lo_(j), q_hi_(j)) -
+                                                     std::clamp(before, q_lo_(j), q_hi_(j))));
+    }
+  }
+  Push(e);
+  if (used) {
+    std::swap(active_, incoming_);  // moves: no allocation
+    has_plan_ = true;
+    plan_first_contact_ = first;
+  }
+}
+
+void LandingController::MaybeRequest(const plant::ControllerInput& in) noexcept {
+  if (planner_->Outstanding() || in.t < next_request_t_) return;
+  FallCondition c;
+  c.rpy = in.body.rpy;
+  c.omega_B = in.body.omega_B;
+  c.v_W = in.body.v_W;
+  // Lowest foot sphere above the ground; time until it reaches it in free fall.
+  double h = std::numeric_limits<double>::infinity();
+  for (int leg = 0; leg < plant::kNumLegs; ++leg)
+    h = std::min(h, FootWorld(in, leg).z() - model_.contact.foot_radius);
+  h = std::max(0.0, h - options_.ground_height);
+  const double g = model_.gravity;
+  const double vz = in.body.v_W.z();
+  const double t_td = (vz + std::sqrt(vz * vz + 2.0 * g * h)) / g;
+  if (options_.skip_late_replans && has_plan_ && t_td < last_latency_) {
+    next_request_t_ = in.t + options_.replan_period;
+    return;  // released after touchdown: never used
+  }
+  if (options_.predict_touchdown) {
+    c.v_W.z() = vz - g * t_td;
+    c.rpy = plant::EulerZYXFromRotation(in.body.R_WB * plant::ExpSO3(in.body.omega_B * t_td));
+  }
+  c.v_W.z() = std::min(c.v_W.z(), 0.0);  // the NLP takes falling conditions only
+  if (!(std::abs(c.rpy.y()) < 0.5 * kPi - 1e-6)) return;  // ZYX singularity: not representable
+  if (options_.predict_touchdown && has_requested_) {
+    const double tol = options_.replan_tolerance;
+    const bool same = (c.v_W - last_condition_.v_W).cwiseAbs().maxCoeff() <= tol &&
+                      (c.rpy - last_condition_.rpy).cwiseAbs().maxCoeff() <= tol &&
+                      (c.omega_B - last_condition_.omega_B).cwiseAbs().maxCoeff() <= tol;
+    if (same) {
+      next_request_t_ = in.t + options_.replan_period;
+      return;  // the last request's prediction still holds
+    }
+  }
+  has_requested_ = true;
+  last_condition_ = c;
+  const int id = planner_->Request(in.t, c);
+  next_request_t_ = in.t + options_.replan_period;
+  ControllerEvent e;
+  e.type = ControllerEventType::kPlanRequest;
+  e.t = in.t;
+  e.request_id = id;
+  e.t_request = in.t;
+  e.rpy = c.rpy;
+  e.omega_B = c.omega_B;
+  e.v_W = c.v_W;
+  e.message = has_plan_ ? "replan" : "first plan";
+  Push(e);
+}
+
+void LandingController::DetectTouchdown(const plant::ControllerInput& in) noexcept {
+  if (in.t - t_reset_ < options_.touchdown_arm_time) return;
+  const bool body_ok = BodyFinite(in.body);
+  const TouchdownDetection mode = options_.touchdown_detection;
+  const bool use_qd = mode == TouchdownDetection::kJointVelocity || mode == TouchdownDetection::kEither;
+  const bool use_height =
+      (mode == TouchdownDetection::kFootHeight || mode == TouchdownDetection::kEither) && body_ok;
+  const bool use_obs = mode == TouchdownDetection::kMomentum && obs_ready_ && body_ok;
+  bool any_new = false;
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+    if (leg_touched_[leg]) continue;
+    bool hit = false;
+    const char* why = "";
+    if (use_qd) {
+      const double err = (in.qd.segment<3>(3 * leg) - last_qd_des_.segment<3>(3 * leg))
+                             .cwiseAbs()
+                             .maxCoeff();
+      if (err > options_.touchdown_qd_threshold) {
+        hit = true;
+        why = "joint velocity threshold";
+      }
+    }
+    if (use_obs && obs_force_[leg].z() > options_.touchdown_force_threshold) {
+      hit = true;
+      why = "momentum observer foot force";
+    }
+    if (!hit && use_height &&
+        FootWorld(in, leg).z() < options_.ground_height + options_.touchdown_foot_height) {
+      hit = true;
+      why = "foot height";
+    }
+    if (!hit) continue;
+    leg_touched_[leg] = true;
+    any_new = true;
+    ControllerEvent e;
+    e.type = ControllerEventType::kTouchdown;
+    e.t = in.t;
+    e.leg = leg;
+    e.message = why;
+    Push(e);
+  }
+  if (!any_new || phase_ != LandingPhase::kAirborne) return;
+  t_touchdown_ = in.t;
+  planner_->Abandon();  // a plan released from now on could not be used
+  no_plan_at_touchdown_ = !has_plan_;
+  if (has_plan_ && body_ok) {
+    StartStance(in);
+  } else {
+    SetPhase(in.t, LandingPhase::kFallback,
+             has_plan_ ? "touchdown with a non-finite body estimate"
+                       : "touchdown without a feasible plan");
+  }
+}
+
+void LandingController::StartStance(const plant::ControllerInput& in) noexcept {
+  const LandingPlan& plan = active_.result.plan;
+  plan_t_touchdown_ = plan.t[plan_first_contact_] + options_.detection_delay;
+  SamplePlan(plan, plan_t_touchdown_, &sample_);
+  alignment_.yaw = WrapAngle(in.body.rpy.z() - sample_.rpy.z());
+  // Ground estimate: the feet the plan has down at the aligned time (else the detected ones).
+  double z_sum = 0.0;
+  int n = 0;
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+    const int k = active_.result.first_contact_knot[leg];
+    if (k >= 0 && k <= sample_.interval) {
+      z_sum += FootWorld(in, leg).z();
+      ++n;
+    }
+  }
+  if (n == 0) {
+    for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+      if (leg_touched_[leg]) {
+        z_sum += FootWorld(in, leg).z();
+        ++n;
+      }
+    }
+  }
+  ground_z_ = n > 0 ? z_sum / n : in.body.p_W.z() - sample_.p.z();
+  const Eigen::Vector3d p_rot = plant::RotZ<double>(alignment_.yaw) * sample_.p;
+  alignment_.offset = Eigen::Vector3d(in.body.p_W.x() - p_rot.x(), in.body.p_W.y() - p_rot.y(),
+                                      ground_z_);
+  SetPhase(in.t, LandingPhase::kStance, "touchdown with a feasible plan");
+}
+
+plant::JointVector LandingController::NetJointTorque(const plant::JointCommand& cmd,
+                                                    const plant::JointVector& q,
+                                                    const plant::JointVector& qd) const noexcept {
+  // What the joints receive from this command at (q, qd): the motor-board law, the actuator
+  // torque-speed model and the passive friction (the regularised Coulomb law the ODE world uses).
+  const plant::JointVector tau_des = plant::EvaluateJointCommand(cmd, q, qd);
+  plant::JointVector tau;
+  for (int j = 0; j < plant::kNumJoints; ++j) {
+    const plant::JointTypeParams& jt = model_.Joint(j);
+    tau(j) = plant::ActuatorTorque(jt, model_.motor, tau_des(j), qd(j)) - jt.damping * qd(j) -
+             jt.dry_friction * std::clamp(qd(j) / 0.1, -1.0, 1.0);
+  }
+  return tau;
+}
+
+void LandingController::ObserverUpdate(const plant::ControllerInput& in) noexcept {
+  if (!BodyFinite(in.body)) {
+    obs_ready_ = false;
+    for (Eigen::Vector3d& f : obs_force_) f.setZero();
+    return;
+  }
+  plant::MultibodyState ms;
+  ms.p_W = in.body.p_W;
+  ms.quat_WB = Eigen::Quaterniond(in.body.R_WB);
+  ms.quat_WB.normalize();
+  ms.q = in.q;
+  ms.v.segment<3>(0) = in.body.R_WB.transpose() * in.body.v_W;
+  ms.v.segment<3>(3) = in.body.omega_B;
+  ms.v.segment<plant::kNumJoints>(6) = in.qd;
+  plant::ForwardKinematics(model_, obs_data_, ms);
+  const plant::MassMatrixType& m = plant::MassMatrix(model_, obs_data_);
+  const plant::VelocityVector& b = plant::BiasForces(model_, obs_data_);
+  const plant::VelocityVector p = m * ms.v;
+  const double dt = in.t - t_prev_;
+  if (!obs_ready_ || !obs_cmd_valid_ || !(dt > 0.0) || dt > 0.05) {
+    obs_p_hat_ = p;
+    obs_r_.setZero();
+  } else {
+    // p̂ += ∫ (S τ − b + r) dt + ΔM v̄ over the tick (trapezoid).
+    plant::VelocityVector gen = plant::VelocityVector::Zero();
+    gen.segment<plant::kNumJoints>(6) =
+        0.5 * (obs_tau_start_ + NetJointTorque(obs_cmd_, in.q, in.qd));
+    obs_p_hat_ += dt * (gen - 0.5 * (b + obs_b_prev_) + obs_r_) +
+                  (m - obs_m_prev_) * (0.5 * (ms.v + obs_v_prev_));
+    obs_r_ = options_.observer_gain * (p - obs_p_hat_);
+  }
+  obs_ready_ = true;
+  obs_v_prev_ = ms.v;
+  obs_b_prev_ = b;
+  obs_m_prev_ = m;
+  // Foot force per leg from the leg's joint rows: r_leg = J_legᵀ f (J_leg: the foot point's
+  // world Jacobian w.r.t. the leg's joints), damped least squares near a straight leg.
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+    const plant::ContactJacobianType jc = plant::ContactJacobian(
+        model_, obs_data_, plant::ContactIndex(leg, plant::ContactKind::kFoot));
+    const Eigen::Matrix3d j = jc.block<3, 3>(0, 6 + 3 * leg);
+    const Eigen::Vector3d r = obs_r_.segment<3>(6 + 3 * leg);
+    // f = (J Jᵀ + λ I)⁻¹ J r  (= J⁻ᵀ r for a well-conditioned J).
+    const Eigen::Matrix3d a = j * j.transpose() + 1e-4 * Eigen::Matrix3d::Identity();
+    obs_force_[leg] = a.ldlt().solve(j * r);
+  }
+}
+
+void LandingController::ObserverCommand(const plant::ControllerInput& in,
+                                        const plant::JointCommand& cmd) noexcept {
+  obs_cmd_ = cmd;
+  obs_tau_start_ = NetJointTorque(cmd, in.q, in.qd);
+  obs_cmd_valid_ = obs_tau_start_.allFinite();
+}
+
+void LandingController::AirborneCommand(const plant::ControllerInput& in,
+                                        plant::JointCommand* cmd) noexcept {
+  const double dt = std::clamp(in.t - t_prev_, 0.0, 0.02);
+  const double vmax = options_.target_max_velocity;
+  const double amax = options_.target_max_acceleration;
+  for (int j = 0; j < plant::kNumJoints; ++j) {
+    double goal = airborne_goal_(j);
+    if (has_plan_) goal = active_.result.plan.q(j, plan_first_contact_);
+    goal = std::clamp(goal, q_lo_(j), q_hi_(j));
+    const double e = goal - target_q_(j);
+    // Velocity that can still stop at the goal with amax, capped at vmax.
+    const double v_want = std::copysign(std::min(vmax, std::sqrt(2.0 * amax * std::abs(e))), e);
+    const double dv = std::clamp(v_want - target_qd_(j), -amax * dt, amax * dt);
+    target_qd_(j) += dv;
+    const double step = target_qd_(j) * dt;
+    if ((e >= 0.0 && step >= e) || (e <= 0.0 && step <= e)) {
+      target_q_(j) = goal;  // reached (or would pass) the goal this tick
+      if (std::abs(e) <= std::abs(step)) target_qd_(j) = 0.0;
+    } else {
+      target_q_(j) += step;
+    }
+  }
+  cmd->tau_ff.setZero();
+  cmd->q_des = target_q_;
+  cmd->qd_des = target_qd_;
+  cmd->kp = airborne_kp_;
+  cmd->kd = airborne_kd_;
+}
+
+void LandingController::DampingCommand(plant::JointCommand* cmd) const noexcept {
+  cmd->tau_ff.setZero();
+  cmd->q_des = fallback_q_;
+  cmd->qd_des.setZero();
+  cmd->kp.setZero();
+  cmd->kd = fallback_kd_;
+}
+
+void LandingController::FallbackCommand(plant::JointCommand* cmd) const noexcept {
+  cmd->tau_ff.setZero();
+  cmd->q_des = fallback_q_;
+  cmd->qd_des.setZero();
+  cmd->kp = fallback_kp_;
+  cmd->kd = fallback_kd_;
+}
+
+bool LandingController::RunWbc(const plant::ControllerInput& in,
+                               plant::JointCommand* cmd) noexcept {
+  plant::MultibodyState ms;
+  ms.p_W = in.body.p_W;
+  ms.quat_WB = Eigen::Quaterniond(in.body.R_WB);
+  ms.quat_WB.normalize();
+  ms.q = in.q;
+  ms.v.segment<3>(0) = in.body.R_WB.transpose() * in.body.v_W;
+  ms.v.segment<3>(3) = in.body.omega_B;
+  ms.v.segment<plant::kNumJoints>(6) = in.qd;
+  wbc_out_ = wbc_.Compute(ms, stance_, wbc_cmd_);
+  if (wbc_out_.status == WbcStatus::kInvalidInput ||
+      wbc_out_.status == WbcStatus::kNumericalError) {
+    ++wbc_failures_;
+    ++wbc_failures_total_;
+    ControllerEvent e;
+    e.type = ControllerEventType::kWbcFailure;
+    e.t = in.t;
+    e.message = wbc_out_.message;
+    Push(e);
+    FallbackCommand(cmd);
+    if (wbc_failures_ >= options_.max_wbc_failures) {
+      SetPhase(in.t, LandingPhase::kFallback, "whole-body controller failed repeatedly");
+    }
+    return false;
+  }
+  if (wbc_out_.status == WbcStatus::kQpFailed) {
+    // Defined safe action: the WBC's own output without the QP's corrections (the plan's forces
+    // and the kinematic accelerations, wbc.h), reported as a fallback tick and counted like any
+    // other WBC failure, so that repeated failures end in the fallback PD.
+    ++wbc_failures_;
+    ++wbc_failures_total_;
+    ControllerEvent e;
+    e.type = ControllerEventType::kWbcFailure;
+    e.t = in.t;
+    e.message = "QP failed: plan forces without QP corrections";
+    Push(e);
+    *cmd = wbc_out_.ToJointCommand();
+    if (wbc_failures_ >= options_.max_wbc_failures) {
+      SetPhase(in.t, LandingPhase::kFallback, "whole-body controller failed repeatedly");
+      FallbackCommand(cmd);
+    }
+    return false;
+  }
+  wbc_failures_ = 0;
+  *cmd = wbc_out_.ToJointCommand();
+  return true;
+}
+
+bool LandingController::StanceCommand(const plant::ControllerInput& in,
+                                      plant::JointCommand* cmd) noexcept {
+  const LandingPlan& plan = active_.result.plan;
+  const double tau = plan_t_touchdown_ + (in.t - t_touchdown_);
+  if (tau >= plan.t.back()) {
+    // Horizon over: stand. Start the height ramp from the plan's final height.
+    SamplePlan(plan, plan.t.back(), &sample_);
+    PlanSampleToWbcCommand(sample_, alignment_, &wbc_cmd_);
+    t_final_ = in.t;
+    final_z_start_ = wbc_cmd_.p_W.z();
+    final_xy_ = wbc_cmd_.p_W;
+    final_yaw_ = WrapAngle(sample_.rpy.z() + alignment_.yaw);
+    SetPhase(in.t, LandingPhase::kFinal, "plan horizon ended");
+    return FinalCommand(in, cmd);
+  }
+  SamplePlan(plan, tau, &sample_);
+  PlanSampleToWbcCommand(sample_, alignment_, &wbc_cmd_);
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+    const int k = active_.result.first_contact_knot[leg];
+    stance_[leg] = k >= 0 && sample_.interval >= k;
+  }
+  if (options_.stance_force_feedback) {
+    Eigen::Vector3d force, moment;
+    TaskWrench(in, false, &force, &moment);
+    std::array<Eigen::Vector3d, plant::kNumLegs> feet, df;
+    for (int leg = 0; leg < plant::kNumLegs; ++leg) feet[leg] = FootWorld(in, leg);
+    if (DistributeWrench(in.body.p_W, feet, stance_, force, moment, &df, 0.2, 1e-3, false)) {
+      for (int leg = 0; leg < plant::kNumLegs; ++leg)
+        if (stance_[leg]) wbc_cmd_.f_plan_W[leg] += df[leg];
+    }
+  }
+  return RunWbc(in, cmd);
+}
+
+bool LandingController::FinalCommand(const plant::ControllerInput& in,
+                                     plant::JointCommand* cmd) noexcept {
+  int n = 0;
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+    stance_[leg] = active_.result.first_contact_knot[leg] >= 0;
+    n += stance_[leg] ? 1 : 0;
+  }
+  if (n == 0) {
+    stance_.fill(true);
+    n = plant::kNumLegs;
+  }
+  const double z_goal = ground_z_ + options_.stand_height;
+  const double ramp = options_.stand_ramp_time;
+  const double r = ramp > 0.0 ? std::clamp((in.t - t_final_) / ramp, 0.0, 1.0) : 1.0;
+  wbc_cmd_.p_W = Eigen::Vector3d(final_xy_.x(), final_xy_.y(),
+                                 final_z_start_ + r * (z_goal - final_z_start_));
+  wbc_cmd_.v_W = Eigen::Vector3d(0.0, 0.0, r < 1.0 ? (z_goal - final_z_start_) / ramp : 0.0);
+  wbc_cmd_.a_W.setZero();
+  wbc_cmd_.SetOrientationRpy(Eigen::Vector3d(0.0, 0.0, final_yaw_));
+  wbc_cmd_.omega_W.setZero();
+  wbc_cmd_.omegadot_W.setZero();
+  // f_plan: the forces that produce the body wrench the WBC's body tasks ask for (their PD on
+  // the measured pose), distributed over the measured stance feet. An even split of m g (the
+  // earlier choice) ignores where the COM is over the feet: its moment error then goes into
+  // the QP, which (δ_fb weighted 10× cheaper than δ_f) absorbs it as floating-base
+  // acceleration error instead of correcting the forces, and the body drifted in pitch.
+  std::array<Eigen::Vector3d, plant::kNumLegs> feet;
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+    feet[leg] = FootWorld(in, leg);
+    if (!stance_[leg]) {
+      wbc_cmd_.p_W_foot[leg] = feet[leg];
+      wbc_cmd_.v_W_foot[leg].setZero();
+      wbc_cmd_.a_W_foot[leg].setZero();
+    }
+  }
+  Eigen::Vector3d force, moment;
+  TaskWrench(in, true, &force, &moment);
+  if (!DistributeWrench(in.body.p_W, feet, stance_, force, moment, &wbc_cmd_.f_plan_W)) {
+    const double fz = mass_ * model_.gravity / n;
+    for (int leg = 0; leg < plant::kNumLegs; ++leg)
+      wbc_cmd_.f_plan_W[leg] = Eigen::Vector3d(0.0, 0.0, stance_[leg] ? fz : 0.0);
+  }
+  return RunWbc(in, cmd);
+}
+
+void LandingController::TaskWrench(const plant::ControllerInput& in, bool with_feedforward,
+                                   Eigen::Vector3d* force, Eigen::Vector3d* moment) const noexcept {
+  const WbcTaskGains& gp = options_.wbc.body_position;
+  const WbcTaskGains& gr = options_.wbc.body_orientation;
+  Eigen::Vector3d a_des =
+      gp.kp * (wbc_cmd_.p_W - in.body.p_W) + gp.kd * (wbc_cmd_.v_W - in.body.v_W);
+  const Eigen::AngleAxisd err(wbc_cmd_.R_WB * in.body.R_WB.transpose());
+  const Eigen::Vector3d omega_W = in.body.R_WB * in.body.omega_B;
+  Eigen::Vector3d alpha_des =
+      gr.kp * (err.angle() * err.axis()) + gr.kd * (wbc_cmd_.omega_W - omega_W);
+  if (with_feedforward) {
+    a_des += wbc_cmd_.a_W + Eigen::Vector3d(0.0, 0.0, model_.gravity);
+    alpha_des += wbc_cmd_.omegadot_W;
+  }
+  *force = mass_ * a_des;
+  *moment = in.body.R_WB * (srbm_inertia_B_ * (in.body.R_WB.transpose() * alpha_des));
+}
+
+bool LandingController::DesiredForces(
+    std::array<Eigen::Vector3d, plant::kNumLegs>* f) const noexcept {
+  const bool active = phase_ == LandingPhase::kStance || phase_ == LandingPhase::kFinal;
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+    if (active && stance_[leg]) {
+      (*f)[leg] = wbc_cmd_.f_plan_W[leg];
+    } else {
+      (*f)[leg].setZero();
+    }
+  }
+  return active;
+}
+
+void LandingController::Sanitize(plant::JointCommand* cmd) const noexcept {
+  cmd->tau_ff = cmd->tau_ff.cwiseMax(-tau_limit_).cwiseMin(tau_limit_);
+  cmd->q_des = cmd->q_des.cwiseMax(q_lo_).cwiseMin(q_hi_);
+  cmd->kp = cmd->kp.cwiseMax(0.0);
+  cmd->kd = cmd->kd.cwiseMax(0.0);
+}
+
+plant::ControllerOutput LandingController::Tick(const plant::ControllerInput& in) noexcept {
+  const Clock::time_point t0 = Clock::now();
+  plant::ControllerOutput out;
+  if (!reset_done_) {
+    DampingCommand(&out.command);
+    out.status = plant::ControllerStatus::kFault;
+    out.message = "tick before reset";
+    return out;
+  }
+  if (!std::isfinite(in.t) || !in.q.allFinite() || !in.qd.allFinite()) {
+    if (!invalid_streak_) {
+      ControllerEvent e;
+      e.type = ControllerEventType::kInvalidEstimate;
+      e.t = std::isfinite(in.t) ? in.t : t_prev_;
+      e.message = "non-finite time or joint encoders: damping hold";
+      Push(e);
+    }
+    invalid_streak_ = true;
+    obs_cmd_valid_ = false;  // the observer restarts from the next valid sample
+    ++faults_total_;
+    DampingCommand(&out.command);
+    out.status = plant::ControllerStatus::kFault;
+    out.message = "non-finite time or joint encoders: damping hold";
+    out.compute_time = std::chrono::duration<double>(Clock::now() - t0).count();
+    return out;
+  }
+  const double t = in.t;
+  const bool body_ok = BodyFinite(in.body);
+  if (!body_ok && !invalid_streak_) {
+    ControllerEvent e;
+    e.type = ControllerEventType::kInvalidEstimate;
+    e.t = t;
+    e.message = "non-finite body estimate: fallback PD";
+    Push(e);
+  }
+  invalid_streak_ = !body_ok;
+
+  HandleRelease(t);
+  ObserverUpdate(in);
+  if (phase_ == LandingPhase::kAirborne) {
+    if (planner_->Outstanding() &&
+        t - planner_->OutstandingRequestTime() > options_.request_timeout) {
+      ControllerEvent e;
+      e.type = ControllerEventType::kPlanAbandoned;
+      e.t = t;
+      e.request_id = planner_->OutstandingId();
+      e.t_request = planner_->OutstandingRequestTime();
+      e.latency = t - e.t_request;
+      e.message = "request timeout";
+      Push(e);
+      planner_->Abandon();
+    }
+    if (body_ok) MaybeRequest(in);
+  }
+  DetectTouchdown(in);  // after the first touchdown: per-leg events only
+
+  plant::JointCommand& cmd = out.command;
+  out.status = plant::ControllerStatus::kOk;
+  switch (phase_) {
+    case LandingPhase::kAirborne:
+      AirborneCommand(in, &cmd);
+      out.message = has_plan_ ? "airborne: plan touchdown pose" : "airborne: landing crouch";
+      break;
+    case LandingPhase::kStance:
+      if (!body_ok) {
+        FallbackCommand(&cmd);
+        out.status = plant::ControllerStatus::kFallback;
+        out.message = "stance: non-finite body estimate, fallback PD";
+      } else if (StanceCommand(in, &cmd)) {
+        out.message = phase_ == LandingPhase::kFinal ? "final: stand" : "stance: tracking plan";
+      } else {
+        out.status = plant::ControllerStatus::kFallback;
+        out.message = "stance: whole-body controller failed, fallback PD";
+      }
+      break;
+    case LandingPhase::kFinal:
+      if (!body_ok) {
+        FallbackCommand(&cmd);
+        out.status = plant::ControllerStatus::kFallback;
+        out.message = "final: non-finite body estimate, fallback PD";
+      } else if (FinalCommand(in, &cmd)) {
+        out.message = "final: stand";
+      } else {
+        out.status = plant::ControllerStatus::kFallback;
+        out.message = "final: whole-body controller failed, fallback PD";
+      }
+      break;
+    case LandingPhase::kFallback:
+      FallbackCommand(&cmd);
+      out.status = plant::ControllerStatus::kFallback;
+      out.message = "fallback: PD landing pose";
+      break;
+  }
+  const bool finite = cmd.tau_ff.allFinite() && cmd.q_des.allFinite() && cmd.qd_des.allFinite() &&
+                      cmd.kp.allFinite() && cmd.kd.allFinite();
+  if (!finite) {
+    ControllerEvent e;
+    e.type = ControllerEventType::kFault;
+    e.t = t;
+    e.message = "non-finite command replaced by the damping hold";
+    Push(e);
+    ++faults_total_;
+    DampingCommand(&cmd);
+    out.status = plant::ControllerStatus::kFault;
+    out.message = "non-finite command replaced by the damping hold";
+  }
+  Sanitize(&cmd);
+  ObserverCommand(in, cmd);
+  last_qd_des_ = cmd.qd_des;
+  t_prev_ = t;
+  out.compute_time = std::chrono::duration<double>(Clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace landkit::solvers

@@ -1,0 +1,231 @@
+#include "solvers/planning/kkt/block_tridiagonal_ldlt.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <stdexcept>
+
+#include <Eigen/Core>
+
+extern "C" {
+// LAPACK (Fortran ABI; the trailing size_t is the hidden length of the character argument).
+// Bounded Bunch-Kaufman in the "rook-kernel" storage (D's off-diagonal in e, L in plain
+// triangular form): its solve, dsytrs_3, works with BLAS-3 triangular solves.
+void dsytrf_rk_(const char* uplo, const int* n, double* a, const int* lda, double* e, int* ipiv,
+                double* work, const int* lwork, int* info, std::size_t uplo_len);
+void dsytrs_3_(const char* uplo, const int* n, const int* nrhs, const double* a, const int* lda,
+               const double* e, const int* ipiv, double* b, const int* ldb, int* info,
+               std::size_t uplo_len);
+}
+
+namespace landkit::solvers::kkt {
+namespace {
+
+using MatMap = Eigen::Map<Eigen::MatrixXd>;
+using ConstMatMap = Eigen::Map<const Eigen::MatrixXd>;
+
+}  // namespace
+
+void BlockTridiagonalLdlt::Setup(const std::vector<int>& sizes,
+                                 const std::vector<std::vector<int>>& coupling_rows,
+                                 const std::vector<std::vector<int>>& coupling_cols) {
+  const size_t num = sizes.size();
+  if (num == 0 || coupling_rows.size() + 1 < num || coupling_cols.size() + 1 < num) {
+    throw std::invalid_argument("BlockTridiagonalLdlt::Setup: inconsistent stage lists");
+  }
+  sizes_ = sizes;
+  rows_.assign(coupling_rows.begin(), coupling_rows.begin() + (num - 1));
+  cols_.assign(coupling_cols.begin(), coupling_cols.begin() + (num - 1));
+  a_off_.assign(num, 0);
+  b_off_.assign(num, 0);
+  z_off_.assign(num, 0);
+  x_off_.assign(num, 0);
+  ipiv_off_.assign(num, 0);
+  size_t a_total = 0, b_total = 0, z_total = 0, ipiv_total = 0;
+  dim_ = 0;
+  max_n_ = 0;
+  for (size_t s = 0; s < num; ++s) {
+    const int n = sizes_[s];
+    if (n <= 0) throw std::invalid_argument("BlockTridiagonalLdlt::Setup: empty stage");
+    a_off_[s] = a_total;
+    a_total += static_cast<size_t>(n) * n;
+    ipiv_off_[s] = ipiv_total;
+    ipiv_total += n;
+    x_off_[s] = dim_;
+    dim_ += n;
+    max_n_ = std::max(max_n_, n);
+    if (s + 1 < num) {
+      b_off_[s] = b_total;
+      b_total += rows_[s].size() * cols_[s].size();
+      z_off_[s] = z_total;
+      z_total += static_cast<size_t>(n) * cols_[s].size();
+      for (int r : rows_[s]) {
+        if (r < 0 || r >= sizes_[s + 1]) throw std::invalid_argument("coupling row out of range");
+      }
+      for (int c : cols_[s]) {
+        if (c < 0 || c >= n) throw std::invalid_argument("coupling column out of range");
+      }
+    }
+  }
+  a_.assign(a_total, 0.0);
+  b_.assign(b_total, 0.0);
+  z_.assign(z_total, 0.0);
+  ipiv_.assign(ipiv_total, 0);
+  e_.assign(ipiv_total, 0.0);
+  work_.assign(static_cast<size_t>(max_n_) * 2, 0.0);
+  work2_.assign(static_cast<size_t>(max_n_) * std::max<size_t>(1, max_n_), 0.0);
+  lwork_.assign(static_cast<size_t>(max_n_) * 64, 0.0);
+  work3_.assign(static_cast<size_t>(max_n_) * max_n_, 0.0);
+  work4_.assign(static_cast<size_t>(max_n_) * max_n_, 0.0);
+}
+
+void BlockTridiagonalLdlt::Zero() {
+  std::fill(a_.begin(), a_.end(), 0.0);
+  std::fill(b_.begin(), b_.end(), 0.0);
+}
+
+BlockTridiagonalLdlt::Status BlockTridiagonalLdlt::Factor(double pivot_tol) {
+  num_pos_ = num_neg_ = num_zero_ = 0;
+  min_rel_pivot_ = std::numeric_limits<double>::infinity();
+  Status status = Status::kOk;
+  const int num = NumStages();
+  const char uplo = 'L';
+  const int lwork = static_cast<int>(lwork_.size());
+  for (int s = 0; s < num; ++s) {
+    const int n = sizes_[s];
+    double* a = a_.data() + a_off_[s];
+    int* ipiv = ipiv_.data() + ipiv_off_[s];
+    double max_abs = 0.0;
+    for (int j = 0; j < n; ++j) {
+      for (int i = j; i < n; ++i) max_abs = std::max(max_abs, std::abs(a[i + j * n]));
+    }
+    int info = 0;
+    double* e = e_.data() + ipiv_off_[s];
+    dsytrf_rk_(&uplo, &n, a, &n, e, ipiv, lwork_.data(), &lwork, &info, 1);
+    if (info < 0) throw std::logic_error("dsytrf_rk: invalid argument");
+    const double scale = max_abs > 0.0 ? max_abs : 1.0;
+    // Inertia of the block diagonal D: 1x1 pivots by sign, 2x2 pivots by their eigenvalues.
+    for (int k = 0; k < n;) {
+      if (ipiv[k] > 0) {
+        const double d = a[k + k * n];
+        const double rel = std::abs(d) / scale;
+        min_rel_pivot_ = std::min(min_rel_pivot_, rel);
+        if (d > 0.0) {
+          ++num_pos_;
+        } else if (d < 0.0) {
+          ++num_neg_;
+        } else {
+          ++num_zero_;
+        }
+        if (!(rel > pivot_tol)) status = Status::kTinyPivot;
+        k += 1;
+      } else {
+        const double p = a[k + k * n], q = e[k], r = a[(k + 1) + (k + 1) * n];
+        const double mean = 0.5 * (p + r);
+        const double radius = std::hypot(0.5 * (p - r), q);
+        const double l1 = mean + radius, l2 = mean - radius;
+        // Smallest |eigenvalue| without cancellation: |det| / |largest eigenvalue|.
+        const double det = p * r - q * q;
+        const double big = std::max(std::abs(l1), std::abs(l2));
+        const double small = big > 0.0 ? std::abs(det) / big : 0.0;
+        const double rel = small / scale;
+        min_rel_pivot_ = std::min(min_rel_pivot_, rel);
+        if (det < 0.0) {
+          ++num_pos_;
+          ++num_neg_;
+        } else if (det > 0.0) {
+          if (mean > 0.0) {
+            num_pos_ += 2;
+          } else {
+            num_neg_ += 2;
+          }
+        } else {
+          ++num_zero_;
+          if (mean > 0.0) ++num_pos_; else ++num_neg_;
+        }
+        if (!(rel > pivot_tol)) status = Status::kTinyPivot;
+        k += 2;
+      }
+    }
+    if (status != Status::kOk) return status;  // the Schur complements would be garbage
+    if (s + 1 == num) break;
+    const std::vector<int>& rows = rows_[s];
+    const std::vector<int>& cols = cols_[s];
+    const int nr = static_cast<int>(rows.size()), nc = static_cast<int>(cols.size());
+    if (nr == 0 || nc == 0) continue;
+    // Z = S_s^{-1} E_J (the columns of the inverse at the coupling indices).
+    double* z = z_.data() + z_off_[s];
+    std::fill(z, z + static_cast<size_t>(n) * nc, 0.0);
+    for (int j = 0; j < nc; ++j) z[cols[j] + static_cast<size_t>(j) * n] = 1.0;
+    dsytrs_3_(&uplo, &n, &nc, a, &n, e, ipiv, z, &n, &info, 1);
+    // Zc = Z(J, :), T = B_s Zc, U = T B_s^T; A_{s+1}(R, R) -= U (lower triangle).
+    MatMap zc(work2_.data(), nc, nc);
+    for (int j = 0; j < nc; ++j) {
+      for (int i = 0; i < nc; ++i) zc(i, j) = z[cols[i] + static_cast<size_t>(j) * n];
+    }
+    ConstMatMap bs(b_.data() + b_off_[s], nr, nc);
+    MatMap t(work3_.data(), nr, nc);
+    t.noalias() = bs * zc;
+    MatMap u(work4_.data(), nr, nr);
+    u.noalias() = t * bs.transpose();
+    const int n1 = sizes_[s + 1];
+    double* a1 = a_.data() + a_off_[s + 1];
+    for (int jb = 0; jb < nr; ++jb) {
+      for (int ia = jb; ia < nr; ++ia) {
+        a1[rows[ia] + static_cast<size_t>(rows[jb]) * n1] -= u(ia, jb);
+      }
+    }
+  }
+  return status;
+}
+
+void BlockTridiagonalLdlt::Solve(double* x) const {
+  const int num = NumStages();
+  const char uplo = 'L';
+  const int one = 1;
+  int info = 0;
+  // Forward: u_s = S_s^{-1} (b_s - B_{s-1} u_{s-1}).
+  for (int s = 0; s < num; ++s) {
+    const int n = sizes_[s];
+    double* xs = x + x_off_[s];
+    dsytrs_3_(&uplo, &n, &one, a_.data() + a_off_[s], &n, e_.data() + ipiv_off_[s],
+              ipiv_.data() + ipiv_off_[s], xs, &n, &info, 1);
+    if (s + 1 == num) break;
+    const std::vector<int>& rows = rows_[s];
+    const std::vector<int>& cols = cols_[s];
+    const int nr = static_cast<int>(rows.size()), nc = static_cast<int>(cols.size());
+    const double* bs = b_.data() + b_off_[s];
+    double* next = x + x_off_[s + 1];
+    for (int j = 0; j < nc; ++j) {
+      const double uj = xs[cols[j]];
+      if (uj == 0.0) continue;
+      const double* col = bs + static_cast<size_t>(j) * nr;
+      for (int i = 0; i < nr; ++i) next[rows[i]] -= col[i] * uj;
+    }
+  }
+  // Backward: x_s = u_s - S_s^{-1} B_s^T x_{s+1}.
+  for (int s = num - 2; s >= 0; --s) {
+    const int n = sizes_[s];
+    const std::vector<int>& rows = rows_[s];
+    const std::vector<int>& cols = cols_[s];
+    const int nr = static_cast<int>(rows.size()), nc = static_cast<int>(cols.size());
+    if (nr == 0 || nc == 0) continue;
+    const double* bs = b_.data() + b_off_[s];
+    const double* next = x + x_off_[s + 1];
+    double* v = work_.data();
+    std::fill(v, v + n, 0.0);
+    for (int j = 0; j < nc; ++j) {
+      const double* col = bs + static_cast<size_t>(j) * nr;
+      double t = 0.0;
+      for (int i = 0; i < nr; ++i) t += col[i] * next[rows[i]];
+      v[cols[j]] = t;
+    }
+    dsytrs_3_(&uplo, &n, &one, a_.data() + a_off_[s], &n, e_.data() + ipiv_off_[s],
+              ipiv_.data() + ipiv_off_[s], v, &n, &info, 1);
+    double* xs = x + x_off_[s];
+    for (int i = 0; i < n; ++i) xs[i] -= v[i];
+  }
+}
+
+}  // namespace landkit::solvers::kkt

@@ -1,1 +1,0 @@
-target_sources(landkit_solvers PRIVATE qp_solver.cc)

@@ -1,0 +1,618 @@
+// LandingController and PlanWorker: plan interpolation, a tick that never waits for a solve,
+// cancelled solves, timeouts, failure injection and fallback, touchdown detection, bounded output
+// for random inputs. Plans come from scripted sources (tests/solvers/control/controller_test_util.h), not
+// Ipopt; tests of the controller's timing logic use the fixed-latency test channel there.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <thread>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "plant/leg_kinematics.h"
+#include "plant/rotation.h"
+#include "toolkit/common/error.h"
+#include "tests/solvers/control/controller_test_util.h"
+
+namespace landkit::solvers {
+namespace {
+
+using testing::ControllerTestModel;
+using testing::FallingInput;
+using testing::FixedLatency;
+using testing::GuessSource;
+
+LandingPlan RandomPlan(int n, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  LandingPlan p = MakePlanBuffer(n);
+  double t = 0.0;
+  for (int k = 0; k < n; ++k) {
+    p.t[k] = t;
+    t += 0.01 + 0.1 * (u(rng) + 1.0);
+  }
+  for (int i = 0; i < p.x.size(); ++i) p.x.data()[i] = u(rng);
+  for (int i = 0; i < p.c.size(); ++i) p.c.data()[i] = u(rng);
+  for (int i = 0; i < p.f.size(); ++i) p.f.data()[i] = 100.0 * u(rng);
+  for (int i = 0; i < p.q.size(); ++i) p.q.data()[i] = u(rng);
+  return p;
+}
+
+TEST(SamplePlan, KnotTimesReturnKnotValues) {
+  std::mt19937_64 rng(11);
+  for (int trial = 0; trial < 20; ++trial) {
+    const LandingPlan p = RandomPlan(21, rng);
+    PlanSample s;
+    for (int k = 0; k < 21; ++k) {
+      SamplePlan(p, p.t[k], &s);
+      EXPECT_LT((s.p - p.x.col(k).segment<3>(0)).norm(), 1e-12) << "knot " << k;
+      EXPECT_LT((s.rpy - p.x.col(k).segment<3>(3)).norm(), 1e-12);
+      EXPECT_LT((s.omega_B - p.x.col(k).segment<3>(6)).norm(), 1e-12);
+      EXPECT_LT((s.v - p.x.col(k).segment<3>(9)).norm(), 1e-12);
+      const int ki = std::min(k, 19);  // inputs live on the 20 intervals
+      for (int leg = 0; leg < 4; ++leg) {
+        EXPECT_LT((s.force[leg] - p.f.col(ki).segment<3>(3 * leg)).norm(), 1e-12);
+        EXPECT_LT((s.foot[leg] - p.c.col(ki).segment<3>(3 * leg)).norm(), 1e-12);
+      }
+      EXPECT_LT((s.q - p.q.col(ki)).norm(), 1e-12);
+    }
+  }
+}
+
+TEST(SamplePlan, LinearBetweenKnotsHeldInputsAndClamped) {
+  std::mt19937_64 rng(12);
+  const LandingPlan p = RandomPlan(6, rng);
+  PlanSample s;
+  const int k = 2;
+  const double dt = p.t[k + 1] - p.t[k];
+  SamplePlan(p, p.t[k] + 0.25 * dt, &s);
+  EXPECT_EQ(s.interval, k);
+  EXPECT_NEAR(s.s, 0.25, 1e-12);
+  const Eigen::Vector3d p_expect =
+      0.75 * p.x.col(k).segment<3>(0) + 0.25 * p.x.col(k + 1).segment<3>(0);
+  EXPECT_LT((s.p - p_expect).norm(), 1e-12);
+  EXPECT_LT((s.force[1] - p.f.col(k).segment<3>(3)).norm(), 1e-12);  // held over the interval
+  const Eigen::Vector3d a_expect =
+      (p.x.col(k + 1).segment<3>(9) - p.x.col(k).segment<3>(9)) / dt;
+  EXPECT_LT((s.a - a_expect).norm(), 1e-9);
+  SamplePlan(p, -5.0, &s);
+  EXPECT_LT((s.p - p.x.col(0).segment<3>(0)).norm(), 1e-12);
+  SamplePlan(p, 1e9, &s);
+  EXPECT_LT((s.p - p.x.col(5).segment<3>(0)).norm(), 1e-12);
+  SamplePlan(p, std::numeric_limits<double>::quiet_NaN(), &s);
+  EXPECT_TRUE(s.p.allFinite());
+}
+
+TEST(PlanSampleToWbcCommand, YawAlignmentIsARigidPlacement) {
+  std::mt19937_64 rng(13);
+  const LandingPlan p = RandomPlan(5, rng);
+  PlanSample s;
+  SamplePlan(p, p.t[1], &s);
+  PlanAlignment a;
+  a.yaw = 0.7;
+  a.offset = Eigen::Vector3d(0.3, -0.2, 0.05);
+  WbcCommand c;
+  PlanSampleToWbcCommand(s, a, &c);
+  const Eigen::Matrix3d rz = plant::RotZ<double>(0.7);
+  EXPECT_LT((c.R_WB - rz * plant::RotationFromEulerZYX<double>(s.rpy)).norm(), 1e-12);
+  EXPECT_LT((c.p_W - (rz * s.p + a.offset)).norm(), 1e-12);
+  // Distances between body and feet are preserved; forces keep their magnitude.
+  for (int leg = 0; leg < 4; ++leg) {
+    EXPECT_NEAR((c.p_W_foot[leg] - c.p_W).norm(), (s.foot[leg] - s.p).norm(), 1e-12);
+    EXPECT_NEAR(c.f_plan_W[leg].norm(), s.force[leg].norm(), 1e-9);
+    EXPECT_NEAR(c.f_plan_W[leg].z(), s.force[leg].z(), 1e-9);
+  }
+  EXPECT_LT((c.omega_W - c.R_WB * s.omega_B).norm(), 1e-12);
+}
+
+LandingControllerOptions FastOptions() { return LandingControllerOptions(); }
+
+// A controller whose plans arrive `latency` after the request (test channel).
+std::unique_ptr<LandingController> Fixed(const plant::RobotModel& model,
+                                         const LandingControllerOptions& o,
+                                         std::unique_ptr<PlanSource> source,
+                                         double latency = 0.1) {
+  return std::make_unique<LandingController>(model, o,
+                                             FixedLatency(std::move(source), latency, o.worker));
+}
+
+std::vector<ControllerEvent> Events(LandingController& c) {
+  std::vector<ControllerEvent> ev;
+  c.DrainEvents(&ev);
+  return ev;
+}
+
+// Ticks a falling robot (the input's time only advances) until t_end.
+void TickFalling(LandingController& c, double t_begin, double t_end, double period) {
+  for (double t = t_begin; t < t_end - 1e-12; t += period) {
+    const plant::ControllerOutput out = c.Tick(FallingInput(t));
+    ASSERT_NE(out.status, plant::ControllerStatus::kFault) << out.message;
+  }
+}
+
+TEST(LandingController, FixedLatencyPlanNeverUsedEarly) {
+  const plant::RobotModel model = ControllerTestModel();
+  for (double rate : {500.0, 1000.0}) {
+    // The source takes 40 ms of real time: the release must still wait for simulated 100 ms.
+    for (double source_delay : {0.0, 0.04}) {
+      LandingControllerOptions o = FastOptions();
+      o.control_rate = rate;
+      o.touchdown_arm_time = 10.0;  // no touchdown in this test
+      auto cp = Fixed(model, o, std::make_unique<GuessSource>(model, source_delay));
+  LandingController& c = *cp;
+      c.Reset(FallingInput(0.0));
+      TickFalling(c, 0.0, 0.55, 1.0 / rate);
+      int released = 0, requests = 0;
+      for (const ControllerEvent& e : Events(c)) {
+        if (e.type == ControllerEventType::kPlanRequest) ++requests;
+        if (e.type != ControllerEventType::kPlanReleased) continue;
+        ++released;
+        EXPECT_GE(e.t, e.t_request + 0.1 - 1e-9) << "released early, rate " << rate;
+        EXPECT_LT(e.t, e.t_request + 0.1 + 1.0 / rate + 1e-9) << "released late";
+        EXPECT_TRUE(e.plan_used);
+      }
+      EXPECT_EQ(released, 5) << "rate " << rate;  // requests at 0, 0.1, ..., 0.5
+      EXPECT_EQ(requests, 6);
+      EXPECT_TRUE(c.HasPlan());
+    }
+  }
+}
+
+// predict_touchdown: the request is for the ballistic touchdown state of the lowest foot, and a
+// steady fall (the test input does not change) is planned once; a changed estimate (here a
+// sideways push) re-plans.
+TEST(LandingController, PredictedTouchdownRequestsOnceForASteadyFall) {
+  const plant::RobotModel model = ControllerTestModel();
+  LandingControllerOptions o = FastOptions();
+  o.touchdown_arm_time = 10.0;
+  o.predict_touchdown = true;
+  auto cp = Fixed(model, o, std::make_unique<GuessSource>(model, 0.0));
+  LandingController& c = *cp;
+  c.Reset(FallingInput(0.0));
+  TickFalling(c, 0.0, 0.55, 0.002);
+  std::vector<ControllerEvent> requests;
+  for (const ControllerEvent& e : Events(c))
+    if (e.type == ControllerEventType::kPlanRequest) requests.push_back(e);
+  ASSERT_EQ(requests.size(), 1u);
+  const plant::ControllerInput in = FallingInput(0.0);
+  double h = 1e9;
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+    const Eigen::Vector3d q = in.q.segment<3>(3 * leg);
+    h = std::min(h, in.body.p_W.z() + plant::FootPositionInBody<double>(model.legs, leg, q).z() -
+                        model.contact.foot_radius);
+  }
+  const double vz = in.body.v_W.z();
+  EXPECT_NEAR(requests[0].v_W.z(), -std::sqrt(vz * vz + 2.0 * model.gravity * h), 1e-9);
+  EXPECT_NEAR(requests[0].rpy.norm(), 0.0, 1e-12);
+  // A lateral push: the prediction moved by more than the tolerance, a new request follows.
+  for (double t = 0.55; t < 0.8; t += 0.002) {
+    plant::ControllerInput pushed = FallingInput(t);
+    pushed.body.v_W.x() = 0.5;
+    c.Tick(pushed);
+  }
+  int more = 0;
+  for (const ControllerEvent& e : Events(c)) more += e.type == ControllerEventType::kPlanRequest;
+  EXPECT_EQ(more, 1);
+}
+
+// skip_late_replans: close to the ground (predicted touchdown sooner than the 100 ms latency)
+// and with a plan in use, no re-plan is requested; with the option off, requests go on.
+TEST(LandingController, NoReplanThatWouldArriveAfterThePredictedTouchdown) {
+  const plant::RobotModel model = ControllerTestModel();
+  for (bool skip : {true, false}) {
+    LandingControllerOptions o = FastOptions();
+    o.touchdown_arm_time = 10.0;
+    o.skip_late_replans = skip;
+    auto cp = Fixed(model, o, std::make_unique<GuessSource>(model, 0.0));
+  LandingController& c = *cp;
+    c.Reset(FallingInput(0.0));
+    TickFalling(c, 0.0, 0.15, 0.002);  // first plan released at 0.1 s, a re-plan requested
+    ASSERT_TRUE(c.HasPlan());
+    Events(c);
+    for (double t = 0.15; t < 0.45; t += 0.002) {
+      plant::ControllerInput low = FallingInput(t);
+      low.body.p_W.z() = 0.5;  // lowest foot ~0.2 m up at 3 m/s: touchdown in < 0.1 s
+      c.Tick(low);
+    }
+    int requests = 0;
+    for (const ControllerEvent& e : Events(c)) requests += e.type == ControllerEventType::kPlanRequest;
+    if (skip) {
+      EXPECT_EQ(requests, 0);
+    } else {
+      EXPECT_GE(requests, 2);
+    }
+  }
+}
+
+TEST(LandingController, FixedLatencyRunIsReproducible) {
+  const plant::RobotModel model = ControllerTestModel();
+  std::vector<std::vector<double>> runs;
+  for (int run = 0; run < 2; ++run) {
+    LandingControllerOptions o = FastOptions();
+    o.touchdown_arm_time = 10.0;
+    // A different real solve time per run must not change anything in simulated time.
+    auto cp = Fixed(model, o, std::make_unique<GuessSource>(model, run == 0 ? 0.0 : 0.03));
+  LandingController& c = *cp;
+    c.Reset(FallingInput(0.0));
+    std::vector<double> trace;
+    for (int i = 0; i < 200; ++i) {
+      plant::ControllerInput in = FallingInput(0.002 * i);
+      in.body.v_W.z() = -3.0 - 9.81 * in.t;
+      const plant::ControllerOutput out = c.Tick(in);
+      for (int j = 0; j < 12; ++j) trace.push_back(out.command.q_des(j));
+    }
+    for (const ControllerEvent& e : Events(c)) {
+      trace.push_back(static_cast<double>(e.type));
+      trace.push_back(e.t);
+    }
+    runs.push_back(trace);
+  }
+  EXPECT_EQ(runs[0], runs[1]);
+}
+
+// The library channel releases an answer at the first poll after its solve finished and never
+// waits: with a solver that sleeps 0.3 s, every poll returns at once.
+TEST(PlanWorker, PollNeverWaitsAndReleasesWhenTheSolveFinished) {
+  const plant::RobotModel model = ControllerTestModel();
+  PlanWorker w(std::make_unique<GuessSource>(model, 0.3), PlanWorkerOptions{});
+  PlanResponse r;
+  r.result.plan = MakePlanBuffer(w.NumKnots());
+  const int id = w.Request(1.0, FallCondition{});
+  double worst = 0.0;
+  for (int i = 0; i < 50; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    EXPECT_FALSE(w.Poll(1.0 + 0.002 * i, &r)) << "released before the solve could finish";
+    worst = std::max(worst, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  EXPECT_LT(worst, 0.01) << "Poll waited";
+  ASSERT_TRUE(w.WaitForCompletion(std::numeric_limits<double>::infinity()));
+  ASSERT_TRUE(w.Poll(2.0, &r));
+  EXPECT_EQ(r.request_id, id);
+  EXPECT_DOUBLE_EQ(r.t_request, 1.0);
+  EXPECT_DOUBLE_EQ(r.t_release, 2.0);
+  EXPECT_TRUE(r.result.ok);
+  EXPECT_GE(r.solve_wall_time, 0.3);
+  EXPECT_LT(r.solve_cpu_time, 0.5 * r.solve_wall_time) << "a sleeping solver uses little CPU";
+  EXPECT_FALSE(w.Outstanding());
+  EXPECT_FALSE(w.Poll(3.0, &r));  // released once
+}
+
+TEST(PlanWorker, WarmPlanComesFromTheLastReleasedPlan) {
+  const plant::RobotModel model = ControllerTestModel();
+  auto source = std::make_unique<GuessSource>(model);
+  GuessSource* src = source.get();
+  PlanWorker w(std::move(source), PlanWorkerOptions{});
+  PlanResponse r;
+  r.result.plan = MakePlanBuffer(w.NumKnots());
+  const double inf = std::numeric_limits<double>::infinity();
+  w.Request(0.0, FallCondition{});
+  ASSERT_TRUE(w.WaitForCompletion(inf));
+  ASSERT_TRUE(w.PollLocked(0.1, &r));
+  EXPECT_FALSE(r.result.warm_started);
+  w.Request(0.1, FallCondition{});
+  ASSERT_TRUE(w.WaitForCompletion(inf));
+  ASSERT_TRUE(w.PollLocked(0.2, &r));
+  EXPECT_TRUE(r.result.warm_started);
+  EXPECT_EQ(src->warm_calls_.load(), 1);
+  w.Reset();
+  w.Request(0.0, FallCondition{});
+  ASSERT_TRUE(w.WaitForCompletion(inf));
+  ASSERT_TRUE(w.PollLocked(0.1, &r));
+  EXPECT_FALSE(r.result.warm_started) << "Reset must forget the warm plan";
+}
+
+// An abandoned request and a superseded one stop their running solve through the cancel flag
+// (the source sleeps 5 s in 1 ms slices unless cancelled).
+TEST(PlanWorker, AbandonedAndSupersededSolvesAreCancelled) {
+  const plant::RobotModel model = ControllerTestModel();
+  auto source = std::make_unique<GuessSource>(model, 5.0);
+  GuessSource* src = source.get();
+  PlanWorker w(std::move(source), PlanWorkerOptions{});
+  auto wait_solves = [&](int n) {
+    const auto t0 = std::chrono::steady_clock::now();
+    while (w.SolvesCompleted() < n &&
+           std::chrono::steady_clock::now() - t0 < std::chrono::seconds(2))
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  w.Request(0.0, FallCondition{});
+  while (src->calls_.load() < 1) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  w.Abandon();
+  EXPECT_LT(wait_solves(1), 1.0) << "the abandoned solve ran on";
+  EXPECT_EQ(w.SolvesCancelled(), 1);
+  w.Request(1.0, FallCondition{});
+  while (src->calls_.load() < 2) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  w.Request(1.1, FallCondition{});  // supersedes the running one
+  EXPECT_LT(wait_solves(2), 1.0) << "the superseded solve ran on";
+  EXPECT_EQ(w.SolvesCancelled(), 2);
+  while (src->calls_.load() < 3) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  EXPECT_EQ(src->cancelled_.load(), 2);
+  EXPECT_TRUE(w.Outstanding());  // the newest request is being solved, not cancelled
+}
+
+// The controller's real-time contract: with the library channel and a solver that sleeps
+// 0.4 s, no tick waits (each tick's wall time stays far below the solve time), the plan is
+// used once it has arrived, and its release event carries the solve's wall time.
+TEST(LandingController, TickNeverBlocksWithASleepingSolver) {
+  const plant::RobotModel model = ControllerTestModel();
+  LandingControllerOptions o = FastOptions();
+  o.touchdown_arm_time = 10.0;
+  o.request_timeout = 5.0;
+  LandingController c(model, o, std::make_unique<GuessSource>(model, 0.4));
+  c.Reset(FallingInput(0.0));
+  double worst = 0.0;
+  for (int i = 0; i < 100; ++i) {  // 0.2 s of simulated time, as fast as the ticks go
+    const auto t0 = std::chrono::steady_clock::now();
+    c.Tick(FallingInput(0.002 * i));
+    worst = std::max(worst, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  EXPECT_LT(worst, 0.02) << "a tick waited for the solve";
+  EXPECT_FALSE(c.HasPlan());
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));
+  c.Tick(FallingInput(0.2));
+  EXPECT_TRUE(c.HasPlan());
+  bool released = false;
+  for (const ControllerEvent& e : Events(c)) {
+    if (e.type != ControllerEventType::kPlanReleased) continue;
+    released = true;
+    EXPECT_GE(e.solve_wall_time, 0.4);
+    EXPECT_TRUE(e.plan_used);
+  }
+  EXPECT_TRUE(released);
+}
+
+TEST(LandingController, UnansweredRequestIsRestartedAfterTimeout) {
+  const plant::RobotModel model = ControllerTestModel();
+  LandingControllerOptions o = FastOptions();
+  o.touchdown_arm_time = 10.0;
+  // A latency longer than the 0.3 s timeout: never answered in time.
+  auto cp = Fixed(model, o, std::make_unique<GuessSource>(model), 0.5);
+  LandingController& c = *cp;
+  c.Reset(FallingInput(0.0));
+  TickFalling(c, 0.0, 0.95, 0.002);
+  std::vector<double> abandoned, requested;
+  for (const ControllerEvent& e : Events(c)) {
+    if (e.type == ControllerEventType::kPlanAbandoned) abandoned.push_back(e.t_request);
+    if (e.type == ControllerEventType::kPlanRequest) requested.push_back(e.t);
+    EXPECT_NE(e.type, ControllerEventType::kPlanReleased);
+  }
+  ASSERT_EQ(abandoned.size(), 3u);  // requests at 0, ~0.302, ~0.604 time out
+  ASSERT_EQ(requested.size(), 4u);
+  for (size_t i = 1; i < requested.size(); ++i) {
+    EXPECT_NEAR(requested[i] - requested[i - 1], 0.302, 0.0021);
+  }
+  EXPECT_FALSE(c.HasPlan());
+}
+
+// Feeds a touchdown: the FL leg's knee suddenly moves at 15 rad/s.
+plant::ControllerInput SpikeInput(double t) {
+  plant::ControllerInput in = FallingInput(t);
+  in.qd(5) = 15.0;
+  return in;
+}
+
+TEST(LandingController, InjectedSolverFailureTakesTheFallbackPath) {
+  const plant::RobotModel model = ControllerTestModel();
+  LandingControllerOptions o = FastOptions();
+  o.worker.inject_failure_after = 0;
+  auto source = std::make_unique<GuessSource>(model);
+  GuessSource* src = source.get();
+  auto cp = Fixed(model, o, std::move(source));
+  LandingController& c = *cp;
+  c.Reset(FallingInput(0.0));
+  TickFalling(c, 0.0, 0.3, 0.002);
+  EXPECT_FALSE(c.HasPlan());
+  EXPECT_EQ(c.Phase(), LandingPhase::kAirborne);
+  const plant::ControllerOutput out = c.Tick(SpikeInput(0.3));
+  EXPECT_EQ(c.Phase(), LandingPhase::kFallback);
+  EXPECT_EQ(out.status, plant::ControllerStatus::kFallback);
+  for (int leg = 0; leg < 4; ++leg) {
+    EXPECT_DOUBLE_EQ(out.command.q_des(3 * leg + 1), o.fallback_q[1]);
+    EXPECT_DOUBLE_EQ(out.command.kp(3 * leg + 2), o.fallback_kp[2]);
+  }
+  EXPECT_TRUE(out.command.tau_ff.isZero());
+  EXPECT_EQ(src->calls_.load(), 0) << "injected failures must not call the source";
+  int failures = 0;
+  for (const ControllerEvent& e : Events(c)) {
+    if (e.type == ControllerEventType::kPlanReleased) {
+      ++failures;
+      EXPECT_TRUE(e.injected_failure);
+      EXPECT_FALSE(e.plan_ok);
+    }
+  }
+  EXPECT_GE(failures, 2);  // releases at ≈0.1 and ≈0.2 s (0.3 s may fall one tick later)
+  // Stays in fallback.
+  const plant::ControllerOutput later = c.Tick(FallingInput(0.5));
+  EXPECT_EQ(later.status, plant::ControllerStatus::kFallback);
+}
+
+TEST(LandingController, ScriptedSourceFailureAlsoFallsBack) {
+  const plant::RobotModel model = ControllerTestModel();
+  auto cp = Fixed(model, FastOptions(), std::make_unique<GuessSource>(model, 0.0, true));
+  LandingController& c = *cp;
+  c.Reset(FallingInput(0.0));
+  TickFalling(c, 0.0, 0.3, 0.002);
+  c.Tick(SpikeInput(0.3));
+  EXPECT_EQ(c.Phase(), LandingPhase::kFallback);
+}
+
+TEST(LandingController, TouchdownDetectedOnJointVelocitySpike) {
+  const plant::RobotModel model = ControllerTestModel();
+  auto cp = Fixed(model, FastOptions(), std::make_unique<GuessSource>(model));
+  LandingController& c = *cp;
+  c.Reset(FallingInput(0.0));
+  TickFalling(c, 0.0, 0.25, 0.002);
+  ASSERT_TRUE(c.HasPlan());
+  EXPECT_EQ(c.Phase(), LandingPhase::kAirborne);
+  EXPECT_LT(c.TouchdownTime(), 0.0);
+  // A rate below the threshold does not trigger.
+  plant::ControllerInput small = FallingInput(0.25);
+  small.qd(5) = 0.5 * c.options().touchdown_qd_threshold;
+  c.Tick(small);
+  EXPECT_EQ(c.Phase(), LandingPhase::kAirborne);
+  const plant::ControllerOutput out = c.Tick(SpikeInput(0.252));
+  EXPECT_EQ(c.Phase(), LandingPhase::kStance);
+  EXPECT_DOUBLE_EQ(c.TouchdownTime(), 0.252);
+  EXPECT_TRUE(out.command.tau_ff.allFinite());
+  bool saw_fl = false;
+  for (const ControllerEvent& e : Events(c)) {
+    if (e.type == ControllerEventType::kTouchdown) {
+      EXPECT_EQ(e.leg, 1);
+      saw_fl = true;
+    }
+  }
+  EXPECT_TRUE(saw_fl);
+  // Stance continues, then the plan horizon (0.75 s) ends in the final phase.
+  for (double t = 0.254; t < 1.2; t += 0.002) c.Tick(FallingInput(t));
+  EXPECT_EQ(c.Phase(), LandingPhase::kFinal);
+}
+
+// A toy joint plant: each joint an inertia of 0.01 kg m^2 driven by the motor-board PD at
+// 1 kHz, the controller at 500 Hz. Flight from the folded home pose to the crouch and then to a
+// plan's pose must not look like a touchdown.
+TEST(LandingController, NoFalseTouchdownWhileTrackingTheAirborneProfile) {
+  const plant::RobotModel model = ControllerTestModel();
+  auto cp = Fixed(model, FastOptions(), std::make_unique<GuessSource>(model));
+  LandingController& c = *cp;
+  plant::ControllerInput in = FallingInput(0.0);
+  for (int leg = 0; leg < 4; ++leg) in.q.segment<3>(3 * leg) << 0.0, -1.45, 2.65;
+  c.Reset(in);
+  const double inertia = 0.01, h = 0.001;
+  plant::JointCommand cmd;
+  double max_err = 0.0;
+  for (int step = 0; step < 800; ++step) {
+    in.t = step * h;
+    if (step % 2 == 0) {
+      const plant::ControllerOutput out = c.Tick(in);
+      cmd = out.command;
+      if (step > 60) max_err = std::max(max_err, (in.qd - cmd.qd_des).cwiseAbs().maxCoeff());
+    }
+    const plant::JointVector tau = plant::EvaluateJointCommand(cmd, in.q, in.qd);
+    in.qd += h * tau / inertia;
+    in.q += h * in.qd;
+  }
+  EXPECT_EQ(c.Phase(), LandingPhase::kAirborne) << "false touchdown";
+  EXPECT_TRUE(c.HasPlan());
+  EXPECT_LT(max_err, 0.5 * c.options().touchdown_qd_threshold)
+      << "flight tracking error close to the threshold";
+  RecordProperty("max_flight_velocity_error", std::to_string(max_err));
+  std::printf("max flight joint-velocity error on the toy plant: %.3f rad/s\n", max_err);
+}
+
+TEST(LandingController, OutputFiniteAndBoundedForRandomInputs) {
+  const plant::RobotModel model = ControllerTestModel();
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::uniform_real_distribution<double> p01(0.0, 1.0);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (int run = 0; run < 6; ++run) {
+    LandingControllerOptions o = FastOptions();
+    o.worker.inject_failure_after = run == 5 ? 0 : -1;
+    auto cp = Fixed(model, o, std::make_unique<GuessSource>(model));
+  LandingController& c = *cp;
+    c.Reset(FallingInput(0.0));
+    int faults = 0;
+    for (int i = 0; i < 1500; ++i) {
+      plant::ControllerInput in;
+      in.t = 0.002 * i;
+      for (int j = 0; j < 12; ++j) {
+        in.q(j) = model.Joint(j).q_min - 0.5 +
+                  (model.Joint(j).q_max - model.Joint(j).q_min + 1.0) * p01(rng);
+        in.qd(j) = (i > 150 + 100 * run ? 30.0 : 2.0) * u(rng);  // touchdown spike later
+      }
+      const Eigen::Vector3d rpy(u(rng), 1.5 * u(rng), 3.0 * u(rng));
+      in.body.rpy = rpy;
+      in.body.R_WB = plant::RotationFromEulerZYX<double>(rpy);
+      in.body.p_W = Eigen::Vector3d(u(rng), u(rng), 0.3 + 0.5 * p01(rng));
+      in.body.omega_B = 5.0 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+      in.body.v_W = 4.0 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+      const double r = p01(rng);
+      bool bad_encoder = false;
+      if (r < 0.02) {
+        in.body.v_W.x() = nan;
+      } else if (r < 0.03) {
+        in.q(3) = nan;
+        bad_encoder = true;
+      } else if (r < 0.04) {
+        in.body.R_WB(0, 1) = std::numeric_limits<double>::infinity();
+      }
+      const plant::ControllerOutput out = c.Tick(in);
+      const plant::JointCommand& cmd = out.command;
+      ASSERT_TRUE(cmd.tau_ff.allFinite() && cmd.q_des.allFinite() && cmd.qd_des.allFinite() &&
+                  cmd.kp.allFinite() && cmd.kd.allFinite())
+          << "run " << run << " tick " << i << " phase " << LandingPhaseName(c.Phase());
+      if (out.status == plant::ControllerStatus::kFault) ++faults;
+      EXPECT_EQ(out.status == plant::ControllerStatus::kFault, bad_encoder);
+      for (int j = 0; j < 12; ++j) {
+        ASSERT_LE(std::abs(cmd.tau_ff(j)), model.Joint(j).torque_limit + 1e-12);
+        ASSERT_GE(cmd.q_des(j), model.Joint(j).q_min - 1e-12);
+        ASSERT_LE(cmd.q_des(j), model.Joint(j).q_max + 1e-12);
+        ASSERT_GE(cmd.kp(j), 0.0);
+        ASSERT_GE(cmd.kd(j), 0.0);
+        ASSERT_LE(cmd.kp(j), 1000.0);
+        ASSERT_LE(cmd.kd(j), 100.0);
+      }
+      if (!bad_encoder) {
+        const plant::JointVector tau = plant::EvaluateJointCommand(cmd, in.q, in.qd);
+        ASSERT_TRUE(tau.allFinite());
+      }
+    }
+    EXPECT_NE(c.Phase(), LandingPhase::kAirborne) << "run " << run << ": never touched down";
+    std::vector<ControllerEvent> ev;
+    c.DrainEvents(&ev);
+    EXPECT_FALSE(ev.empty());
+  }
+}
+
+TEST(LandingController, TickBeforeResetIsAFault) {
+  const plant::RobotModel model = ControllerTestModel();
+  auto cp = Fixed(model, FastOptions(), std::make_unique<GuessSource>(model));
+  LandingController& c = *cp;
+  const plant::ControllerOutput out = c.Tick(FallingInput(0.0));
+  EXPECT_EQ(out.status, plant::ControllerStatus::kFault);
+  EXPECT_TRUE(out.command.tau_ff.isZero());
+  EXPECT_TRUE(out.command.kp.isZero());
+  EXPECT_GT(out.command.kd.minCoeff(), 0.0) << "a fault holds the joints with damping";
+}
+
+TEST(LandingController, EventRingBufferOverwritesOldestAndCounts) {
+  const plant::RobotModel model = ControllerTestModel();
+  LandingControllerOptions o = FastOptions();
+  o.event_capacity = 16;
+  o.replan_period = 0.002;
+  o.touchdown_arm_time = 10.0;
+  // Zero latency: a request and a release every tick.
+  auto cp = Fixed(model, o, std::make_unique<GuessSource>(model), 0.0);
+  LandingController& c = *cp;
+  c.Reset(FallingInput(0.0));
+  TickFalling(c, 0.0, 0.1, 0.002);
+  std::vector<ControllerEvent> ev;
+  const long dropped = c.DrainEvents(&ev);
+  EXPECT_EQ(ev.size(), 16u);
+  EXPECT_GT(dropped, 0);
+  for (size_t i = 1; i < ev.size(); ++i) EXPECT_GE(ev[i].t, ev[i - 1].t);
+  ev.clear();
+  c.DrainEvents(&ev);
+  EXPECT_TRUE(ev.empty());
+}
+
+TEST(LandingControllerOptions, ValidateAndYaml) {
+  LandingControllerOptions o;
+  EXPECT_NO_THROW(o.Validate());
+  o.request_timeout = -1.0;
+  EXPECT_THROW(o.Validate(), common::ConfigError);
+  o = LandingControllerOptions();
+  o.airborne_kd[1] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(o.Validate(), common::ConfigError);
+  const LandingControllerConfig cfg =
+      LoadLandingControllerConfig(LANDKIT_SOURCE_DIR "/data/controllers/landing.yaml");
+  EXPECT_DOUBLE_EQ(cfg.controller.control_rate, 500.0);
+  EXPECT_DOUBLE_EQ(cfg.controller.airborne_kp[0], 25.0);
+  EXPECT_DOUBLE_EQ(cfg.controller.airborne_kd[2], 1.5);
+  EXPECT_DOUBLE_EQ(cfg.controller.request_timeout, 1.0);
+  EXPECT_EQ(cfg.planner.nlp.NumKnots(), 21);
+}
+
+}  // namespace
+}  // namespace landkit::solvers
