@@ -3,6 +3,12 @@
 //
 //   OMP_NUM_THREADS=1 build/tests/benchmarks/bench_kkt [--sample 40] [--seed 1]
 //       [--start two-stage|cold] [--budget 2] [--beyond] [--csv FILE]
+//   OMP_NUM_THREADS=1 build/tests/benchmarks/bench_kkt --profile 200 [--repeat 20]
+//
+// --profile K: solve the first condition with the structured solver, keep the first K
+// augmented systems Ipopt factored, then time the structured factorization, the solve and
+// MUMPS on each of them in isolation (CPU, medians over matrices of the per-matrix mean over
+// --repeat runs); a loop suited to `perf record`.
 //
 // Conditions: uniform over Table 1 of the paper (roll +-pi/4, pitch +-pi/3, yaw +-pi/2,
 // omega +-1 rad/s, v_x,y +-1.5 m/s, v_z in [-6, -2] m/s), or with --beyond over the wider
@@ -22,8 +28,12 @@
 #include <string>
 #include <vector>
 
+#include <time.h>
+
 #include "plant/robot_loader.h"
 #include "plant/srbm_params.h"
+#include "solvers/planning/kkt/mumps_fallback.h"
+#include "solvers/planning/kkt/structured_kkt.h"
 #include "solvers/planning/kkt/structured_solver.h"
 #include "solvers/planning/landing_solver.h"
 
@@ -42,10 +52,70 @@ double Quantile(std::vector<double> v, double q) {
   return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
+double ThreadCpu() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Times the factorization pieces on captured matrices (see --profile above).
+int Profile(const std::vector<landkit::solvers::kkt::CapturedMatrix>& mats, int repeat) {
+  using landkit::solvers::kkt::MumpsFallback;
+  using landkit::solvers::kkt::StructuredKkt;
+  std::vector<double> t_factor, t_solve, t_mumps_factor, t_mumps_solve;
+  int structured_ok = 0, inertia_equal = 0, used = 0;
+  for (const auto& m : mats) {
+    if (m.stage.empty()) continue;
+    ++used;
+    StructuredKkt kkt;
+    std::string why;
+    if (!kkt.Analyse(m.n, m.ia.data(), m.ja.data(), 1, m.stage, &why)) continue;
+    std::vector<double> b(m.n), x(m.n);
+    for (int i = 0; i < m.n; ++i) b[i] = std::sin(1.3 * i + 0.2);
+    bool ok = true;
+    double t0 = ThreadCpu();
+    for (int r = 0; r < repeat; ++r) ok = ok && kkt.Factor(m.a.data()) == StructuredKkt::FactorStatus::kOk;
+    t_factor.push_back((ThreadCpu() - t0) / repeat);
+    if (!ok) continue;
+    ++structured_ok;
+    t0 = ThreadCpu();
+    for (int r = 0; r < repeat; ++r) kkt.Solve(b.data(), x.data(), 3, 1e-15);
+    t_solve.push_back((ThreadCpu() - t0) / repeat);
+    MumpsFallback mumps;
+    mumps.SetPattern(m.n, m.ia.data(), m.ja.data(), 1);
+    mumps.Factor(m.a.data());  // analysis on the first call, not timed
+    const int mumps_reps = std::max(1, repeat / 4);
+    t0 = ThreadCpu();
+    for (int r = 0; r < mumps_reps; ++r) mumps.Factor(m.a.data());
+    t_mumps_factor.push_back((ThreadCpu() - t0) / mumps_reps);
+    t0 = ThreadCpu();
+    for (int r = 0; r < mumps_reps; ++r) {
+      std::vector<double> y = b;
+      mumps.Solve(y.data());
+    }
+    t_mumps_solve.push_back((ThreadCpu() - t0) / mumps_reps);
+    inertia_equal += mumps.NumNegative() == kkt.NumNegative();
+  }
+  std::printf("bench_kkt --profile: %zu matrices captured, %d labelled, %d factored by the "
+              "structured path, inertia equal to MUMPS on %d\n",
+              mats.size(), used, structured_ok, inertia_equal);
+  std::printf("CPU ms (median over matrices / p95): structured factor %.3f / %.3f, solve "
+              "(refined) %.3f / %.3f; MUMPS factor %.3f / %.3f, solve %.3f / %.3f\n",
+              1e3 * Quantile(t_factor, 0.5), 1e3 * Quantile(t_factor, 0.95),
+              1e3 * Quantile(t_solve, 0.5), 1e3 * Quantile(t_solve, 0.95),
+              1e3 * Quantile(t_mumps_factor, 0.5), 1e3 * Quantile(t_mumps_factor, 0.95),
+              1e3 * Quantile(t_mumps_solve, 0.5), 1e3 * Quantile(t_mumps_solve, 0.95));
+  return 0;
+}
+
 struct Tally {
   std::string name;
   int ok = 0, converged = 0;
   std::vector<double> solve_cpu, iter_cpu, iterations;
+  // Time split summed over all solves (s): Ipopt's own wall-clock timer of the augmented
+  // system solves (assembly + linear solver), our wall-clock timers of the function
+  // evaluations, the solves' wall and CPU time.
+  double lin_wall = 0.0, evals_wall = 0.0, solve_wall = 0.0, solve_cpu_sum = 0.0;
   LandkitKktStats kkt{};
 };
 
@@ -56,6 +126,7 @@ int main(int argc, char** argv) {
   unsigned long long seed = 1;
   double budget = 2.0;
   bool beyond = false;
+  int profile = 0, repeat = 20;
   std::string start = "two-stage", csv_path;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -72,6 +143,8 @@ int main(int argc, char** argv) {
     else if (a == "--start") start = next();
     else if (a == "--csv") csv_path = next();
     else if (a == "--beyond") beyond = true;
+    else if (a == "--profile") profile = std::stoi(next());
+    else if (a == "--repeat") repeat = std::max(1, std::stoi(next()));
     else {
       std::fprintf(stderr, "bench_kkt: error: unknown argument %s\n", a.c_str());
       return 2;
@@ -91,6 +164,20 @@ int main(int argc, char** argv) {
     c.rpy = Eigen::Vector3d(roll_max * u(rng), pitch_max * u(rng), M_PI / 2 * u(rng));
     c.omega_B = Eigen::Vector3d(u(rng), u(rng), u(rng));
     c.v_W = Eigen::Vector3d(1.5 * u(rng), 1.5 * u(rng), uz(rng));
+  }
+
+  if (profile > 0) {
+    landkit::solvers::IpoptOptions o = landkit::solvers::LandingIpoptDefaults();
+    o.wall_time_budget = 60.0;
+    o.budget_on_cpu_time = true;
+    o.linear_solver = "structured";
+    LandingSolver solver(model, srbm, landkit::solvers::LandingNlpOptions{}, o);
+    landkit_kkt_set_capture(profile);
+    const LandingSolveResult r = solver.Solve(conditions.at(0), kind);
+    landkit_kkt_set_capture(0);
+    std::printf("bench_kkt --profile: condition 0 %s in %d iterations\n",
+                landkit::solvers::SolveStatusName(r.status), r.iterations);
+    return Profile(landkit::solvers::kkt::TakeCapturedMatrices(), repeat);
   }
 
   const std::vector<std::string> names = {"mumps", "structured"};
@@ -136,6 +223,10 @@ int main(int argc, char** argv) {
       t.ok += r.Ok();
       t.converged += r.status == landkit::solvers::SolveStatus::kConverged;
       t.solve_cpu.push_back(r.solve_cpu_time);
+      t.lin_wall += r.time_linear_solver;
+      t.evals_wall += r.time_function_evals;
+      t.solve_wall += r.solve_time;
+      t.solve_cpu_sum += r.solve_cpu_time;
       t.iterations.push_back(r.iterations);
       for (const landkit::solvers::SolveResult& stage : r.stages) {
         double prev = 0.0;
@@ -190,6 +281,21 @@ int main(int argc, char** argv) {
               k.fallback_no_structure, k.fallback_pivot, k.fallback_probe, k.fallback_solve, k.solves,
               static_cast<double>(k.refinement_steps) / std::max(1L, k.solves), k.max_backward_error,
               1e3 * k.factor_cpu / std::max(1L, k.factorizations), 1e3 * k.solve_cpu / std::max(1L, k.solves));
+  // Where an iteration's time goes. Shares of the solves' wall time (Ipopt's and our timers
+  // are wall clock); the library's own factor + solve CPU as a share of the solves' CPU.
+  for (const Tally& t : tallies) {
+    const double wall = std::max(t.solve_wall, 1e-12);
+    std::printf("split %-10s: of solve wall time %.2f s: Ipopt aug. system solves %.1f%%, "
+                "function evaluations %.1f%%, rest of Ipopt %.1f%%",
+                t.name.c_str(), t.solve_wall, 100.0 * t.lin_wall / wall,
+                100.0 * t.evals_wall / wall, 100.0 * (wall - t.lin_wall - t.evals_wall) / wall);
+    if (t.kkt.factorizations > 0) {
+      std::printf("; libpardiso factor+solve CPU %.1f%% of solve CPU %.2f s",
+                  100.0 * (t.kkt.factor_cpu + t.kkt.solve_cpu) / std::max(t.solve_cpu_sum, 1e-12),
+                  t.solve_cpu_sum);
+    }
+    std::printf("\n");
+  }
   std::printf("plans: both converged on %d; same plan (max rel diff <= 1e-3) on %d; rel diff median %.1e, max %.1e\n",
               both, same_plan, Quantile(diffs, 0.5), diffs.empty() ? std::nan("") : *std::max_element(diffs.begin(), diffs.end()));
   return 0;

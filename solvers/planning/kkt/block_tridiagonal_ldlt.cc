@@ -39,10 +39,9 @@ void BlockTridiagonalLdlt::Setup(const std::vector<int>& sizes,
   cols_.assign(coupling_cols.begin(), coupling_cols.begin() + (num - 1));
   a_off_.assign(num, 0);
   b_off_.assign(num, 0);
-  z_off_.assign(num, 0);
   x_off_.assign(num, 0);
   ipiv_off_.assign(num, 0);
-  size_t a_total = 0, b_total = 0, z_total = 0, ipiv_total = 0;
+  size_t a_total = 0, b_total = 0, ipiv_total = 0;
   dim_ = 0;
   max_n_ = 0;
   for (size_t s = 0; s < num; ++s) {
@@ -58,8 +57,6 @@ void BlockTridiagonalLdlt::Setup(const std::vector<int>& sizes,
     if (s + 1 < num) {
       b_off_[s] = b_total;
       b_total += rows_[s].size() * cols_[s].size();
-      z_off_[s] = z_total;
-      z_total += static_cast<size_t>(n) * cols_[s].size();
       for (int r : rows_[s]) {
         if (r < 0 || r >= sizes_[s + 1]) throw std::invalid_argument("coupling row out of range");
       }
@@ -70,7 +67,6 @@ void BlockTridiagonalLdlt::Setup(const std::vector<int>& sizes,
   }
   a_.assign(a_total, 0.0);
   b_.assign(b_total, 0.0);
-  z_.assign(z_total, 0.0);
   ipiv_.assign(ipiv_total, 0);
   e_.assign(ipiv_total, 0.0);
   work_.assign(static_cast<size_t>(max_n_) * 2, 0.0);
@@ -154,21 +150,33 @@ BlockTridiagonalLdlt::Status BlockTridiagonalLdlt::Factor(double pivot_tol) {
     const std::vector<int>& cols = cols_[s];
     const int nr = static_cast<int>(rows.size()), nc = static_cast<int>(cols.size());
     if (nr == 0 || nc == 0) continue;
-    // Z = S_s^{-1} E_J (the columns of the inverse at the coupling indices).
-    double* z = z_.data() + z_off_[s];
-    std::fill(z, z + static_cast<size_t>(n) * nc, 0.0);
-    for (int j = 0; j < nc; ++j) z[cols[j] + static_cast<size_t>(j) * n] = 1.0;
-    dsytrs_3_(&uplo, &n, &nc, a, &n, e, ipiv, z, &n, &info, 1);
-    // Zc = Z(J, :), T = B_s Zc, U = T B_s^T; A_{s+1}(R, R) -= U (lower triangle).
-    MatMap zc(work2_.data(), nc, nc);
-    for (int j = 0; j < nc; ++j) {
-      for (int i = 0; i < nc; ++i) zc(i, j) = z[cols[i] + static_cast<size_t>(j) * n];
-    }
+    // U = B_s S_s^{-1} B_s^T = V^T D^{-1} V with V = L^{-1} P^T E_J B_s^T (S_s = P L D L^T
+    // P^T): one unit-lower triangular solve with |R| right-hand sides, no inverse columns.
     ConstMatMap bs(b_.data() + b_off_[s], nr, nc);
-    MatMap t(work3_.data(), nr, nc);
-    t.noalias() = bs * zc;
-    MatMap u(work4_.data(), nr, nr);
-    u.noalias() = t * bs.transpose();
+    MatMap v(work3_.data(), n, nr);
+    v.setZero();
+    for (int j = 0; j < nc; ++j) v.row(cols[j]) = bs.col(j).transpose();
+    for (int k = 0; k < n; ++k) {  // P^T, in the order dsytrf_rk applied the interchanges
+      const int kp = std::abs(ipiv[k]) - 1;
+      if (kp != k) v.row(k).swap(v.row(kp));
+    }
+    ConstMatMap l(a, n, n);
+    l.triangularView<Eigen::UnitLower>().solveInPlace(v);
+    MatMap y(work4_.data(), n, nr);  // D^{-1} V
+    for (int k = 0; k < n;) {
+      if (ipiv[k] > 0) {
+        y.row(k) = v.row(k) / a[k + k * n];
+        k += 1;
+      } else {
+        const double p = a[k + k * n], q = e[k], r = a[(k + 1) + (k + 1) * n];
+        const double det = p * r - q * q;
+        y.row(k) = (r * v.row(k) - q * v.row(k + 1)) / det;
+        y.row(k + 1) = (p * v.row(k + 1) - q * v.row(k)) / det;
+        k += 2;
+      }
+    }
+    MatMap u(work2_.data(), nr, nr);
+    u.noalias() = v.transpose() * y;
     const int n1 = sizes_[s + 1];
     double* a1 = a_.data() + a_off_[s + 1];
     for (int jb = 0; jb < nr; ++jb) {

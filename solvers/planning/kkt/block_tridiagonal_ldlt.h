@@ -6,7 +6,9 @@
 //
 // factored stage by stage: S_0 = A_0, S_{s+1} = A_{s+1} - B_s S_s^{-1} B_s^T, each S_s by
 // LAPACK's bounded Bunch-Kaufman LDL^T (dsytrf_rk, symmetric pivoting with 1x1 and 2x2
-// pivots; its solve dsytrs_3 uses BLAS-3). The
+// pivots; its solve dsytrs_3 uses BLAS-3). No inverse is formed: with S_s = P L D L^T P^T
+// the update is V^T D^{-1} V, V = L^{-1} P^T B_s^T, one unit-lower triangular solve with
+// |R_s| right-hand sides (only the rows J_s of P^T B_s^T start nonzero). The
 // inertia of M is the sum of the inertias of the block pivots (Sylvester's law of inertia
 // applied to the block LDL^T). Coupling blocks are stored compactly: B_s only on the rows
 // R_s of stage s+1 and the columns J_s of stage s that the sparsity pattern can touch.
@@ -61,11 +63,11 @@ class BlockTridiagonalLdlt {
  private:
   std::vector<int> sizes_;
   std::vector<std::vector<int>> rows_, cols_;
-  std::vector<std::size_t> a_off_, b_off_, z_off_, x_off_;
-  std::vector<double> a_, b_, z_;   // A_s (then S_s factored), compact B_s, Z_s scratch
+  std::vector<std::size_t> a_off_, b_off_, x_off_;
+  std::vector<double> a_, b_;       // A_s (then S_s factored), compact B_s
   std::vector<int> ipiv_;
   std::vector<double> e_;           // off-diagonal of the 2x2 pivots (dsytrf_rk storage)
-  std::vector<double> work3_, work4_;
+  std::vector<double> work3_, work4_;  // V = L^{-1} P^T E_J B_s^T and D^{-1} V (n_s x |R_s|)
   std::vector<std::size_t> ipiv_off_;
   mutable std::vector<double> work_, work2_;
   std::vector<double> lwork_;

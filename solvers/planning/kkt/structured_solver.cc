@@ -233,16 +233,18 @@ class Handle {
   int Dimension() const { return n_; }
 
  private:
-  // Solve with a known solution; accept the structured factors only if the refined probe is
-  // accurate and the inertia can belong to a regular KKT matrix.
+  // One unrefined solve of a fixed right-hand side: accept the structured factors only if
+  // its normwise backward error is small (one refinement step is allowed when it is not) and
+  // the inertia can belong to a regular KKT matrix. The backward error needs no known
+  // solution, so the probe costs one solve and one product with K.
   bool ProbeOk() {
     if (kkt_.NumNegative() < num_rows_) return false;
-    probe_x_.resize(n_);
-    probe_b_.resize(n_);
-    probe_s_.resize(n_);
-    for (int i = 0; i < n_; ++i) probe_x_[i] = 1.0 + 0.5 * std::sin(0.7 * i);
-    kkt_.Multiply(probe_x_.data(), probe_b_.data());
-    const RefineResult res = kkt_.Solve(probe_b_.data(), probe_s_.data(), 1, kRefineTarget);
+    if (static_cast<int>(probe_b_.size()) != n_) {
+      probe_b_.resize(n_);
+      probe_s_.resize(n_);
+      for (int i = 0; i < n_; ++i) probe_b_[i] = 1.0 + 0.5 * std::sin(0.7 * i);
+    }
+    const RefineResult res = kkt_.Solve(probe_b_.data(), probe_s_.data(), 1, kAcceptProbe);
     return res.backward_error <= kAcceptProbe;
   }
 
@@ -256,7 +258,7 @@ class Handle {
   int negative_ = 0;
   StructuredKkt kkt_;
   MumpsFallback mumps_;
-  std::vector<double> sol_, probe_x_, probe_b_, probe_s_;
+  std::vector<double> sol_, probe_b_, probe_s_;
 };
 
 }  // namespace

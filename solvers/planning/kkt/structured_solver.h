@@ -20,8 +20,9 @@
 // (elastic variables, all eliminated). Any dimension that matches neither, a pattern the
 // structured factorization cannot handle, or no structure at all: the MUMPS path.
 //
-// Per factorization: the structured factors are checked with a probe solve (a known
-// solution) and accepted only if the refined probe is accurate and the negative-eigenvalue
+// Per factorization: the structured factors are checked with a probe solve (a fixed
+// right-hand side, its normwise backward error; one refinement step allowed) and accepted
+// only if the probe is accurate and the negative-eigenvalue
 // count is at least the number of constraint rows (fewer means a rank-deficient Jacobian,
 // i.e. a (near-)singular matrix); otherwise MUMPS factors the same matrix and its inertia is
 // reported. Per solve: refinement against the original matrix; a bad backward error after
