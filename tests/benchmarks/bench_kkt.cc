@@ -62,7 +62,7 @@ double ThreadCpu() {
 int Profile(const std::vector<landkit::solvers::kkt::CapturedMatrix>& mats, int repeat) {
   using landkit::solvers::kkt::MumpsFallback;
   using landkit::solvers::kkt::StructuredKkt;
-  std::vector<double> t_factor, t_solve, t_mumps_factor, t_mumps_solve;
+  std::vector<double> t_factor, t_factor_lapack, t_solve, t_mumps_factor, t_mumps_solve;
   int structured_ok = 0, inertia_equal = 0, used = 0;
   for (const auto& m : mats) {
     if (m.stage.empty()) continue;
@@ -77,6 +77,14 @@ int Profile(const std::vector<landkit::solvers::kkt::CapturedMatrix>& mats, int 
     for (int r = 0; r < repeat; ++r) ok = ok && kkt.Factor(m.a.data()) == StructuredKkt::FactorStatus::kOk;
     t_factor.push_back((ThreadCpu() - t0) / repeat);
     if (!ok) continue;
+    {  // the same with LAPACK's dsytrf_rk for the block pivots
+      StructuredKkt lapack;
+      lapack.SetBlockKernel(landkit::solvers::kkt::BlockTridiagonalLdlt::BlockKernel::kLapack);
+      lapack.Analyse(m.n, m.ia.data(), m.ja.data(), 1, m.stage, &why);
+      t0 = ThreadCpu();
+      for (int r = 0; r < repeat; ++r) lapack.Factor(m.a.data());
+      t_factor_lapack.push_back((ThreadCpu() - t0) / repeat);
+    }
     ++structured_ok;
     t0 = ThreadCpu();
     for (int r = 0; r < repeat; ++r) kkt.Solve(b.data(), x.data(), 3, 1e-15);
@@ -99,9 +107,11 @@ int Profile(const std::vector<landkit::solvers::kkt::CapturedMatrix>& mats, int 
   std::printf("bench_kkt --profile: %zu matrices captured, %d labelled, %d factored by the "
               "structured path, inertia equal to MUMPS on %d\n",
               mats.size(), used, structured_ok, inertia_equal);
-  std::printf("CPU ms (median over matrices / p95): structured factor %.3f / %.3f, solve "
+  std::printf("CPU ms (median over matrices / p95): structured factor %.3f / %.3f (LAPACK "
+              "block kernel %.3f / %.3f), solve "
               "(refined) %.3f / %.3f; MUMPS factor %.3f / %.3f, solve %.3f / %.3f\n",
               1e3 * Quantile(t_factor, 0.5), 1e3 * Quantile(t_factor, 0.95),
+              1e3 * Quantile(t_factor_lapack, 0.5), 1e3 * Quantile(t_factor_lapack, 0.95),
               1e3 * Quantile(t_solve, 0.5), 1e3 * Quantile(t_solve, 0.95),
               1e3 * Quantile(t_mumps_factor, 0.5), 1e3 * Quantile(t_mumps_factor, 0.95),
               1e3 * Quantile(t_mumps_solve, 0.5), 1e3 * Quantile(t_mumps_solve, 0.95));

@@ -24,8 +24,107 @@ namespace {
 
 using MatMap = Eigen::Map<Eigen::MatrixXd>;
 using ConstMatMap = Eigen::Map<const Eigen::MatrixXd>;
+using VecMap = Eigen::Map<Eigen::VectorXd>;
+using ConstVecMap = Eigen::Map<const Eigen::VectorXd>;
 
 }  // namespace
+
+void BunchKaufmanLower(int n, double* a, double* e, int* ipiv) {
+  // LAPACK dsytf2's pivot choice (Bunch-Kaufman, alpha = (1 + sqrt(17)) / 8 bounds the
+  // element growth), stored as dsytrf_rk stores its factors: every interchange is also
+  // applied to the rows of the columns of L already computed, D's off-diagonal goes to e and
+  // L is exactly the strictly lower triangle of a.
+  const double alpha = (1.0 + std::sqrt(17.0)) / 8.0;
+  auto at = [a, n](int i, int j) -> double& { return a[i + static_cast<size_t>(j) * n]; };
+  std::fill(e, e + n, 0.0);
+  int k = 0;
+  while (k < n) {
+    int kstep = 1, kp = k;
+    const double absakk = std::abs(at(k, k));
+    int imax = k;
+    double colmax = 0.0;
+    if (k + 1 < n) {
+      Eigen::Index idx = 0;
+      colmax = ConstVecMap(&at(k + 1, k), n - k - 1).cwiseAbs().maxCoeff(&idx);
+      imax = k + 1 + static_cast<int>(idx);
+    }
+    if (!(std::max(absakk, colmax) > 0.0)) {
+      // Zero (or NaN) column: a zero 1x1 pivot, no elimination; the caller reports it.
+      ipiv[k] = k + 1;
+      k += 1;
+      continue;
+    }
+    if (absakk < alpha * colmax) {
+      // Largest off-diagonal magnitude in row / column imax of the trailing matrix.
+      double rowmax = 0.0;
+      for (int j = k; j < imax; ++j) rowmax = std::max(rowmax, std::abs(at(imax, j)));
+      if (imax + 1 < n) {
+        rowmax = std::max(rowmax, ConstVecMap(&at(imax + 1, imax), n - imax - 1).cwiseAbs().maxCoeff());
+      }
+      if (absakk >= alpha * colmax * (colmax / rowmax)) {
+        kp = k;
+      } else if (std::abs(at(imax, imax)) >= alpha * rowmax) {
+        kp = imax;
+      } else {
+        kp = imax;
+        kstep = 2;
+      }
+    }
+    const int kk = k + kstep - 1;
+    if (kp != kk) {
+      // Symmetric interchange of kk and kp in the trailing matrix (lower triangle) ...
+      for (int i = kp + 1; i < n; ++i) std::swap(at(i, kk), at(i, kp));
+      for (int j = kk + 1; j < kp; ++j) std::swap(at(j, kk), at(kp, j));
+      std::swap(at(kk, kk), at(kp, kp));
+      if (kstep == 2) std::swap(at(k + 1, k), at(kp, k));
+      // ... and of the rows of the finished columns of L.
+      for (int j = 0; j < k; ++j) std::swap(at(kk, j), at(kp, j));
+    }
+    if (kstep == 1) {
+      const double d = at(k, k);
+      const int m = n - k - 1;
+      if (m > 0) {
+        double* x = &at(k + 1, k);
+        const double r = 1.0 / d;
+        for (int j = 0; j < m; ++j) {  // A22 -= x x^T / d, lower triangle, column by column
+          const double c = r * x[j];
+          VecMap(&at(k + 1 + j, k + 1 + j), m - j).noalias() -= c * ConstVecMap(x + j, m - j);
+        }
+        VecMap(x, m) *= r;
+      }
+      ipiv[k] = kp + 1;
+    } else {
+      // 2x2 pivot D = [d11 d21; d21 d22] (dsytf2's scaled inverse).
+      double d21 = at(k + 1, k);
+      const double d11 = at(k + 1, k + 1) / d21;
+      const double d22 = at(k, k) / d21;
+      const double t = 1.0 / (d11 * d22 - 1.0);
+      d21 = t / d21;
+      const int m = n - k - 2;
+      if (m > 0) {
+        double* w0 = &at(k + 2, k);
+        double* w1 = &at(k + 2, k + 1);
+        for (int j = 0; j < m; ++j) {  // A22 -= W D^{-1} W^T, W = [w0 w1]
+          const double wk = d21 * (d11 * w0[j] - w1[j]);
+          const double wkp1 = d21 * (d22 * w1[j] - w0[j]);
+          VecMap(&at(k + 2 + j, k + 2 + j), m - j).noalias() -=
+              wk * ConstVecMap(w0 + j, m - j) + wkp1 * ConstVecMap(w1 + j, m - j);
+        }
+        for (int j = 0; j < m; ++j) {  // L = W D^{-1}
+          const double wk = d21 * (d11 * w0[j] - w1[j]);
+          const double wkp1 = d21 * (d22 * w1[j] - w0[j]);
+          w0[j] = wk;
+          w1[j] = wkp1;
+        }
+      }
+      e[k] = at(k + 1, k);
+      at(k + 1, k) = 0.0;
+      ipiv[k] = -(k + 1);
+      ipiv[k + 1] = -(kp + 1);
+    }
+    k += kstep;
+  }
+}
 
 void BlockTridiagonalLdlt::Setup(const std::vector<int>& sizes,
                                  const std::vector<std::vector<int>>& coupling_rows,
@@ -96,10 +195,14 @@ BlockTridiagonalLdlt::Status BlockTridiagonalLdlt::Factor(double pivot_tol) {
     for (int j = 0; j < n; ++j) {
       for (int i = j; i < n; ++i) max_abs = std::max(max_abs, std::abs(a[i + j * n]));
     }
-    int info = 0;
     double* e = e_.data() + ipiv_off_[s];
-    dsytrf_rk_(&uplo, &n, a, &n, e, ipiv, lwork_.data(), &lwork, &info, 1);
-    if (info < 0) throw std::logic_error("dsytrf_rk: invalid argument");
+    if (kernel_ == BlockKernel::kLapack) {
+      int info = 0;
+      dsytrf_rk_(&uplo, &n, a, &n, e, ipiv, lwork_.data(), &lwork, &info, 1);
+      if (info < 0) throw std::logic_error("dsytrf_rk: invalid argument");
+    } else {
+      BunchKaufmanLower(n, a, e, ipiv);
+    }
     const double scale = max_abs > 0.0 ? max_abs : 1.0;
     // Inertia of the block diagonal D: 1x1 pivots by sign, 2x2 pivots by their eigenvalues.
     for (int k = 0; k < n;) {
@@ -188,17 +291,53 @@ BlockTridiagonalLdlt::Status BlockTridiagonalLdlt::Factor(double pivot_tol) {
   return status;
 }
 
+void BlockTridiagonalLdlt::SolveBlock(int s, double* x) const {
+  const int n = sizes_[s];
+  const double* a = a_.data() + a_off_[s];
+  if (kernel_ == BlockKernel::kLapack) {
+    const char uplo = 'L';
+    const int one = 1;
+    int info = 0;
+    dsytrs_3_(&uplo, &n, &one, a, &n, e_.data() + ipiv_off_[s], ipiv_.data() + ipiv_off_[s], x,
+              &n, &info, 1);
+    return;
+  }
+  // dsytrs_3's steps: P^T, L^{-1}, D^{-1}, L^{-T}, P.
+  const int* ipiv = ipiv_.data() + ipiv_off_[s];
+  const double* e = e_.data() + ipiv_off_[s];
+  for (int k = 0; k < n; ++k) {
+    const int kp = std::abs(ipiv[k]) - 1;
+    if (kp != k) std::swap(x[k], x[kp]);
+  }
+  ConstMatMap l(a, n, n);
+  VecMap v(x, n);
+  l.triangularView<Eigen::UnitLower>().solveInPlace(v);
+  for (int k = 0; k < n;) {
+    if (ipiv[k] > 0) {
+      x[k] /= a[k + k * n];
+      k += 1;
+    } else {
+      const double p = a[k + k * n], q = e[k], r = a[(k + 1) + (k + 1) * n];
+      const double det = p * r - q * q;
+      const double x0 = x[k], x1 = x[k + 1];
+      x[k] = (r * x0 - q * x1) / det;
+      x[k + 1] = (p * x1 - q * x0) / det;
+      k += 2;
+    }
+  }
+  l.transpose().triangularView<Eigen::UnitUpper>().solveInPlace(v);
+  for (int k = n - 1; k >= 0; --k) {
+    const int kp = std::abs(ipiv[k]) - 1;
+    if (kp != k) std::swap(x[k], x[kp]);
+  }
+}
+
 void BlockTridiagonalLdlt::Solve(double* x) const {
   const int num = NumStages();
-  const char uplo = 'L';
-  const int one = 1;
-  int info = 0;
   // Forward: u_s = S_s^{-1} (b_s - B_{s-1} u_{s-1}).
   for (int s = 0; s < num; ++s) {
-    const int n = sizes_[s];
     double* xs = x + x_off_[s];
-    dsytrs_3_(&uplo, &n, &one, a_.data() + a_off_[s], &n, e_.data() + ipiv_off_[s],
-              ipiv_.data() + ipiv_off_[s], xs, &n, &info, 1);
+    SolveBlock(s, xs);
     if (s + 1 == num) break;
     const std::vector<int>& rows = rows_[s];
     const std::vector<int>& cols = cols_[s];
@@ -229,8 +368,7 @@ void BlockTridiagonalLdlt::Solve(double* x) const {
       for (int i = 0; i < nr; ++i) t += col[i] * next[rows[i]];
       v[cols[j]] = t;
     }
-    dsytrs_3_(&uplo, &n, &one, a_.data() + a_off_[s], &n, e_.data() + ipiv_off_[s],
-              ipiv_.data() + ipiv_off_[s], v, &n, &info, 1);
+    SolveBlock(s, v);
     double* xs = x + x_off_[s];
     for (int i = 0; i < n; ++i) xs[i] -= v[i];
   }

@@ -24,8 +24,23 @@
 
 namespace landkit::solvers::kkt {
 
+// Bunch-Kaufman LDL^T of one dense symmetric n x n block, in place (lower triangle,
+// column-major, leading dimension n), with LAPACK dsytf2's pivot choice and dsytrf_rk's
+// output format (so dsytrs_3 solves with it): P^T A P = L D L^T, L unit lower in the strict
+// lower triangle of a, D's diagonal on a's diagonal, D's 2x2 off-diagonals in e[k] (e[k+1]
+// = 0), ipiv 1-based (> 0: 1x1 pivot, rows k and ipiv[k]-1 interchanged; a 2x2 pivot at k,
+// k+1 has ipiv[k] = -(k+1), ipiv[k+1] = -(p+1): rows k+1 and p interchanged). A zero
+// column gives a zero 1x1 pivot. Written for the small blocks here (12..60): level-2
+// updates vectorized by Eigen, no LAPACK call overhead.
+void BunchKaufmanLower(int n, double* a, double* e, int* ipiv);
+
 class BlockTridiagonalLdlt {
  public:
+  // Kernel of the block pivots: landkit's own Bunch-Kaufman (default) or LAPACK's
+  // dsytrf_rk (bounded Bunch-Kaufman; kept for comparison in tests and benchmarks).
+  enum class BlockKernel { kEigen, kLapack };
+  void SetBlockKernel(BlockKernel k) { kernel_ = k; }
+
   enum class Status {
     kOk,
     kTinyPivot,  // a block pivot is zero or below pivot_tol relative to its block: the
@@ -61,6 +76,8 @@ class BlockTridiagonalLdlt {
   void Solve(double* x) const;
 
  private:
+  void SolveBlock(int s, double* x) const;  // x = S_s^{-1} x with the factors of block s
+
   std::vector<int> sizes_;
   std::vector<std::vector<int>> rows_, cols_;
   std::vector<std::size_t> a_off_, b_off_, x_off_;
@@ -71,6 +88,7 @@ class BlockTridiagonalLdlt {
   std::vector<std::size_t> ipiv_off_;
   mutable std::vector<double> work_, work2_;
   std::vector<double> lwork_;
+  BlockKernel kernel_ = BlockKernel::kEigen;
   int dim_ = 0;
   int max_n_ = 0;
   int num_pos_ = 0, num_neg_ = 0, num_zero_ = 0;

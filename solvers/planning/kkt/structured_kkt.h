@@ -49,6 +49,7 @@ class StructuredKkt {
   int NumKept() const { return ldlt_.Dimension(); }
   int NumStages() const { return ldlt_.NumStages(); }
   const BlockTridiagonalLdlt& Blocks() const { return ldlt_; }
+  void SetBlockKernel(BlockTridiagonalLdlt::BlockKernel k) { ldlt_.SetBlockKernel(k); }
 
   // a: the nnz values in the order of ja (copied). Factors; inertia valid if kOk.
   // pivot_tol: relative block-pivot threshold. The default accepts every nonzero pivot: the

@@ -30,7 +30,83 @@ using testing::DenseNegativeCount;
 using testing::MakeRandomKkt;
 using testing::UpperCsr;
 
-TEST(BlockTridiagonalLdlt, MatchesDenseInertiaAndSolution) {
+// Rebuilds P L D L^T P^T from BunchKaufmanLower's output (the dsytrf_rk format).
+Eigen::MatrixXd Reassemble(int n, const std::vector<double>& f, const std::vector<double>& e,
+                           const std::vector<int>& ipiv) {
+  Eigen::MatrixXd l = Eigen::MatrixXd::Identity(n, n), d = Eigen::MatrixXd::Zero(n, n);
+  for (int j = 0; j < n; ++j) {
+    for (int i = j + 1; i < n; ++i) l(i, j) = f[i + j * n];
+  }
+  for (int k = 0; k < n;) {
+    d(k, k) = f[k + k * n];
+    if (ipiv[k] > 0) {
+      k += 1;
+    } else {
+      d(k + 1, k + 1) = f[(k + 1) + (k + 1) * n];
+      d(k + 1, k) = d(k, k + 1) = e[k];
+      k += 2;
+    }
+  }
+  Eigen::MatrixXd m = l * d * l.transpose();
+  // A = P L D L^T P^T with P = P_0 P_1 ... (interchange k <-> |ipiv[k]|-1): undo from the last.
+  for (int k = n - 1; k >= 0; --k) {
+    const int kp = std::abs(ipiv[k]) - 1;
+    if (kp != k) {
+      m.row(k).swap(m.row(kp));
+      m.col(k).swap(m.col(kp));
+    }
+  }
+  return m;
+}
+
+TEST(BunchKaufmanLower, ReassemblesTheMatrixWithTheDenseInertia) {
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int two_by_two = 0, interchanges = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const int n = 1 + trial % 17 + (trial / 17) * 20;  // 1..17, 21..37, 41..46
+    Eigen::MatrixXd a(n, n);
+    for (int j = 0; j < n; ++j) {
+      for (int i = j; i < n; ++i) a(i, j) = a(j, i) = u(rng);
+    }
+    // KKT-like blocks: a zero diagonal forces 2x2 pivots and interchanges.
+    if (trial % 2 == 1) {
+      for (int i = n / 2; i < n; ++i) a(i, i) = 0.0;
+    }
+    if (trial % 5 == 0) a.diagonal().array() *= 1e-6;
+    std::vector<double> f(static_cast<size_t>(n) * n), e(n);
+    std::vector<int> ipiv(n);
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < n; ++i) f[i + j * n] = i >= j ? a(i, j) : 12345.0;  // upper ignored
+    }
+    BunchKaufmanLower(n, f.data(), e.data(), ipiv.data());
+    int neg = 0;
+    for (int k = 0; k < n;) {
+      if (std::abs(ipiv[k]) - 1 != k) ++interchanges;
+      if (ipiv[k] > 0) {
+        neg += f[k + k * n] < 0.0;
+        k += 1;
+      } else {
+        ++two_by_two;
+        const double p = f[k + k * n], q = e[k], r = f[(k + 1) + (k + 1) * n];
+        const double det = p * r - q * q;
+        neg += det < 0.0 ? 1 : (p + r < 0.0 ? 2 : 0);
+        k += 2;
+      }
+    }
+    const Eigen::MatrixXd back = Reassemble(n, f, e, ipiv);
+    EXPECT_LT((back - a).cwiseAbs().maxCoeff(), 1e-12 * std::max(1.0, a.cwiseAbs().maxCoeff()))
+        << "trial " << trial << " n " << n;
+    EXPECT_EQ(neg, DenseNegativeCount(a)) << "trial " << trial;
+  }
+  EXPECT_GT(two_by_two, 0);
+  EXPECT_GT(interchanges, 0);
+}
+
+class BlockTridiagonalLdltKernels
+    : public ::testing::TestWithParam<BlockTridiagonalLdlt::BlockKernel> {};
+
+TEST_P(BlockTridiagonalLdltKernels, MatchesDenseInertiaAndSolution) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int trial = 0; trial < 20; ++trial) {
@@ -42,6 +118,7 @@ TEST(BlockTridiagonalLdlt, MatchesDenseInertiaAndSolution) {
       for (int j = sizes[s] / 2; j < sizes[s]; ++j) cols[s].push_back(j);
     }
     BlockTridiagonalLdlt f;
+    f.SetBlockKernel(GetParam());
     f.Setup(sizes, rows, cols);
     const int n = f.Dimension();
     Eigen::MatrixXd m = Eigen::MatrixXd::Zero(n, n);
@@ -79,6 +156,10 @@ TEST(BlockTridiagonalLdlt, MatchesDenseInertiaAndSolution) {
     EXPECT_LT((x - ref).norm() / ref.norm(), 1e-8) << "trial " << trial;
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Kernels, BlockTridiagonalLdltKernels,
+                         ::testing::Values(BlockTridiagonalLdlt::BlockKernel::kEigen,
+                                           BlockTridiagonalLdlt::BlockKernel::kLapack));
 
 TEST(BlockTridiagonalLdlt, ReportsASingularBlock) {
   BlockTridiagonalLdlt f;
