@@ -2,7 +2,7 @@
 // structured KKT solver (solvers/planning/kkt/), the same seeded conditions solved by both in one run.
 //
 //   OMP_NUM_THREADS=1 build/tests/benchmarks/bench_kkt [--sample 40] [--seed 1]
-//       [--start two-stage|cold] [--budget 2] [--beyond] [--csv FILE]
+//       [--start two-stage|cold] [--budget 2] [--beyond] [--csv FILE] [--report-at N]
 //   OMP_NUM_THREADS=1 build/tests/benchmarks/bench_kkt --profile 200 [--repeat 20]
 //
 // --profile K: solve the first condition with the structured solver, keep the first K
@@ -17,7 +17,9 @@
 // converged rate, CPU per solve (median, p95), CPU per iteration over all iterations of all
 // solves (median, p99; from the adapter's per-iteration CPU stamps), the structured solver's
 // path counters, and the plan agreement on conditions both converged (max |x_a - x_b| over
-// the decision vector relative to max |x_a|). Exit 0: it measures, it does not gate.
+// the decision vector relative to max |x_a|), and where the solves' time goes. --report-at N
+// also prints the summary after the first N conditions (the same conditions a --sample N
+// run with the same seed draws). Exit 0: it measures, it does not gate.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -136,7 +138,7 @@ int main(int argc, char** argv) {
   unsigned long long seed = 1;
   double budget = 2.0;
   bool beyond = false;
-  int profile = 0, repeat = 20;
+  int profile = 0, repeat = 20, report_at = 0;
   std::string start = "two-stage", csv_path;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -153,6 +155,7 @@ int main(int argc, char** argv) {
     else if (a == "--start") start = next();
     else if (a == "--csv") csv_path = next();
     else if (a == "--beyond") beyond = true;
+    else if (a == "--report-at") report_at = std::stoi(next());
     else if (a == "--profile") profile = std::stoi(next());
     else if (a == "--repeat") repeat = std::max(1, std::stoi(next()));
     else {
@@ -208,8 +211,47 @@ int main(int argc, char** argv) {
     csv.open(csv_path);
     csv << "index,solver,status,ok,iterations,cpu_time,cpu_per_iteration,plan_diff_rel\n";
   }
-  int both = 0, same_plan = 0;
+  int both = 0, same_plan = 0, ok_only_mumps = 0, ok_only_structured = 0;
   std::vector<double> diffs;
+  auto summary = [&](int done) {
+    std::printf("bench_kkt: %d %s conditions (seed %llu), start %s, CPU budget %.2f s\n", done,
+                beyond ? "beyond-Table-1" : "Table 1", seed, start.c_str(), budget);
+    std::printf("%-11s %6s %6s %9s %9s %8s %10s %10s %7s\n", "solver", "ok", "conv", "cpu_med_s",
+                "cpu_p95_s", "it_med", "ms/it_med", "ms/it_p99", "p99/med");
+    for (const Tally& t : tallies) {
+      const double med = 1e3 * Quantile(t.iter_cpu, 0.5), p99 = 1e3 * Quantile(t.iter_cpu, 0.99);
+      std::printf("%-11s %5.1f%% %5.1f%% %9.3f %9.3f %8.1f %10.2f %10.2f %7.2f\n", t.name.c_str(),
+                  100.0 * t.ok / done, 100.0 * t.converged / done, Quantile(t.solve_cpu, 0.5),
+                  Quantile(t.solve_cpu, 0.95), Quantile(t.iterations, 0.5), med, p99, p99 / med);
+    }
+    const LandkitKktStats& k = tallies[1].kkt;
+    std::printf("structured path: %ld factorizations, %ld structured (%.1f%%), MUMPS fallbacks: "
+                "%ld no structure, %ld pivot, %ld probe, %ld at solve; %ld solves, %.2f refinement "
+                "steps/solve, max backward error %.1e; CPU %.3f ms/factorization, %.3f ms/solve\n",
+                k.factorizations, k.structured, 100.0 * k.structured / std::max(1L, k.factorizations),
+                k.fallback_no_structure, k.fallback_pivot, k.fallback_probe, k.fallback_solve, k.solves,
+                static_cast<double>(k.refinement_steps) / std::max(1L, k.solves), k.max_backward_error,
+                1e3 * k.factor_cpu / std::max(1L, k.factorizations), 1e3 * k.solve_cpu / std::max(1L, k.solves));
+    // Where an iteration's time goes. Shares of the solves' wall time (Ipopt's and our timers
+    // are wall clock); the library's own factor + solve CPU as a share of the solves' CPU.
+    for (const Tally& t : tallies) {
+      const double wall = std::max(t.solve_wall, 1e-12);
+      std::printf("split %-10s: of solve wall time %.2f s: Ipopt aug. system solves %.1f%%, "
+                  "function evaluations %.1f%%, rest of Ipopt %.1f%%",
+                  t.name.c_str(), t.solve_wall, 100.0 * t.lin_wall / wall,
+                  100.0 * t.evals_wall / wall, 100.0 * (wall - t.lin_wall - t.evals_wall) / wall);
+      if (t.kkt.factorizations > 0) {
+        std::printf("; libpardiso factor+solve CPU %.1f%% of solve CPU %.2f s",
+                    100.0 * (t.kkt.factor_cpu + t.kkt.solve_cpu) / std::max(t.solve_cpu_sum, 1e-12),
+                    t.solve_cpu_sum);
+      }
+      std::printf("\n");
+    }
+    std::printf("plans: both converged on %d; same plan (max rel diff <= 1e-3) on %d; rel diff median %.1e, max %.1e\n",
+                both, same_plan, Quantile(diffs, 0.5), diffs.empty() ? std::nan("") : *std::max_element(diffs.begin(), diffs.end()));
+    std::printf("ok on one solver only: mumps %d, structured %d\n", ok_only_mumps, ok_only_structured);
+    std::fflush(stdout);
+  };
   for (int i = 0; i < sample; ++i) {
     std::vector<LandingSolveResult> res;
     for (size_t s = 0; s < names.size(); ++s) {
@@ -246,6 +288,8 @@ int main(int argc, char** argv) {
         }
       }
     }
+    ok_only_mumps += res[0].Ok() && !res[1].Ok();
+    ok_only_structured += !res[0].Ok() && res[1].Ok();
     double rel = std::nan("");
     const bool conv = res[0].status == landkit::solvers::SolveStatus::kConverged &&
                       res[1].status == landkit::solvers::SolveStatus::kConverged;
@@ -272,41 +316,8 @@ int main(int argc, char** argv) {
                  i + 1, sample, landkit::solvers::SolveStatusName(res[0].status), res[0].iterations,
                  res[0].solve_cpu_time, landkit::solvers::SolveStatusName(res[1].status),
                  res[1].iterations, res[1].solve_cpu_time, rel);
+    if (i + 1 == report_at && report_at < sample) summary(report_at);
   }
-  std::printf("bench_kkt: %d %s conditions (seed %llu), start %s, CPU budget %.2f s\n", sample,
-              beyond ? "beyond-Table-1" : "Table 1", seed, start.c_str(), budget);
-  std::printf("%-11s %6s %6s %9s %9s %8s %10s %10s %7s\n", "solver", "ok", "conv", "cpu_med_s",
-              "cpu_p95_s", "it_med", "ms/it_med", "ms/it_p99", "p99/med");
-  for (const Tally& t : tallies) {
-    const double med = 1e3 * Quantile(t.iter_cpu, 0.5), p99 = 1e3 * Quantile(t.iter_cpu, 0.99);
-    std::printf("%-11s %5.1f%% %5.1f%% %9.3f %9.3f %8.1f %10.2f %10.2f %7.2f\n", t.name.c_str(),
-                100.0 * t.ok / sample, 100.0 * t.converged / sample, Quantile(t.solve_cpu, 0.5),
-                Quantile(t.solve_cpu, 0.95), Quantile(t.iterations, 0.5), med, p99, p99 / med);
-  }
-  const LandkitKktStats& k = tallies[1].kkt;
-  std::printf("structured path: %ld factorizations, %ld structured (%.1f%%), MUMPS fallbacks: "
-              "%ld no structure, %ld pivot, %ld probe, %ld at solve; %ld solves, %.2f refinement "
-              "steps/solve, max backward error %.1e; CPU %.3f ms/factorization, %.3f ms/solve\n",
-              k.factorizations, k.structured, 100.0 * k.structured / std::max(1L, k.factorizations),
-              k.fallback_no_structure, k.fallback_pivot, k.fallback_probe, k.fallback_solve, k.solves,
-              static_cast<double>(k.refinement_steps) / std::max(1L, k.solves), k.max_backward_error,
-              1e3 * k.factor_cpu / std::max(1L, k.factorizations), 1e3 * k.solve_cpu / std::max(1L, k.solves));
-  // Where an iteration's time goes. Shares of the solves' wall time (Ipopt's and our timers
-  // are wall clock); the library's own factor + solve CPU as a share of the solves' CPU.
-  for (const Tally& t : tallies) {
-    const double wall = std::max(t.solve_wall, 1e-12);
-    std::printf("split %-10s: of solve wall time %.2f s: Ipopt aug. system solves %.1f%%, "
-                "function evaluations %.1f%%, rest of Ipopt %.1f%%",
-                t.name.c_str(), t.solve_wall, 100.0 * t.lin_wall / wall,
-                100.0 * t.evals_wall / wall, 100.0 * (wall - t.lin_wall - t.evals_wall) / wall);
-    if (t.kkt.factorizations > 0) {
-      std::printf("; libpardiso factor+solve CPU %.1f%% of solve CPU %.2f s",
-                  100.0 * (t.kkt.factor_cpu + t.kkt.solve_cpu) / std::max(t.solve_cpu_sum, 1e-12),
-                  t.solve_cpu_sum);
-    }
-    std::printf("\n");
-  }
-  std::printf("plans: both converged on %d; same plan (max rel diff <= 1e-3) on %d; rel diff median %.1e, max %.1e\n",
-              both, same_plan, Quantile(diffs, 0.5), diffs.empty() ? std::nan("") : *std::max_element(diffs.begin(), diffs.end()));
+  summary(sample);
   return 0;
 }

@@ -187,6 +187,19 @@ bool StructuredKkt::Analyse(int n, const int* ia, const int* ja, int offset,
       }
     }
   }
+  // The scatter map: one destination address per kept-kept entry, diagonal and fill term
+  // (block storage does not move after Setup()).
+  auto ptr = [this](const Dest& d) -> double* {
+    if (d.kind == 1) return ldlt_.Diagonal(d.stage) + d.offset;
+    if (d.kind == 2) return ldlt_.Coupling(d.stage) + d.offset;
+    return nullptr;
+  };
+  entry_ptr_.assign(nnz, nullptr);
+  for (int k = 0; k < nnz; ++k) entry_ptr_[k] = ptr(entry_dest_[k]);
+  diag_ptr_.assign(n, nullptr);
+  for (int i = 0; i < n; ++i) diag_ptr_[i] = ptr(diag_dest_[i]);
+  fill_ptr_.resize(fill_dest_.size());
+  for (size_t f = 0; f < fill_dest_.size(); ++f) fill_ptr_[f] = ptr(fill_dest_[f]);
   pivot_.assign(n, 0.0);
   vals_.assign(nnz, 0.0);
   work_r_.assign(n, 0.0);
@@ -211,17 +224,10 @@ StructuredKkt::FactorStatus StructuredKkt::Factor(const double* a, double pivot_
   norm_inf_ = *std::max_element(work_.begin(), work_.begin() + n_);
 
   ldlt_.Zero();
-  auto add = [&](const Dest& d, double v) {
-    if (d.kind == 1) {
-      ldlt_.Diagonal(d.stage)[d.offset] += v;
-    } else if (d.kind == 2) {
-      ldlt_.Coupling(d.stage)[d.offset] += v;
-    }
-  };
   for (int i = 0; i < n_; ++i) {
     if (stage_[i] >= 0) {
       for (int k = ia_[i]; k < ia_[i + 1]; ++k) {
-        if (stage_[ja_[k]] >= 0) add(entry_dest_[k], vals_[k]);
+        if (entry_ptr_[k] != nullptr) *entry_ptr_[k] += vals_[k];
       }
     } else {
       pivot_[i] = diag_pos_[i] >= 0 ? vals_[diag_pos_[i]] : 0.0;
@@ -239,7 +245,7 @@ StructuredKkt::FactorStatus StructuredKkt::Factor(const double* a, double pivot_
     const double v = vals_[l.off_pos];
     const double delta = -v * v / d;
     if (stage_[l.p] >= 0) {
-      add(diag_dest_[l.p], delta);
+      *diag_ptr_[l.p] += delta;
     } else {
       pivot_[l.p] += delta;
     }
@@ -249,10 +255,10 @@ StructuredKkt::FactorStatus StructuredKkt::Factor(const double* a, double pivot_
     if (d == 0.0 || !std::isfinite(d)) return FactorStatus::kTinyEliminationPivot;
     count(d);
     const double inv = 1.0 / d;
-    int f = r.fill_begin;
+    double* const* f = fill_ptr_.data() + r.fill_begin;
     for (int a = r.begin; a < r.end; ++a) {
       const double va = vals_[nb_pos_[a]] * inv;
-      for (int b = a; b < r.end; ++b) add(fill_dest_[f++], -va * vals_[nb_pos_[b]]);
+      for (int b = a; b < r.end; ++b) *(*f++) -= va * vals_[nb_pos_[b]];
     }
   }
   const BlockTridiagonalLdlt::Status st = ldlt_.Factor(pivot_tol);

@@ -40,6 +40,13 @@ class StructuredKkt {
  public:
   enum class FactorStatus { kOk, kTinyEliminationPivot, kTinyBlockPivot };
 
+  StructuredKkt() = default;
+  // The scatter map holds addresses into the block storage: no copies (moves keep buffers).
+  StructuredKkt(const StructuredKkt&) = delete;
+  StructuredKkt& operator=(const StructuredKkt&) = delete;
+  StructuredKkt(StructuredKkt&&) = default;
+  StructuredKkt& operator=(StructuredKkt&&) = default;
+
   // ia (n+1), ja (nnz) with the given index offset (1 for PARDISO); stage.size() == n.
   // Returns false with *why set if the pattern does not have the structure above.
   bool Analyse(int n, const int* ia, const int* ja, int offset, std::span<const int> stage,
@@ -103,6 +110,9 @@ class StructuredKkt {
   std::vector<Dest> fill_dest_;    // per fill pair (a <= b of a row's neighbours)
   std::vector<Dest> diag_dest_;    // per kept index: its diagonal destination
   std::vector<int> coupling_row_slot_, coupling_col_slot_;  // per kept index
+  // The same destinations as addresses in ldlt_'s storage (nullptr: none), built once per
+  // pattern by Analyse().
+  std::vector<double*> entry_ptr_, diag_ptr_, fill_ptr_;
   BlockTridiagonalLdlt ldlt_;
 
   // Numeric state of the last Factor().
