@@ -15,15 +15,6 @@ using Clock = std::chrono::steady_clock;
 
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
-const char* StatusName(plant::ControllerStatus s) {
-  switch (s) {
-    case plant::ControllerStatus::kOk: return "ok";
-    case plant::ControllerStatus::kFallback: return "fallback";
-    case plant::ControllerStatus::kFault: return "fault";
-  }
-  return "unknown";
-}
-
 }  // namespace
 
 LandingControllerProbe::LandingControllerProbe(solvers::LandingController& controller,
@@ -93,6 +84,8 @@ void LandingControllerProbe::DrainEvents(std::vector<LoopEvent>* out) {
         if (c.plan_used) e.joint_jump = c.joint_jump;
         e.status = c.injected_failure ? "injected_failure" : solvers::SolveStatusName(c.status);
         e.iterations = c.iterations;
+        e.start = solvers::PlanStartName(c.start);
+        e.warm_iterations = c.warm_iterations;
         e.plan_ok = c.plan_ok ? 1 : 0;
         e.plan_used = c.plan_used ? 1 : 0;
         break;
@@ -213,7 +206,7 @@ ClosedLoopResult RunClosedLoop(const plant::RobotModel& model, sim::World& world
           e.t = in.t;
           e.type = "controller_status";
           e.source = "controller";
-          e.status = StatusName(out.status);
+          e.status = plant::ControllerStatusName(out.status);
           e.message = std::string(out.message);
           res.events.push_back(std::move(e));
         }

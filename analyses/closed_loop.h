@@ -50,6 +50,8 @@ struct LoopEvent {
   double joint_jump = std::numeric_limits<double>::quiet_NaN();  // rad, plan_released (used)
   std::string status;   // solver status name (plan events)
   int iterations = -1;
+  std::string start;    // plan_released: how its solve started (solvers::kPlanStartNames)
+  int warm_iterations = -1;  // plan_released: iterations of the warm attempt (0 without one)
   int plan_ok = -1, plan_used = -1;  // 0 / 1, -1 when not applicable
   std::string from, to;              // phase_change
   std::string message;

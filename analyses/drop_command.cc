@@ -6,12 +6,14 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <sstream>
 
 #include "analyses/commands.h"
 #include "analyses/lcm_drop_log.h"
 #include "analyses/solve_command.h"
+#include "plant/leg_kinematics.h"
 #include "plant/pd_controller.h"
 #include "plant/robot_loader.h"
 #include "solvers/control/landing_controller.h"
@@ -29,15 +31,6 @@ constexpr const char* kDefaultLandingConfig = "data/controllers/landing.yaml";
 constexpr const char* kLeg[4] = {"fr", "fl", "hr", "hl"};
 constexpr const char* kAxis[3] = {"x", "y", "z"};
 constexpr const char* kJoint[3] = {"abad", "hip", "knee"};
-
-const char* StatusName(plant::ControllerStatus s) {
-  switch (s) {
-    case plant::ControllerStatus::kOk: return "ok";
-    case plant::ControllerStatus::kFallback: return "fallback";
-    case plant::ControllerStatus::kFault: return "fault";
-  }
-  return "unknown";
-}
 
 std::vector<std::string> TimeseriesColumns() {
   std::vector<std::string> c = {"t",  "px", "py",    "pz",  "roll", "pitch", "yaw",
@@ -59,6 +52,8 @@ std::vector<std::string> TimeseriesColumns() {
   per_foot("force_");
   per_foot("force_des_");
   for (const char* l : kLeg) c.push_back(std::string(l) + "_contact");
+  for (const char* l : kLeg) c.push_back(std::string(l) + "_knee_contact");
+  for (const char* l : kLeg) c.push_back(std::string(l) + "_knee_z");  // knee joint centre, m
   c.insert(c.end(), {"knee_contact", "trunk_contact", "trunk_clearance", "ticked", "phase_id",
                      "phase", "status"});
   return c;
@@ -92,6 +87,74 @@ double SmoothedPeakFz(const ClosedLoopResult& r, double dt) {
 }
 
 std::string Num(double v) { return common::FormatDouble(v); }
+
+double MedianOf(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// The landing controller's plans of a run: the first answer and the re-plans (every later
+// release), how their solves started, and what a plan switch did to the command.
+struct PlanStats {
+  int replans = 0;                  // releases after the first
+  double replan_iterations_median = std::numeric_limits<double>::quiet_NaN();
+  double replan_cpu_median = std::numeric_limits<double>::quiet_NaN();  // s
+  double replan_cpu_max = std::numeric_limits<double>::quiet_NaN();     // s
+  int first_iterations = -1;
+  double first_cpu = std::numeric_limits<double>::quiet_NaN();          // s
+  std::map<std::string, int> starts;  // start name -> releases (all)
+  // Largest |Δq_des| of one joint between the tick that switched to a re-plan and the tick
+  // before (the command itself, not the goal), and the largest such step of any airborne tick.
+  double max_q_des_step_at_switch = 0.0;  // rad
+  double max_q_des_step_airborne = 0.0;   // rad
+};
+
+PlanStats AnalyzePlans(const ClosedLoopResult& r) {
+  PlanStats st;
+  std::vector<double> it, cpu;
+  bool first = true;
+  std::vector<double> switch_times;
+  for (const LoopEvent& e : r.events) {
+    if (e.type != "plan_released") continue;
+    if (!e.start.empty()) ++st.starts[e.start];
+    if (first) {
+      st.first_iterations = e.iterations;
+      st.first_cpu = e.solve_cpu_time;
+      first = false;
+    } else {
+      ++st.replans;
+      it.push_back(e.iterations);
+      if (std::isfinite(e.solve_cpu_time)) cpu.push_back(e.solve_cpu_time);
+      if (e.plan_used == 1) switch_times.push_back(e.t);
+    }
+  }
+  st.replan_iterations_median = MedianOf(it);
+  st.replan_cpu_median = MedianOf(cpu);
+  if (!cpu.empty()) st.replan_cpu_max = *std::max_element(cpu.begin(), cpu.end());
+  const int airborne = 0;  // LandingControllerProbe: phase index of kAirborne
+  // A step's row is stamped at the end of the step: the tick at time t_s (the release) is the
+  // first ticked row stamped after t_s.
+  int prev = -1;
+  std::size_t next_switch = 0;
+  for (std::size_t i = 0; i < r.steps.size(); ++i) {
+    if (!r.steps[i].ticked) continue;
+    const double t = r.record.samples[i].t;
+    bool at_switch = false;
+    while (next_switch < switch_times.size() && switch_times[next_switch] < t - 1e-9) {
+      at_switch = true;
+      ++next_switch;
+    }
+    if (prev >= 0 && r.steps[i].phase == airborne) {
+      const double step = (r.steps[i].q_des - r.steps[prev].q_des).cwiseAbs().maxCoeff();
+      st.max_q_des_step_airborne = std::max(st.max_q_des_step_airborne, step);
+      if (at_switch) st.max_q_des_step_at_switch = std::max(st.max_q_des_step_at_switch, step);
+    }
+    prev = static_cast<int>(i);
+  }
+  return st;
+}
 
 void RenderPlots(const plant::RobotModel& model, const DropScenario& scenario,
                  const ClosedLoopResult& r, const sim::OutcomeOptions& outcome_options,
@@ -237,7 +300,8 @@ DropScenario ResolveDropScenario(const DropCommandOptions& o) {
   return s;
 }
 
-void WriteTimeseriesCsv(const std::filesystem::path& path, const ClosedLoopResult& r) {
+void WriteTimeseriesCsv(const std::filesystem::path& path, const plant::RobotModel& model,
+                        const ClosedLoopResult& r) {
   const std::vector<std::string> cols = TimeseriesColumns();
   common::CsvWriter csv(path, cols, common::CsvKind::kTimeSeries);
   std::vector<common::CsvCell> row;
@@ -273,6 +337,13 @@ void WriteTimeseriesCsv(const std::filesystem::path& path, const ClosedLoopResul
       row.emplace_back(std::int64_t{s.foot_contact[leg] ? 1 : 0});
       knees += s.knee_contact[leg] ? 1 : 0;
     }
+    for (int leg = 0; leg < plant::kNumLegs; ++leg)
+      row.emplace_back(std::int64_t{s.knee_contact[leg] ? 1 : 0});
+    for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+      const Eigen::Vector3d q = s.q.segment<3>(3 * leg);
+      d(s.body.p_W.z() +
+        (s.body.R_WB * plant::KneePositionInBody<double>(model.legs, leg, q)).z());
+    }
     row.emplace_back(std::int64_t{knees});
     row.emplace_back(std::int64_t{s.trunk_contact ? 1 : 0});
     d(s.trunk_clearance);
@@ -281,7 +352,7 @@ void WriteTimeseriesCsv(const std::filesystem::path& path, const ClosedLoopResul
     row.emplace_back(st.phase >= 0 && st.phase < static_cast<int>(r.phase_names.size())
                          ? r.phase_names[st.phase]
                          : std::string("unknown"));
-    row.emplace_back(std::string(StatusName(st.status)));
+    row.emplace_back(std::string(plant::ControllerStatusName(st.status)));
     csv.WriteRow(row);
   }
   csv.Close();
@@ -290,13 +361,15 @@ void WriteTimeseriesCsv(const std::filesystem::path& path, const ClosedLoopResul
 void WriteEventsCsv(const std::filesystem::path& path, const ClosedLoopResult& r) {
   common::CsvWriter csv(path,
                         {"t", "type", "source", "leg", "request_id", "t_request", "latency",
-                         "solve_wall_time", "solve_cpu_time", "joint_jump", "status", "iterations", "plan_ok", "plan_used",
+                         "solve_wall_time", "solve_cpu_time", "joint_jump", "status", "iterations",
+                         "start", "warm_iterations", "plan_ok", "plan_used",
                          "from", "to", "message"},
                         common::CsvKind::kTable);
   for (const LoopEvent& e : r.events) {
     csv.WriteRow(std::vector<common::CsvCell>{
         e.t, e.type, e.source, std::int64_t{e.leg}, std::int64_t{e.request_id}, e.t_request,
         e.latency, e.solve_wall_time, e.solve_cpu_time, e.joint_jump, e.status, std::int64_t{e.iterations},
+        e.start, std::int64_t{e.warm_iterations},
         std::int64_t{e.plan_ok}, std::int64_t{e.plan_used}, e.from, e.to, e.message});
   }
   csv.Close();
@@ -362,17 +435,8 @@ int RunDropCommand(const DropCommandOptions& opt, const CliSession& session) {
                                               : std::filesystem::path(opt.robot_dir);
   const plant::RobotModel model = plant::LoadRobotModel(robot_dir.string());
 
-  sim::OdeWorldOptions world_options;
-  world_options.friction = scenario.friction;
-  world_options.time_step = scenario.time_step;
-  world_options.Validate();
-
-  ClosedLoopOptions loop;
-  loop.control_divider = scenario.ControlDivider();
-  loop.duration = scenario.duration;
-  loop.outcome.settle_deadline = scenario.settle_deadline;
-  loop.estimate_error = scenario.estimate_error;
-  loop.Validate();
+  const sim::OdeWorldOptions world_options = DropWorldOptions(scenario);
+  const ClosedLoopOptions loop = DropLoopOptions(scenario);
 
   std::unique_ptr<plant::Controller> controller;
   std::unique_ptr<ControllerProbe> probe;
@@ -391,40 +455,22 @@ int RunDropCommand(const DropCommandOptions& opt, const CliSession& session) {
     // and the solver thread (measured: half the time in the kernel). One thread unless the
     // user chose otherwise; recorded in the manifest.
     ::setenv("OMP_NUM_THREADS", "1", 0);
-    solvers::LandingControllerConfig cfg =
-        solvers::LoadLandingControllerConfig(scenario.controller_config);
-    // The loop's rate is the scenario's; the controller must tick at the rate it is told.
-    cfg.controller.control_rate = scenario.control_rate;
-    if (opt.inject_failure_after != -2)
-      cfg.controller.worker.inject_failure_after = opt.inject_failure_after;
-    cfg.controller.Validate();
-    cfg.planner.Validate();
+    const solvers::LandingControllerConfig cfg =
+        DropLandingConfig(scenario, opt.inject_failure_after);
     // The plan latency is the simulation's (plan_latency.h): the real Ipopt worker inside a
     // channel that releases its answers in simulated time.
     SimulatedLandingController landing =
         MakeSimulatedLandingController(model, cfg, scenario.plan_latency);
     probe = std::make_unique<LandingControllerProbe>(*landing.controller, landing.latency);
     controller = std::move(landing.controller);
-    const solvers::LandingControllerOptions& c = cfg.controller;
-    controller_json = {{"type", "landing"},
-                       {"file", scenario.controller_config},
-                       {"control_rate", c.control_rate},
-                       {"latency_mode", PlanLatencyModeName(scenario.plan_latency.mode)},
-                       {"latency", scenario.plan_latency.latency},
-                       {"inject_failure_after", c.worker.inject_failure_after},
-                       {"replan_period", c.replan_period},
-                       {"request_timeout", c.request_timeout},
-                       {"touchdown_detection", solvers::TouchdownDetectionName(c.touchdown_detection)},
-                       {"touchdown_qd_threshold", c.touchdown_qd_threshold},
-                       {"airborne", {{"q", c.airborne_q}, {"kp", c.airborne_kp}, {"kd", c.airborne_kd}}},
-                       {"fallback", {{"q", c.fallback_q}, {"kp", c.fallback_kp}, {"kd", c.fallback_kd}}},
-                       {"stand_height", c.stand_height},
-                       {"planner",
-                        {{"cold_start", solvers::StartKindName(cfg.planner.cold_start)},
-                         {"warm_start", cfg.planner.warm_start},
-                         {"nlp", NlpOptionsToJson(cfg.planner.nlp)},
-                         {"ipopt", IpoptOptionsToJson(cfg.planner.ipopt)}}},
-                       {"omp_num_threads", OmpNumThreadsText()}};
+    // Every option in effect (the file's, with the scenario's rate and the command line's
+    // failure injection applied), so that a manifest reproduces the run on its own.
+    controller_json = LandingConfigToJson(cfg);
+    controller_json["type"] = "landing";
+    controller_json["file"] = scenario.controller_config;
+    controller_json["latency_mode"] = PlanLatencyModeName(scenario.plan_latency.mode);
+    controller_json["latency"] = scenario.plan_latency.latency;
+    controller_json["omp_num_threads"] = OmpNumThreadsText();
   }
 
   sim::OdeWorld world(model, world_options);
@@ -443,7 +489,7 @@ int RunDropCommand(const DropCommandOptions& opt, const CliSession& session) {
   ctx.AddTiming("setup", t_setup);
   ctx.AddTiming("loop", r.loop_wall_time);
 
-  WriteTimeseriesCsv(ctx.OutputPath("timeseries.csv"), r);
+  WriteTimeseriesCsv(ctx.OutputPath("timeseries.csv"), model, r);
   WriteEventsCsv(ctx.OutputPath("events.csv"), r);
   nlohmann::json outcome = OutcomeToJson(model, r.outcome);
   outcome["phases"] = r.phase_names;
@@ -470,6 +516,17 @@ int RunDropCommand(const DropCommandOptions& opt, const CliSession& session) {
                                       {"false_detections", td.false_detections},
                                       {"missed", td.missed},
                                       {"max_plan_switch_jump_rad", td.max_plan_switch_jump}};
+    const PlanStats ps = AnalyzePlans(r);
+    outcome["plans"] = {{"first_iterations", ps.first_iterations},
+                        {"first_solve_cpu_s", Finite(ps.first_cpu)},
+                        {"replans", ps.replans},
+                        {"replan_iterations_median", Finite(ps.replan_iterations_median)},
+                        {"replan_solve_cpu_median_s", Finite(ps.replan_cpu_median)},
+                        {"replan_solve_cpu_max_s", Finite(ps.replan_cpu_max)},
+                        {"starts", ps.starts},
+                        {"max_plan_switch_goal_jump_rad", td.max_plan_switch_jump},
+                        {"max_q_des_step_at_switch_rad", ps.max_q_des_step_at_switch},
+                        {"max_q_des_step_airborne_rad", ps.max_q_des_step_airborne}};
   }
   {
     std::ofstream out(ctx.OutputPath("outcome.json"));
@@ -530,6 +587,21 @@ int RunDropCommand(const DropCommandOptions& opt, const CliSession& session) {
                   "  touchdown detection: %d false (in the air), %d missed, max delay %.1f ms; "
                   "largest joint-goal change at a plan switch %.3f rad",
                   td.false_detections, td.missed, 1e3 * worst_delay, td.max_plan_switch_jump);
+    std::cout << line << "\n";
+    const PlanStats ps = AnalyzePlans(r);
+    std::string starts;
+    for (const auto& [name, n] : ps.starts)
+      starts += (starts.empty() ? "" : ", ") + name + " " + std::to_string(n);
+    std::snprintf(line, sizeof(line),
+                  "  first plan %d iterations, %.3f s CPU; %d re-plans: median %.1f iterations, "
+                  "%.3f s CPU (max %.3f s); starts: %s",
+                  ps.first_iterations, ps.first_cpu, ps.replans, ps.replan_iterations_median,
+                  ps.replan_cpu_median, ps.replan_cpu_max, starts.empty() ? "none" : starts.c_str());
+    std::cout << line << "\n";
+    std::snprintf(line, sizeof(line),
+                  "  commanded q_des step at a plan switch: max %.4f rad (any airborne tick: "
+                  "%.4f rad)",
+                  ps.max_q_des_step_at_switch, ps.max_q_des_step_airborne);
     std::cout << line << "\n";
   }
   std::cout << "  wrote " << ctx.out_dir().string() << "\n";

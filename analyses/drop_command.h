@@ -22,6 +22,19 @@
 // log too (analyses/lcm_drop_log.h). Prints the outcome class, the real-time
 // factor and the output directory on stdout. Exit 0 whenever the run completed, whatever the
 // outcome (a drop is a measurement); 2 on bad input.
+//
+// timeseries.csv has, besides body state, joints, torques and forces (measured and desired),
+// per leg the foot contact, the knee contact and the knee joint centre's height (<leg>_knee_z,
+// the point the NLP's knee bound constrains). events.csv has one row per event; a
+// plan_released row says how its solve started (start: cold | warm | warm_primal |
+// cold_fallback | none, plan_worker.h) with its iterations (iterations: all attempts,
+// warm_iterations: the warm attempt's). For the landing controller, outcome.json has a "plans"
+// block (first plan and re-plans: iterations, solve CPU, starts; the largest change of the
+// airborne joint goal at a plan switch and the largest commanded q_des step at that tick) and
+// stdout the same in two lines. manifest.json records every option in effect: the scenario,
+// the world, and for the landing controller every controller, WBC, planner, NLP and Ipopt
+// option (drop_config.h LandingConfigToJson; the planner's knee_min_height override shows
+// there with the NLP file's value it replaced).
 #pragma once
 
 #include <filesystem>
@@ -63,7 +76,9 @@ struct DropCommandOptions {
 DropScenario ResolveDropScenario(const DropCommandOptions& options);
 
 // Output files of one run (paths inside out_dir). Throw common::ConfigError on I/O errors.
-void WriteTimeseriesCsv(const std::filesystem::path& path, const ClosedLoopResult& result);
+// timeseries.csv needs the model for the knee heights (<leg>_knee_z).
+void WriteTimeseriesCsv(const std::filesystem::path& path, const plant::RobotModel& model,
+                        const ClosedLoopResult& result);
 void WriteEventsCsv(const std::filesystem::path& path, const ClosedLoopResult& result);
 nlohmann::json OutcomeToJson(const plant::RobotModel& model, const sim::Outcome& outcome);
 

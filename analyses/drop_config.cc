@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "analyses/solve_command.h"
 #include "plant/leg_kinematics.h"
 #include "plant/rotation.h"
 #include "toolkit/common/error.h"
@@ -12,17 +13,14 @@
 namespace landkit::analyses {
 
 const char* DropControllerName(DropControllerType type) {
-  switch (type) {
-    case DropControllerType::kPd: return "pd";
-    case DropControllerType::kLanding: return "landing";
-  }
-  return "unknown";
+  return common::EnumName(kDropControllerNames, type);
 }
 
 DropControllerType ParseDropController(const std::string& name, const std::string& source) {
-  if (name == "pd") return DropControllerType::kPd;
-  if (name == "landing") return DropControllerType::kLanding;
-  throw common::ConfigError(source, "controller", "expected pd or landing, got '" + name + "'");
+  if (const auto v = common::FindEnum(kDropControllerNames, name, source)) return *v;
+  throw common::ConfigError(source, "controller",
+                            "expected " + common::EnumNameList(kDropControllerNames) + ", got '" +
+                                name + "'");
 }
 
 void DropScenario::Validate(const std::string& source) const {
@@ -142,6 +140,122 @@ plant::PdHoldOptions LoadPdLandingConfig(const std::string& path) {
     throw common::ConfigError(path + ": " + e.what());
   }
   return o;
+}
+
+sim::OdeWorldOptions DropWorldOptions(const DropScenario& s) {
+  sim::OdeWorldOptions w;
+  w.friction = s.friction;
+  w.time_step = s.time_step;
+  w.Validate();
+  return w;
+}
+
+ClosedLoopOptions DropLoopOptions(const DropScenario& s) {
+  ClosedLoopOptions loop;
+  loop.control_divider = s.ControlDivider();
+  loop.duration = s.duration;
+  loop.outcome.settle_deadline = s.settle_deadline;
+  loop.estimate_error = s.estimate_error;
+  loop.Validate();
+  return loop;
+}
+
+solvers::LandingControllerConfig DropLandingConfig(const DropScenario& s,
+                                                   int inject_failure_after) {
+  solvers::LandingControllerConfig cfg = solvers::LoadLandingControllerConfig(s.controller_config);
+  // The loop's rate is the scenario's; the controller must tick at the rate it is told.
+  cfg.controller.control_rate = s.control_rate;
+  if (inject_failure_after != -2) cfg.controller.worker.inject_failure_after = inject_failure_after;
+  cfg.controller.Validate();
+  cfg.planner.Validate();
+  return cfg;
+}
+
+namespace {
+
+nlohmann::json GainsJson(const solvers::WbcTaskGains& g) { return {{"kp", g.kp}, {"kd", g.kd}}; }
+
+nlohmann::json QpOptionsJson(const solvers::QpOptions& q) {
+  return {{"max_iterations", q.max_iterations},
+          {"feasibility_tolerance", q.feasibility_tolerance},
+          {"dependency_tolerance", q.dependency_tolerance},
+          {"pd_tolerance", q.pd_tolerance},
+          {"zero_row_tolerance", q.zero_row_tolerance}};
+}
+
+}  // namespace
+
+nlohmann::json LandingConfigToJson(const solvers::LandingControllerConfig& cfg) {
+  const solvers::LandingControllerOptions& c = cfg.controller;
+  const solvers::WbcOptions& w = c.wbc;
+  const solvers::IpoptPlanSourceOptions& p = cfg.planner;
+  nlohmann::json nlp = NlpOptionsToJson(p.nlp);
+  nlp["knee_min_height_override"] = {{"nlp_file", cfg.nlp_file},
+                                     {"nlp_file_value", cfg.nlp_file_knee_min_height},
+                                     {"controller_value", p.nlp.knee_min_height}};
+  const solvers::LandingWarmStart ws;  // the pushes MakeReplanWarmStart leaves at their defaults
+  return {
+      {"control_rate", c.control_rate},
+      {"airborne",
+       {{"kp", c.airborne_kp},
+        {"kd", c.airborne_kd},
+        {"q", c.airborne_q},
+        {"target_max_velocity", c.target_max_velocity},
+        {"target_max_acceleration", c.target_max_acceleration}}},
+      {"planning",
+       {{"replan_period", c.replan_period},
+        {"predict_touchdown", c.predict_touchdown},
+        {"replan_tolerance", c.replan_tolerance},
+        {"skip_late_replans", c.skip_late_replans},
+        {"request_timeout", c.request_timeout},
+        {"inject_failure_after", c.worker.inject_failure_after}}},
+      {"touchdown",
+       {{"detection", solvers::TouchdownDetectionName(c.touchdown_detection)},
+        {"force_threshold", c.touchdown_force_threshold},
+        {"observer_gain", c.observer_gain},
+        {"qd_threshold", c.touchdown_qd_threshold},
+        {"foot_height", c.touchdown_foot_height},
+        {"ground_height", c.ground_height},
+        {"arm_time", c.touchdown_arm_time},
+        {"detection_delay", c.detection_delay}}},
+      {"stance",
+       {{"stand_height", c.stand_height},
+        {"force_feedback", c.stance_force_feedback},
+        {"early_contact", c.stance_early_contact},
+        {"stand_ramp_time", c.stand_ramp_time},
+        {"max_wbc_failures", c.max_wbc_failures}}},
+      {"wbc",
+       {{"body_position", GainsJson(w.body_position)},
+        {"body_orientation", GainsJson(w.body_orientation)},
+        {"swing_foot", GainsJson(w.swing_foot)},
+        {"weight_floating_base", w.weight_floating_base},
+        {"weight_force", w.weight_force},
+        {"mu", w.mu},
+        {"fz_max", w.fz_max},
+        {"pinv_threshold", w.pinv_threshold},
+        {"joint_kp", w.joint_kp},
+        {"joint_kd", w.joint_kd},
+        {"qp", QpOptionsJson(w.qp)}}},
+      {"fallback", {{"q", c.fallback_q}, {"kp", c.fallback_kp}, {"kd", c.fallback_kd}}},
+      {"event_capacity", c.event_capacity},
+      {"planner",
+       {{"cold_start", solvers::StartKindName(p.cold_start)},
+        {"warm_start", p.warm_start},
+        {"cold_retry_after_warm_failure", p.cold_retry_after_warm_failure},
+        {"replan_warm_start",
+         {{"source", "MakeReplanWarmStart, shift 0 (previous plan re-anchored, its multipliers)"},
+          {"warm_start_bound_push", ws.bound_push},
+          {"warm_start_mult_bound_push", ws.mult_bound_push},
+          {"mu_init", ws.mu_init},
+          {"mu_strategy", ws.monotone_mu ? "monotone" : "as ipopt.mu_strategy"}}},
+        {"check",
+         {{"tolerance", p.check.tolerance},
+          {"ground_clearance", p.check.ground_clearance},
+          {"restep_force", p.check.restep_force},
+          {"rk4_steps_per_interval", p.check.rk4_steps_per_interval},
+          {"max_orientation_error", p.check.max_orientation_error}}},
+        {"nlp", nlp},
+        {"ipopt", IpoptOptionsToJson(p.ipopt)}}}};
 }
 
 }  // namespace landkit::analyses

@@ -49,16 +49,25 @@
 #include <string>
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 
+#include "analyses/closed_loop.h"
 #include "analyses/estimate_error.h"
 #include "analyses/plan_latency.h"
 #include "plant/pd_controller.h"
 #include "plant/robot_model.h"
+#include "solvers/control/landing_controller.h"
+#include "toolkit/common/enum_names.h"
+#include "toolkit/sim/ode_world.h"
 #include "toolkit/sim/world.h"
 
 namespace landkit::analyses {
 
 enum class DropControllerType { kPd, kLanding };
+inline constexpr common::EnumSpelling<DropControllerType> kDropControllerNames[] = {
+    {DropControllerType::kPd, "pd"},
+    {DropControllerType::kLanding, "landing"},
+};
 const char* DropControllerName(DropControllerType type);     // "pd", "landing"
 // Throws common::ConfigError(source, "controller", ...) for anything else.
 DropControllerType ParseDropController(const std::string& name, const std::string& source);
@@ -98,5 +107,21 @@ sim::InitialState MakeInitialState(const plant::RobotModel& model, const DropSce
 
 // data/controllers/pd_landing.yaml: q_target, kp, kd (3 numbers each, ab/ad hip knee), strict.
 plant::PdHoldOptions LoadPdLandingConfig(const std::string& path);
+
+// The setup of one drop, shared by `landkit drop` and the envelope runs (validated; throw
+// common::ConfigError): the ODE world of the scenario (friction, time step), the closed-loop
+// options (control divider, duration, settle deadline, estimate error), and the landing
+// controller's config (the scenario's controller file, ticking at the scenario's control rate;
+// inject_failure_after >= -1 replaces the file's failure injection, -2 keeps it).
+sim::OdeWorldOptions DropWorldOptions(const DropScenario& s);
+ClosedLoopOptions DropLoopOptions(const DropScenario& s);
+solvers::LandingControllerConfig DropLandingConfig(const DropScenario& s,
+                                                   int inject_failure_after = -2);
+
+// Every option of a landing controller config in effect, for manifests: the controller options
+// (WBC and QP included), the planner's start recipe, the NLP options (with knee_min_height the
+// controller's value, and knee_min_height_override naming the NLP file and the value it had),
+// the Ipopt options and the Ipopt settings of a re-plan's primal-dual warm start.
+nlohmann::json LandingConfigToJson(const solvers::LandingControllerConfig& cfg);
 
 }  // namespace landkit::analyses

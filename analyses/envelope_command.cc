@@ -701,7 +701,9 @@ void WriteSummaryAndManifest(common::RunContext& ctx, const SweepSpec& spec, con
   ctx.manifest().results = extra_results;
   ctx.manifest().results["rows"] = lines.size();
   ctx.manifest().results["rows_expected"] = expected;
-  ctx.WriteManifestFile(id.ToJson());
+  nlohmann::json config = id.ToJson();
+  config["controllers_in_effect"] = EnvelopeControllersJson(spec, id.seed, id.latency_mode);
+  ctx.WriteManifestFile(config);
 }
 
 int RunEnvelope(const EnvelopeOptions& opt, const CliSession& session) {

@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "analyses/closed_loop.h"
+#include "analyses/drop_config.h"
 #include "plant/leg_kinematics.h"
 #include "plant/pd_controller.h"
 #include "solvers/control/landing_controller.h"
@@ -76,16 +77,8 @@ EnvelopeRow RunEnvelopeDrop(const plant::RobotModel& model, const SweepSpec& spe
                             const std::string& latency_mode_flag) {
   const double cpu0 = ProcessCpuSeconds();
   const DropScenario scenario = ConditionScenario(spec, c, controller_type);
-  sim::OdeWorldOptions world_options;
-  world_options.friction = scenario.friction;
-  world_options.time_step = scenario.time_step;
-  world_options.Validate();
-  ClosedLoopOptions loop;
-  loop.control_divider = scenario.ControlDivider();
-  loop.duration = scenario.duration;
-  loop.outcome.settle_deadline = scenario.settle_deadline;
-  loop.estimate_error = scenario.estimate_error;
-  loop.Validate();
+  const sim::OdeWorldOptions world_options = DropWorldOptions(scenario);
+  const ClosedLoopOptions loop = DropLoopOptions(scenario);
 
   std::unique_ptr<plant::Controller> controller;
   std::unique_ptr<ControllerProbe> probe;
@@ -94,15 +87,11 @@ EnvelopeRow RunEnvelopeDrop(const plant::RobotModel& model, const SweepSpec& spe
     controller = std::make_unique<plant::PdHoldController>(LoadPdLandingConfig(scenario.controller_config));
     probe = std::make_unique<SinglePhaseProbe>("pd_hold");
   } else {
-    solvers::LandingControllerConfig cfg =
-        solvers::LoadLandingControllerConfig(scenario.controller_config);
-    cfg.controller.control_rate = scenario.control_rate;
+    const solvers::LandingControllerConfig cfg = DropLandingConfig(scenario);
     const std::string mode = latency_mode_flag.empty() ? spec.latency_mode : latency_mode_flag;
     PlanLatencyOptions plan_latency = scenario.plan_latency;
     if (!mode.empty()) plan_latency.mode = ParsePlanLatencyMode(mode, "latency_mode");
     latency_mode = PlanLatencyModeName(plan_latency.mode);
-    cfg.controller.Validate();
-    cfg.planner.Validate();
     SimulatedLandingController landing = MakeSimulatedLandingController(model, cfg, plan_latency);
     probe = std::make_unique<LandingControllerProbe>(*landing.controller, landing.latency);
     controller = std::move(landing.controller);
@@ -188,6 +177,31 @@ EnvelopeRow RunEnvelopeDrop(const plant::RobotModel& model, const SweepSpec& spe
   row.outcome = sim::OutcomeName(r.outcome.outcome);
   row.line = std::move(line);
   return row;
+}
+
+nlohmann::json EnvelopeControllersJson(const SweepSpec& spec, std::uint64_t seed,
+                                       const std::string& latency_mode_flag) {
+  nlohmann::json out = nlohmann::json::object();
+  const std::vector<EnvelopeCondition> conditions = ExpandConditions(spec, seed);
+  if (conditions.empty()) return out;
+  for (DropControllerType type : spec.controllers) {
+    const DropScenario s = ConditionScenario(spec, conditions.front(), type);
+    nlohmann::json j;
+    if (type == DropControllerType::kPd) {
+      const plant::PdHoldOptions pd = LoadPdLandingConfig(s.controller_config);
+      j = {{"q_target", pd.q_target}, {"kp", pd.kp}, {"kd", pd.kd}};
+    } else {
+      j = LandingConfigToJson(DropLandingConfig(s));
+      const std::string mode = latency_mode_flag.empty() ? spec.latency_mode : latency_mode_flag;
+      PlanLatencyOptions latency = s.plan_latency;
+      if (!mode.empty()) latency.mode = ParsePlanLatencyMode(mode, "latency_mode");
+      j["latency_mode"] = PlanLatencyModeName(latency.mode);
+      j["latency"] = latency.latency;
+    }
+    j["file"] = s.controller_config;
+    out[DropControllerName(type)] = j;
+  }
+  return out;
 }
 
 std::vector<std::string> SplitEnvelopeLine(const std::string& line) {

@@ -25,6 +25,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "analyses/envelope_spec.h"
 #include "plant/robot_model.h"
 
@@ -47,6 +49,13 @@ struct EnvelopeRow {
 EnvelopeRow RunEnvelopeDrop(const plant::RobotModel& model, const SweepSpec& spec,
                             const EnvelopeCondition& c, DropControllerType controller,
                             const std::string& latency_mode);
+
+// The controllers of a sweep with every option in effect, for the manifest: per controller
+// name, its file and options as the drops load them (landing: LandingConfigToJson of
+// drop_config.h, with the plan latency mode the drops use; pd: its gains). The controller
+// files do not depend on a condition's values; the first condition's scenario is used.
+nlohmann::json EnvelopeControllersJson(const SweepSpec& spec, std::uint64_t seed,
+                                       const std::string& latency_mode_flag);
 
 // Splits one results.csv line into cells (no quoting is ever needed: no cell holds a comma).
 std::vector<std::string> SplitEnvelopeLine(const std::string& line);

@@ -161,12 +161,16 @@ nlohmann::json IpoptOptionsToJson(const solvers::IpoptOptions& o) {
           {"acceptable_iter", o.acceptable_iter},
           {"constr_viol_tol", o.constr_viol_tol},
           {"wall_time_budget", o.wall_time_budget},
+          {"budget_on_cpu_time", o.budget_on_cpu_time},
           {"max_iter", o.max_iter},
           {"mu_strategy", o.mu_adaptive ? "adaptive" : "monotone"},
           {"mu_init", o.mu_init},
           {"linear_solver", o.linear_solver},
           {"nlp_scaling", o.user_variable_scaling ? "user" : "gradient-based"},
           {"nlp_scaling_max_gradient", o.nlp_scaling_max_gradient},
+          {"print_level", o.print_level},
+          {"derivative_test", o.derivative_test},
+          {"option_file_name", ""},  // IpoptSolver never reads an ipopt.opt
           {"extra", o.extra}};
 }
 

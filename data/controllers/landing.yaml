@@ -33,6 +33,7 @@ stance:
   stand_ramp_time: 0.5          # s
   force_feedback: true          # stance: plan forces + the body tasks' PD wrench on the tracking
                                 # error, distributed (measured: needed for the 30 deg nose-down drop)
+  early_contact: true           # a leg detected down before the plan's contact for it is a stance leg
   max_wbc_failures: 10          # consecutive invalid WBC outputs before the fallback PD
 wbc:                            # solvers/wbc.h WbcOptions (Cheetah-Software WBIC values)
   body_position: {kp: 100.0, kd: 10.0}

@@ -48,6 +48,13 @@ void RequireFiniteArray(const char* key, const JointTypeArray& a) {
   for (double v : a) RequireFinite(key, v);
 }
 
+// The floating-base state of the estimate and encoders (wbc.h), with a unit quaternion.
+plant::MultibodyState MultibodyStateOf(const plant::ControllerInput& in) noexcept {
+  plant::MultibodyState ms = MultibodyStateFromInput(in);
+  ms.quat_WB.normalize();
+  return ms;
+}
+
 plant::JointVector PerJoint(const JointTypeArray& a) {
   plant::JointVector v;
   for (int j = 0; j < plant::kNumJoints; ++j) v(j) = a[j % 3];
@@ -64,46 +71,19 @@ WbcTaskGains ReadGains(common::YamlReader r) {
 }  // namespace
 
 const char* LandingPhaseName(LandingPhase phase) {
-  switch (phase) {
-    case LandingPhase::kAirborne: return "airborne";
-    case LandingPhase::kStance: return "stance";
-    case LandingPhase::kFinal: return "final";
-    case LandingPhase::kFallback: return "fallback";
-  }
-  return "unknown";
+  return common::EnumName(kLandingPhaseNames, phase);
 }
 
 const char* TouchdownDetectionName(TouchdownDetection d) {
-  switch (d) {
-    case TouchdownDetection::kMomentum: return "momentum";
-    case TouchdownDetection::kJointVelocity: return "joint_velocity";
-    case TouchdownDetection::kFootHeight: return "foot_height";
-    case TouchdownDetection::kEither: return "either";
-  }
-  return "unknown";
+  return common::EnumName(kTouchdownDetectionNames, d);
 }
 
-TouchdownDetection ParseTouchdownDetection(const std::string& name) {
-  if (name == "momentum") return TouchdownDetection::kMomentum;
-  if (name == "joint_velocity") return TouchdownDetection::kJointVelocity;
-  if (name == "foot_height") return TouchdownDetection::kFootHeight;
-  if (name == "either") return TouchdownDetection::kEither;
-  throw common::ConfigError("touchdown detection", name,
-                            "expected momentum, joint_velocity, foot_height or either");
+TouchdownDetection ParseTouchdownDetection(const std::string& name, const std::string& what) {
+  return common::ParseEnum(kTouchdownDetectionNames, name, what);
 }
 
 const char* ControllerEventTypeName(ControllerEventType type) {
-  switch (type) {
-    case ControllerEventType::kPhaseChange: return "phase_change";
-    case ControllerEventType::kPlanRequest: return "plan_request";
-    case ControllerEventType::kPlanReleased: return "plan_released";
-    case ControllerEventType::kPlanAbandoned: return "plan_abandoned";
-    case ControllerEventType::kTouchdown: return "touchdown";
-    case ControllerEventType::kWbcFailure: return "wbc_failure";
-    case ControllerEventType::kInvalidEstimate: return "invalid_estimate";
-    case ControllerEventType::kFault: return "fault";
-  }
-  return "unknown";
+  return common::EnumName(kControllerEventTypeNames, type);
 }
 
 void LandingControllerOptions::Validate() const {
@@ -162,7 +142,8 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
   }
   {
     common::YamlReader t = r.Child("touchdown");
-    o.touchdown_detection = ParseTouchdownDetection(t.String("detection"));
+    o.touchdown_detection =
+        ParseTouchdownDetection(t.String("detection"), yaml_path + ": touchdown.detection");
     o.touchdown_force_threshold = t.PositiveDouble("force_threshold");
     o.observer_gain = t.PositiveDouble("observer_gain");
     o.touchdown_qd_threshold = t.PositiveDouble("qd_threshold");
@@ -175,6 +156,7 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
     common::YamlReader s = r.Child("stance");
     o.stand_height = s.PositiveDouble("stand_height");
     o.stance_force_feedback = s.Bool("force_feedback");
+    o.stance_early_contact = s.Bool("early_contact");
     o.stand_ramp_time = s.DoubleInRange("stand_ramp_time", 0.0, 10.0);
     o.max_wbc_failures = s.IntInRange("max_wbc_failures", 1, 1000000);
   }
@@ -201,7 +183,9 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
   {
     common::YamlReader p = r.Child("planner");
     const std::filesystem::path dir = std::filesystem::path(yaml_path).parent_path();
-    cfg.planner.nlp = LoadLandingNlpOptions((dir / p.String("nlp")).string());
+    cfg.nlp_file = (dir / p.String("nlp")).string();
+    cfg.planner.nlp = LoadLandingNlpOptions(cfg.nlp_file);
+    cfg.nlp_file_knee_min_height = cfg.planner.nlp.knee_min_height;
     // The knee bound of the controller's plans (the NLP file's bounds the knee joint centre;
     // the world's knee is a sphere, so the controller asks for its radius plus a margin).
     cfg.planner.nlp.knee_min_height = p.DoubleInRange("knee_min_height", -1.0, 1.0);
@@ -444,6 +428,8 @@ void LandingController::HandleRelease(double t) noexcept {
   e.plan_ok = usable;
   e.plan_used = used;
   e.warm_started = r.warm_started;
+  e.start = r.start;
+  e.warm_iterations = r.warm_iterations;
   e.injected_failure = incoming_.injected_failure;
   e.message = used ? r.message : (usable ? "feasible, arrived after touchdown" : r.message);
   if (used && has_plan_) {
@@ -618,14 +604,7 @@ void LandingController::ObserverUpdate(const plant::ControllerInput& in) noexcep
     for (Eigen::Vector3d& f : obs_force_) f.setZero();
     return;
   }
-  plant::MultibodyState ms;
-  ms.p_W = in.body.p_W;
-  ms.quat_WB = Eigen::Quaterniond(in.body.R_WB);
-  ms.quat_WB.normalize();
-  ms.q = in.q;
-  ms.v.segment<3>(0) = in.body.R_WB.transpose() * in.body.v_W;
-  ms.v.segment<3>(3) = in.body.omega_B;
-  ms.v.segment<plant::kNumJoints>(6) = in.qd;
+  const plant::MultibodyState ms = MultibodyStateOf(in);
   plant::ForwardKinematics(model_, obs_data_, ms);
   const plant::MassMatrixType& m = plant::MassMatrix(model_, obs_data_);
   const plant::VelocityVector& b = plant::BiasForces(model_, obs_data_);
@@ -714,14 +693,7 @@ void LandingController::FallbackCommand(plant::JointCommand* cmd) const noexcept
 
 bool LandingController::RunWbc(const plant::ControllerInput& in,
                                plant::JointCommand* cmd) noexcept {
-  plant::MultibodyState ms;
-  ms.p_W = in.body.p_W;
-  ms.quat_WB = Eigen::Quaterniond(in.body.R_WB);
-  ms.quat_WB.normalize();
-  ms.q = in.q;
-  ms.v.segment<3>(0) = in.body.R_WB.transpose() * in.body.v_W;
-  ms.v.segment<3>(3) = in.body.omega_B;
-  ms.v.segment<plant::kNumJoints>(6) = in.qd;
+  const plant::MultibodyState ms = MultibodyStateOf(in);
   wbc_out_ = wbc_.Compute(ms, stance_, wbc_cmd_);
   if (wbc_out_.status == WbcStatus::kInvalidInput ||
       wbc_out_.status == WbcStatus::kNumericalError) {
@@ -780,7 +752,8 @@ bool LandingController::StanceCommand(const plant::ControllerInput& in,
   PlanSampleToWbcCommand(sample_, alignment_, &wbc_cmd_);
   for (int leg = 0; leg < plant::kNumLegs; ++leg) {
     const int k = active_.result.first_contact_knot[leg];
-    stance_[leg] = k >= 0 && sample_.interval >= k;
+    stance_[leg] = (k >= 0 && sample_.interval >= k) ||
+                   (options_.stance_early_contact && leg_touched_[leg]);
   }
   if (options_.stance_force_feedback) {
     Eigen::Vector3d force, moment;
@@ -799,7 +772,8 @@ bool LandingController::FinalCommand(const plant::ControllerInput& in,
                                      plant::JointCommand* cmd) noexcept {
   int n = 0;
   for (int leg = 0; leg < plant::kNumLegs; ++leg) {
-    stance_[leg] = active_.result.first_contact_knot[leg] >= 0;
+    stance_[leg] = active_.result.first_contact_knot[leg] >= 0 ||
+                   (options_.stance_early_contact && leg_touched_[leg]);
     n += stance_[leg] ? 1 : 0;
   }
   if (n == 0) {

@@ -101,15 +101,31 @@
 #include "solvers/planning/landing_nlp.h"
 #include "solvers/control/plan_worker.h"
 #include "solvers/control/wbc.h"
+#include "toolkit/common/enum_names.h"
 
 namespace landkit::solvers {
 
+// Enum spellings in YAML, CSV and JSON (toolkit/common/enum_names.h): lower snake_case.
 enum class LandingPhase { kAirborne, kStance, kFinal, kFallback };
-const char* LandingPhaseName(LandingPhase phase);  // "airborne", "stance", "final", "fallback"
+inline constexpr common::EnumSpelling<LandingPhase> kLandingPhaseNames[] = {
+    {LandingPhase::kAirborne, "airborne"},
+    {LandingPhase::kStance, "stance"},
+    {LandingPhase::kFinal, "final"},
+    {LandingPhase::kFallback, "fallback"},
+};
+const char* LandingPhaseName(LandingPhase phase);  // kLandingPhaseNames
 
 enum class TouchdownDetection { kMomentum, kJointVelocity, kFootHeight, kEither };
-const char* TouchdownDetectionName(TouchdownDetection d);  // "momentum", "joint_velocity", ...
-TouchdownDetection ParseTouchdownDetection(const std::string& name);  // throws ConfigError
+inline constexpr common::EnumSpelling<TouchdownDetection> kTouchdownDetectionNames[] = {
+    {TouchdownDetection::kMomentum, "momentum"},
+    {TouchdownDetection::kJointVelocity, "joint_velocity", "joint-velocity"},
+    {TouchdownDetection::kFootHeight, "foot_height", "foot-height"},
+    {TouchdownDetection::kEither, "either"},
+};
+const char* TouchdownDetectionName(TouchdownDetection d);  // kTouchdownDetectionNames
+// Throws common::ConfigError("<what>: 'x' is not one of momentum, ...").
+TouchdownDetection ParseTouchdownDetection(const std::string& name,
+                                           const std::string& what = "touchdown detection");
 
 using JointTypeArray = std::array<double, plant::kJointsPerLeg>;  // ab/ad, hip, knee
 
@@ -156,6 +172,12 @@ struct LandingControllerOptions {
   // twist vs the plan), distributed over the stance feet (DistributeWrench). Off: the plan's
   // forces alone, the tracking feedback only through the WBC's task accelerations.
   bool stance_force_feedback = true;
+  // Stance: a leg the touchdown detector saw land before the plan's contact for it is a stance
+  // leg from then on (contact constraint, a share of the feedback wrench) instead of a swing
+  // leg tracking the plan's foot, which is still in the air in the plan: the WBC would push
+  // that foot against the ground with the swing task and fold the leg. Off: the plan's
+  // contact sequence alone.
+  bool stance_early_contact = true;
   double stand_ramp_time = 0.5;   // s to move from the plan's final height to stand_height
   int max_wbc_failures = 10;      // consecutive invalid WBC outputs before kFallback
   // Fallback joint PD (plant::PdHoldOptions defaults: measured on ODE drops).
@@ -172,9 +194,14 @@ struct LandingControllerOptions {
 // The controller configuration file (data/controllers/landing.yaml): the controller options
 // and the options of its Ipopt plan source. Strict YAML; the planner's `nlp` key is a path to
 // a LandingNlpOptions file relative to the directory of yaml_path. Throws common::ConfigError.
+// The planner's `knee_min_height` replaces the NLP file's knee bound (that file bounds the knee
+// joint centre; the controller's plans keep the world's knee sphere off the ground); both values
+// are kept so that outputs can show the override.
 struct LandingControllerConfig {
   LandingControllerOptions controller;
   IpoptPlanSourceOptions planner;
+  std::string nlp_file;                   // resolved path of the planner's `nlp` file
+  double nlp_file_knee_min_height = 0.0;  // m, that file's knee_min_height (replaced)
 };
 LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path);
 
@@ -222,7 +249,17 @@ enum class ControllerEventType {
   kInvalidEstimate,  // non-finite body estimate or encoders (once per streak)
   kFault,         // a non-finite command was replaced by the damping hold
 };
-const char* ControllerEventTypeName(ControllerEventType type);
+inline constexpr common::EnumSpelling<ControllerEventType> kControllerEventTypeNames[] = {
+    {ControllerEventType::kPhaseChange, "phase_change"},
+    {ControllerEventType::kPlanRequest, "plan_request"},
+    {ControllerEventType::kPlanReleased, "plan_released"},
+    {ControllerEventType::kPlanAbandoned, "plan_abandoned"},
+    {ControllerEventType::kTouchdown, "touchdown"},
+    {ControllerEventType::kWbcFailure, "wbc_failure"},
+    {ControllerEventType::kInvalidEstimate, "invalid_estimate"},
+    {ControllerEventType::kFault, "fault"},
+};
+const char* ControllerEventTypeName(ControllerEventType type);  // kControllerEventTypeNames
 
 struct ControllerEvent {
   ControllerEventType type = ControllerEventType::kPhaseChange;
@@ -241,6 +278,8 @@ struct ControllerEvent {
   bool plan_ok = false;
   bool plan_used = false;
   bool warm_started = false;
+  PlanStart start = PlanStart::kNone;  // kPlanReleased: how its solve started (plan_worker.h)
+  int warm_iterations = 0;             // kPlanReleased: iterations of the warm attempt
   bool injected_failure = false;
   int leg = -1;
   LandingPhase from = LandingPhase::kAirborne, to = LandingPhase::kAirborne;

@@ -29,7 +29,9 @@ void CopyResult(const PlanSourceResult& from, PlanSourceResult* to) {
   to->status = from.status;
   to->ok = from.ok;
   to->iterations = from.iterations;
+  to->warm_iterations = from.warm_iterations;
   to->warm_started = from.warm_started;
+  to->start = from.start;
   to->message = from.message;
   to->first_contact_knot = from.first_contact_knot;
   CopyPlan(from.plan, &to->plan);
@@ -63,18 +65,33 @@ void IpoptPlanSourceOptions::Validate() const {
   }
 }
 
+const char* PlanStartName(PlanStart start) { return common::EnumName(kPlanStartNames, start); }
+
 IpoptPlanSource::IpoptPlanSource(const plant::RobotModel& model,
                                  const IpoptPlanSourceOptions& options)
     : options_((options.Validate(), options)),
-      solver_(model, plant::MakeSrbmParams(model), options.nlp, options.ipopt, options.check) {
-  warm_.plan = MakePlanBuffer(options_.nlp.NumKnots());
+      srbm_(plant::MakeSrbmParams(model)),
+      solver_(model, srbm_, options.nlp, options.ipopt, options.check) {}
+
+const IpoptPlanSource::CachedSolve* IpoptPlanSource::FindCached(const LandingPlan& plan) const {
+  for (const CachedSolve& c : cache_) {
+    if (!c.valid) continue;
+    const LandingPlan& p = c.result.plan;
+    if (p.t == plan.t && p.x.cols() == plan.x.cols() && p.f.cols() == plan.f.cols() &&
+        p.x == plan.x && p.f == plan.f && p.c == plan.c && p.q == plan.q) {
+      return &c;
+    }
+  }
+  return nullptr;
 }
 
 void IpoptPlanSource::Solve(const FallCondition& condition, const LandingPlan* warm,
                             const std::atomic<bool>& cancel, PlanSourceResult* out) {
   out->ok = false;
   out->iterations = 0;
+  out->warm_iterations = 0;
   out->warm_started = false;
+  out->start = PlanStart::kNone;
   out->status = SolveStatus::kFailed;
   try {
     ValidateCondition(condition);
@@ -86,18 +103,36 @@ void IpoptPlanSource::Solve(const FallCondition& condition, const LandingPlan* w
   LandingSolveResult r;
   bool tried_warm = false, warm_ok = false;
   if (options_.warm_start && warm != nullptr) {
-    CopyPlan(*warm, &warm_.plan);
-    r = solver_.Solve(condition, StartKind::kWarm, &warm_);
+    // The re-plan start: the released plan re-anchored to this condition (shift 0, see
+    // MakeReplanWarmStart), with the multipliers of the solve that produced it when known.
+    const CachedSolve* cached = FindCached(*warm);
+    const LandingSolveResult* previous = nullptr;
+    if (cached != nullptr) {
+      previous = &cached->result;
+    } else {
+      previous_.plan = *warm;
+      previous_.lambda.clear();
+      previous_.z_l.clear();
+      previous_.z_u.clear();
+      previous = &previous_;
+    }
+    const LandingWarmStart ws =
+        MakeReplanWarmStart(srbm_, options_.nlp, *previous, condition, /*shift=*/0.0);
+    out->start = ws.lambda.empty() ? PlanStart::kWarmPrimal : PlanStart::kWarm;
+    r = solver_.Solve(condition, StartKind::kWarm, &ws);
     out->iterations += r.iterations;
+    out->warm_iterations = r.iterations;
     out->warm_started = true;
     tried_warm = true;
     warm_ok = r.Ok();
   }
   const bool retry = tried_warm && !warm_ok && options_.cold_retry_after_warm_failure &&
                      !cancel.load(std::memory_order_relaxed);
-  if (!tried_warm || retry) r = solver_.Solve(condition, options_.cold_start);
-  if (retry) out->iterations += r.iterations;
-  if (!tried_warm) out->iterations = r.iterations;
+  if (!tried_warm || retry) {
+    r = solver_.Solve(condition, options_.cold_start);
+    out->iterations += r.iterations;
+    out->start = retry ? PlanStart::kColdFallback : PlanStart::kCold;
+  }
   solver_.SetCancelFlag(nullptr);
   out->status = r.status;
   out->ok = r.Ok();
@@ -119,6 +154,13 @@ void IpoptPlanSource::Solve(const FallCondition& condition, const LandingPlan* w
   }
   CopyPlan(r.plan, &out->plan);
   out->first_contact_knot = r.check.first_contact_knot;
+  if (out->ok) {
+    // Remember its primal-dual point: the next request's warm plan is likely this one.
+    CachedSolve& c = cache_[cache_next_];
+    cache_next_ = (cache_next_ + 1) % kMultiplierCache;
+    c.result = std::move(r);
+    c.valid = true;
+  }
 }
 
 void PlanWorkerOptions::Validate() const {
@@ -196,7 +238,9 @@ void PlanWorker::Loop() {
       scratch_.status = SolveStatus::kFailed;
       scratch_.ok = false;
       scratch_.iterations = 0;
+      scratch_.warm_iterations = 0;
       scratch_.warm_started = false;
+      scratch_.start = PlanStart::kNone;
       scratch_.message = "injected failure";
     } else {
       try {

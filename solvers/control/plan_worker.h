@@ -22,7 +22,10 @@
 //
 // Warm start: a request carries a snapshot (taken at Request time) of the last RELEASED plan that
 // passed its check, so the chain of warm starts depends only on what the control thread saw.
-// What a source does with it is the source's business (IpoptPlanSource: warm solve from it).
+// What a source does with it is the source's business (IpoptPlanSource: the re-plan warm start
+// of landing_solver.h, MakeReplanWarmStart: that plan re-anchored to the new initial state,
+// with the multipliers of the solve that produced it). Every answer says how its solve started
+// (PlanStart), so a cold solve after a failed warm one is never mistaken for a warm answer.
 //
 // Failure injection (tests): requests with index >= inject_failure_after (0-based, counted from
 // construction or the last Reset, -1 = never) are answered with a failure without calling the source.
@@ -45,12 +48,31 @@
 
 #include "plant/robot_model.h"
 #include "plant/srbm.h"
+#include "plant/srbm_params.h"
 #include "solvers/planning/ipopt_solver.h"
 #include "solvers/planning/landing_nlp.h"
 #include "solvers/planning/landing_solver.h"
 #include "solvers/planning/plan_checker.h"
+#include "toolkit/common/enum_names.h"
 
 namespace landkit::solvers {
+
+// How the solve behind an answer started.
+enum class PlanStart {
+  kNone,          // no solve ran (injected failure, invalid condition, source exception)
+  kCold,          // no warm plan (first request, or warm starts off): the cold recipe
+  kWarm,          // previous plan re-anchored to the new condition, with its multipliers
+  kWarmPrimal,    // previous plan re-anchored, without multipliers (none known for that plan)
+  kColdFallback,  // the warm solve failed; the answer is the cold retry's
+};
+inline constexpr common::EnumSpelling<PlanStart> kPlanStartNames[] = {
+    {PlanStart::kNone, "none"},
+    {PlanStart::kCold, "cold"},
+    {PlanStart::kWarm, "warm"},
+    {PlanStart::kWarmPrimal, "warm_primal"},
+    {PlanStart::kColdFallback, "cold_fallback"},
+};
+const char* PlanStartName(PlanStart start);  // kPlanStartNames
 
 // What a source returns for one condition. The plan buffers are sized once (MakePlanBuffer) and
 // overwritten in place.
@@ -58,7 +80,9 @@ struct PlanSourceResult {
   SolveStatus status = SolveStatus::kFailed;
   bool ok = false;          // converged and the independent plan check passed
   int iterations = 0;       // Ipopt iterations over all stages and retries
-  bool warm_started = false;
+  int warm_iterations = 0;  // of them, the warm attempt's (0 without one)
+  bool warm_started = false;  // a warm solve was attempted (start kWarm, kWarmPrimal, kColdFallback)
+  PlanStart start = PlanStart::kNone;
   const char* message = "";  // static string
   LandingPlan plan;          // physical units, the NLP's frame (knot 0 at t = 0, ground z = 0)
   std::array<int, plant::kNumLegs> first_contact_knot{{-1, -1, -1, -1}};  // interval, -1 never
@@ -86,7 +110,7 @@ struct IpoptPlanSourceOptions {
   IpoptOptions ipopt = LandingIpoptDefaults();  // wall_time_budget: per Solve() call
   PlanCheckOptions check;
   StartKind cold_start = StartKind::kTwoStage;  // without a warm plan (measured reliable)
-  bool warm_start = true;                       // warm-start from the previous released plan
+  bool warm_start = true;                       // re-plans warm-start from the last released plan
   bool cold_retry_after_warm_failure = true;    // a failed warm solve is retried cold
   void Validate() const;                        // throws common::ConfigError
 };
@@ -96,17 +120,32 @@ class IpoptPlanSource final : public PlanSource {
   // Builds the NLPs (allocates); throws common::ConfigError for invalid options.
   IpoptPlanSource(const plant::RobotModel& model, const IpoptPlanSourceOptions& options);
   int NumKnots() const override { return options_.nlp.NumKnots(); }
-  // ok = LandingSolveResult::Ok(). A warm solve that is not ok is retried cold if enabled
-  // (iterations summed; the message then says "warm failed, cold ok" or names both failures).
+  // ok = LandingSolveResult::Ok(). With a warm plan (and options.warm_start) the solve starts
+  // from MakeReplanWarmStart(warm, condition, shift 0): the plan re-anchored to the condition's
+  // initial state, with the multipliers of this source's solve that produced `warm` if it is one
+  // of its last kMultiplierCache ok answers (start kWarm), else without (kWarmPrimal). A warm
+  // solve that is not ok is retried cold if enabled (start kColdFallback, iterations summed,
+  // warm_iterations the warm part's; the message says "warm failed, cold ok" or names both).
   // An invalid condition (ValidateCondition) is reported as kFailed. `cancel` stops Ipopt at its
   // next iteration (reported as kFailed, "cancelled").
   void Solve(const FallCondition& condition, const LandingPlan* warm,
              const std::atomic<bool>& cancel, PlanSourceResult* out) override;
 
  private:
+  static constexpr int kMultiplierCache = 4;
+  // An ok answer of this source with its primal-dual point (the plan as returned).
+  struct CachedSolve {
+    bool valid = false;
+    LandingSolveResult result;
+  };
+  const CachedSolve* FindCached(const LandingPlan& plan) const;
+
   IpoptPlanSourceOptions options_;
+  plant::SrbmParams srbm_;
   LandingSolver solver_;
-  LandingWarmStart warm_;
+  std::array<CachedSolve, kMultiplierCache> cache_;
+  int cache_next_ = 0;
+  LandingSolveResult previous_;  // scratch: a warm plan without cached multipliers
 };
 
 struct PlanWorkerOptions {

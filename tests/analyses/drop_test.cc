@@ -354,12 +354,35 @@ TEST_F(DropCli, PdBaselineOneMetreWithRoll) {
 // phase's forces from the body tasks' wrench (DistributeWrench) they end `success`.
 // PD vs landing at commit time: 0.5 m success / success, 1 m success / success, 2 m
 // body_contact / success, 1 m roll 0.3 tipped / success, 1 m 30 deg nose-down tipped / success.
+// Also: the manifest records the options in effect (the planner's knee bound override with the
+// NLP file's value it replaced, the Ipopt options), and every plan release says how it started.
 TEST_F(DropCli, LandingControllerHalfMetreLevelDropSucceeds) {
   const RunResult r = Landkit("drop --controller landing --height 0.5 --no-plots --out run");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json o = Outcome("run");
   EXPECT_EQ(o["class"], "success") << o["message"];
   EXPECT_NE(r.out.find("phases airborne -> stance -> final"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("re-plans: median"), std::string::npos) << r.out;
+  ASSERT_TRUE(o.contains("plans"));
+  EXPECT_GE(o["plans"]["first_iterations"].get<int>(), 1);
+
+  const nlohmann::json m =
+      nlohmann::json::parse(ReadAll(dir_.path() / "run" / "manifest.json"));
+  const nlohmann::json& c = m["config"]["controller"];
+  EXPECT_EQ(c["type"], "landing");
+  EXPECT_EQ(c["touchdown"]["detection"], "momentum");
+  EXPECT_TRUE(c["wbc"].contains("qp"));
+  const nlohmann::json& knee = c["planner"]["nlp"]["knee_min_height_override"];
+  EXPECT_DOUBLE_EQ(knee["controller_value"].get<double>(), 0.04);
+  EXPECT_DOUBLE_EQ(knee["nlp_file_value"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(c["planner"]["nlp"]["knee_min_height"].get<double>(), 0.04);
+  EXPECT_EQ(c["planner"]["ipopt"]["option_file_name"], "");
+  EXPECT_EQ(c["planner"]["ipopt"]["max_iter"], 300);
+  EXPECT_EQ(c["planner"]["cold_start"], "two-stage");
+
+  const std::string events = ReadAll(dir_.path() / "run" / "events.csv");
+  EXPECT_NE(events.find(",start,warm_iterations,"), std::string::npos);
+  EXPECT_NE(events.find(",cold,"), std::string::npos) << "the first plan is solved cold";
 }
 
 // The README's main job: the default scenario (1 m level, landing controller).

@@ -1,18 +1,42 @@
-// WholeBodyController::Compute cost (target: ≤ 100 µs per call, the QP ≤ 20 µs of it).
+// WholeBodyController::Compute cost (target: ≤ 100 µs per call, the QP ≤ 20 µs of it), alone
+// (BM_WbcCompute) and as a 500 Hz tick beside a running Ipopt solve (BM_WbcTickBesideSolve).
 //
 // Each iteration runs Compute on the next of 64 seeded (state, command) pairs near a standing
 // pose. Besides Google Benchmark's mean, the p50/p90/p99 of the per-call total, kinematics
 // (dynamics terms + task priority) and QP (assembly + solve) times measured inside Compute
 // are reported as counters in µs, with the mean QP iteration count. Run e.g.
 //   build/tests/benchmarks/bench_wbc --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//
+// BM_WbcTickBesideSolve: the real-time contract with a solve on the other core. The control
+// thread (pinned to CPU 0) ticks at 500 Hz (absolute sleeps) for kTicks ticks; each tick is one
+// WBC Compute plus a PlanWorker Poll (what LandingController::Tick adds around it). The worker
+// thread (pinned to CPU 1) runs the controller's Ipopt plan source (data/controllers/landing.yaml).
+// Arg 0: no solve. Arg 1: a solve running all the time (a new request as soon as an answer is
+// released, alternating two falls). Arg 2: a request abandoned (its solve cancelled) 50 ms
+// after it started, the ticks timed after the cancel. Counters: tick wall p50/p99 (µs),
+// thread CPU p50/p99, lost_p50/p99 = wall − CPU (time the tick was off the CPU), the 1-minute
+// load average before and after, solves completed, and for Arg 2 the time from Abandon() until
+// the solve returned (cancel_latency_ms). Run e.g.
+//   OMP_NUM_THREADS=1 build/tests/benchmarks/bench_wbc --benchmark_filter=Beside
+#include <pthread.h>
+#include <sched.h>
 #include <time.h>
 
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <memory>
 #include <random>
+#include <thread>
 #include <vector>
 
+#include "solvers/control/landing_controller.h"
+#include "solvers/control/plan_worker.h"
 #include "solvers/control/wbc.h"
 #include "tests/solvers/control/wbc_test_util.h"
 
@@ -119,6 +143,129 @@ void BM_WbcCompute(benchmark::State& state) {
   state.counters["failures"] = static_cast<double>(failures);
 }
 BENCHMARK(BM_WbcCompute)->Arg(4)->Arg(2)->Arg(0)->Unit(benchmark::kMicrosecond);
+
+double LoadAverage1() {
+  double l[1] = {0.0};
+  return getloadavg(l, 1) == 1 ? l[0] : -1.0;
+}
+
+void PinCurrentThread(int cpu) {
+  if (static_cast<int>(std::thread::hardware_concurrency()) <= cpu) return;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu, &set);
+  pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
+}
+
+void UnpinCurrentThread() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  for (unsigned c = 0; c < std::thread::hardware_concurrency(); ++c) CPU_SET(c, &set);
+  pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
+}
+
+double WallUs() {
+  timespec t{};
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return 1e6 * t.tv_sec + 1e-3 * t.tv_nsec;
+}
+
+landkit::solvers::FallCondition Fall(int k) {
+  landkit::solvers::FallCondition c;
+  c.rpy = Eigen::Vector3d(k % 2 ? 0.2 : -0.1, k % 2 ? -0.1 : 0.15, 0.0);
+  c.omega_B = Eigen::Vector3d(k % 2 ? 0.5 : 0.0, 0.0, 0.0);
+  c.v_W = Eigen::Vector3d(0.0, 0.0, k % 2 ? -3.0 : -2.5);
+  return c;
+}
+
+void BM_WbcTickBesideSolve(benchmark::State& state) {
+  using namespace landkit::solvers;
+  ::setenv("OMP_NUM_THREADS", "1", 0);  // MUMPS' OpenMP threads would take the control core
+  const int mode = static_cast<int>(state.range(0));
+  constexpr int kTicks = 2000;           // 4 s at 500 Hz
+  constexpr double kPeriodUs = 2000.0;
+  const RobotModel model = landkit::solvers::testing::WbcTestModel();
+  RobotData data(model);
+  WholeBodyController wbc(model, WbcOptions{});
+  const StanceMask mask{true, true, true, true};
+  std::mt19937_64 rng(2024);
+  std::vector<MultibodyState> states;
+  std::vector<WbcCommand> commands;
+  for (int i = 0; i < kPoolSize; ++i) {
+    states.push_back(landkit::solvers::testing::RandomState(model, data, rng));
+    commands.push_back(
+        landkit::solvers::testing::RandomCommand(model, data, states.back(), mask, rng));
+  }
+  const LandingControllerConfig cfg =
+      LoadLandingControllerConfig(LANDKIT_SOURCE_DIR "/data/controllers/landing.yaml");
+  // The worker inherits the creating thread's affinity: CPU 1 for it, then CPU 0 for the ticks.
+  PinCurrentThread(1);
+  PlanWorker worker(std::make_unique<IpoptPlanSource>(model, cfg.planner), PlanWorkerOptions{});
+  PinCurrentThread(0);
+  PlanResponse response;
+  response.result.plan = MakePlanBuffer(worker.NumKnots());
+
+  double cancel_latency_ms = std::numeric_limits<double>::quiet_NaN();
+  for (auto _ : state) {
+    int request = 0;
+    if (mode == 1) worker.Request(0.0, Fall(request++));
+    if (mode == 2) {
+      worker.Request(0.0, Fall(0));
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      const int cancelled0 = worker.SolvesCancelled();
+      const int completed0 = worker.SolvesCompleted();
+      const double t0 = WallUs();
+      worker.Abandon();
+      while (worker.SolvesCompleted() == completed0) std::this_thread::sleep_for(std::chrono::microseconds(100));
+      cancel_latency_ms = 1e-3 * (WallUs() - t0);
+      if (worker.SolvesCancelled() == cancelled0) state.SkipWithError("the solve was not cancelled");
+    }
+    const double load0 = LoadAverage1();
+    std::vector<double> wall, cpu;
+    wall.reserve(kTicks);
+    cpu.reserve(kTicks);
+    const int solves0 = worker.SolvesCompleted();
+    timespec next{};
+    clock_gettime(CLOCK_MONOTONIC, &next);
+    for (int i = 0; i < kTicks; ++i) {
+      next.tv_nsec += static_cast<long>(kPeriodUs * 1000.0);
+      while (next.tv_nsec >= 1000000000L) {
+        next.tv_nsec -= 1000000000L;
+        ++next.tv_sec;
+      }
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+      const double w0 = WallUs(), c0 = ThreadCpuUs();
+      const WbcOutput out = wbc.Compute(states[i % kPoolSize], mask, commands[i % kPoolSize]);
+      if (worker.Poll(0.002 * i, &response) && mode == 1) worker.Request(0.002 * i, Fall(request++));
+      const double c1 = ThreadCpuUs(), w1 = WallUs();
+      benchmark::DoNotOptimize(out.tau.data());
+      wall.push_back(w1 - w0);
+      cpu.push_back(c1 - c0);
+    }
+    std::vector<double> lost(wall.size());
+    for (size_t i = 0; i < wall.size(); ++i) lost[i] = std::max(0.0, wall[i] - cpu[i]);
+    state.counters["wall_p50_us"] = Percentile(wall, 0.5);
+    state.counters["wall_p99_us"] = Percentile(wall, 0.99);
+    state.counters["wall_max_us"] = Percentile(wall, 1.0);
+    state.counters["cpu_p50_us"] = Percentile(cpu, 0.5);
+    state.counters["cpu_p99_us"] = Percentile(cpu, 0.99);
+    state.counters["lost_p50_us"] = Percentile(lost, 0.5);
+    state.counters["lost_p99_us"] = Percentile(lost, 0.99);
+    state.counters["solves"] = worker.SolvesCompleted() - solves0;
+    state.counters["load1_before"] = load0;
+    state.counters["load1_after"] = LoadAverage1();
+    if (mode == 2) state.counters["cancel_latency_ms"] = cancel_latency_ms;
+    worker.Abandon();
+    worker.WaitForCompletion(std::numeric_limits<double>::infinity());
+  }
+  UnpinCurrentThread();
+}
+BENCHMARK(BM_WbcTickBesideSolve)
+    ->Arg(0)
+    ->Arg(1)
+    ->Arg(2)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -13,3 +13,8 @@ landkit_add_test(landing_controller_drop_test
   SOURCES landing_controller_drop_test.cc
   LIBS landkit_solvers landkit_sim landkit_plant
   LABELS integration)
+# Real Ipopt re-plans: warm start from the previous plan with its multipliers, cold fallback label.
+landkit_add_test(plan_source_test
+  SOURCES plan_source_test.cc
+  LIBS landkit_solvers landkit_plant
+  LABELS integration)

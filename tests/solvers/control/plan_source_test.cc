@@ -1,0 +1,144 @@
+// The controller's Ipopt plan source with real solves: a re-plan starts from the previous plan
+// re-anchored to the new condition with that solve's multipliers (MakeReplanWarmStart), through
+// the PlanWorker as the controller uses it; a warm plan the source did not produce starts
+// without multipliers; a failed warm solve followed by a cold one is labelled as such.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
+
+#include "plant/robot_loader.h"
+#include "solvers/control/landing_controller.h"
+#include "solvers/control/plan_worker.h"
+
+namespace landkit::solvers {
+namespace {
+
+struct Fixture {
+  plant::RobotModel model =
+      plant::LoadRobotModel(LANDKIT_SOURCE_DIR "/data/robots/mini_cheetah");
+  LandingControllerConfig cfg =
+      LoadLandingControllerConfig(LANDKIT_SOURCE_DIR "/data/controllers/landing.yaml");
+};
+
+// A release at rest from about 1 m, at the first request and 0.1 s later (the controller's
+// re-plan period): the second condition is the first one 0.1 s further into the fall.
+FallCondition First() {
+  FallCondition c;
+  c.rpy = Eigen::Vector3d(0.1, 0.05, 0.0);
+  c.omega_B = Eigen::Vector3d(0.2, 0.0, 0.0);
+  c.v_W = Eigen::Vector3d(0.0, 0.0, -2.5);
+  return c;
+}
+FallCondition Later() {
+  FallCondition c = First();
+  c.rpy.x() += 0.02;
+  c.v_W.z() -= 0.98;
+  return c;
+}
+
+PlanResponse RequestAndWait(PlanWorker& w, double t, const FallCondition& c) {
+  w.Request(t, c);
+  EXPECT_TRUE(w.WaitForCompletion(std::numeric_limits<double>::infinity()));
+  PlanResponse r;
+  r.result.plan = MakePlanBuffer(w.NumKnots());
+  EXPECT_TRUE(w.PollLocked(t, &r));
+  return r;
+}
+
+TEST(IpoptPlanSource, ReplanThroughTheWorkerStartsFromThePreviousPlanWithItsMultipliers) {
+  Fixture f;
+  PlanWorker worker(std::make_unique<IpoptPlanSource>(f.model, f.cfg.planner), {});
+  const PlanResponse first = RequestAndWait(worker, 0.0, First());
+  ASSERT_TRUE(first.result.ok) << first.result.message;
+  EXPECT_EQ(first.result.start, PlanStart::kCold);
+  EXPECT_FALSE(first.result.warm_started);
+
+  const PlanResponse replan = RequestAndWait(worker, 0.1, Later());
+  ASSERT_TRUE(replan.result.ok) << replan.result.message;
+  EXPECT_EQ(replan.result.start, PlanStart::kWarm) << PlanStartName(replan.result.start);
+  EXPECT_TRUE(replan.result.warm_started);
+  EXPECT_EQ(replan.result.warm_iterations, replan.result.iterations);
+
+  // The same condition solved cold, for comparison: the warm re-plan needs fewer iterations.
+  IpoptPlanSource cold(f.model, f.cfg.planner);
+  PlanSourceResult c;
+  c.plan = MakePlanBuffer(cold.NumKnots());
+  const std::atomic<bool> no_cancel{false};
+  cold.Solve(Later(), nullptr, no_cancel, &c);
+  ASSERT_TRUE(c.ok) << c.message;
+  EXPECT_EQ(c.start, PlanStart::kCold);
+  std::printf("re-plan: warm %d iterations, cold two-stage %d\n", replan.result.iterations,
+              c.iterations);
+  EXPECT_LT(replan.result.iterations, c.iterations);
+}
+
+TEST(IpoptPlanSource, ForeignWarmPlanStartsWithoutMultipliers) {
+  Fixture f;
+  IpoptPlanSource src(f.model, f.cfg.planner);
+  const std::atomic<bool> no_cancel{false};
+  PlanSourceResult a;
+  a.plan = MakePlanBuffer(src.NumKnots());
+  src.Solve(First(), nullptr, no_cancel, &a);
+  ASSERT_TRUE(a.ok) << a.message;
+  // A plan this source did not return (changed in one force): no multipliers are known for it.
+  LandingPlan foreign = a.plan;
+  foreign.f(2, 3) += 1.0;
+  PlanSourceResult b;
+  b.plan = MakePlanBuffer(src.NumKnots());
+  src.Solve(Later(), &foreign, no_cancel, &b);
+  EXPECT_TRUE(b.warm_started);
+  EXPECT_TRUE(b.start == PlanStart::kWarmPrimal || b.start == PlanStart::kColdFallback)
+      << PlanStartName(b.start);
+  // Its own answer (bit-identical): with multipliers.
+  PlanSourceResult c;
+  c.plan = MakePlanBuffer(src.NumKnots());
+  src.Solve(Later(), &a.plan, no_cancel, &c);
+  EXPECT_EQ(c.start, PlanStart::kWarm) << PlanStartName(c.start);
+}
+
+TEST(IpoptPlanSource, FailedWarmSolveFollowedByAColdOneIsLabelled) {
+  Fixture f;
+  IpoptPlanSource src(f.model, f.cfg.planner);
+  const std::atomic<bool> no_cancel{false};
+  PlanSourceResult a;
+  a.plan = MakePlanBuffer(src.NumKnots());
+  src.Solve(First(), nullptr, no_cancel, &a);
+  ASSERT_TRUE(a.ok) << a.message;
+  // A warm plan that cannot be evaluated: the warm solve fails, the cold retry answers.
+  LandingPlan broken = a.plan;
+  broken.x.rightCols(3).setConstant(std::numeric_limits<double>::quiet_NaN());
+  PlanSourceResult b;
+  b.plan = MakePlanBuffer(src.NumKnots());
+  src.Solve(Later(), &broken, no_cancel, &b);
+  EXPECT_TRUE(b.warm_started);
+  EXPECT_EQ(b.start, PlanStart::kColdFallback) << PlanStartName(b.start) << ": " << b.message;
+  EXPECT_TRUE(b.ok) << b.message;
+  EXPECT_STREQ(b.message, "warm failed, cold ok");
+  EXPECT_GE(b.iterations, b.warm_iterations);
+
+  // Without the cold retry the failure is the warm solve's.
+  IpoptPlanSourceOptions no_retry = f.cfg.planner;
+  no_retry.cold_retry_after_warm_failure = false;
+  IpoptPlanSource src2(f.model, no_retry);
+  PlanSourceResult d;
+  d.plan = MakePlanBuffer(src2.NumKnots());
+  src2.Solve(Later(), &broken, no_cancel, &d);
+  EXPECT_FALSE(d.ok);
+  EXPECT_EQ(d.start, PlanStart::kWarmPrimal);
+}
+
+TEST(PlanStart, SpellingsAreSnakeCaseAndComplete) {
+  for (PlanStart s : {PlanStart::kNone, PlanStart::kCold, PlanStart::kWarm,
+                      PlanStart::kWarmPrimal, PlanStart::kColdFallback}) {
+    const std::string name = PlanStartName(s);
+    EXPECT_NE(name, "unknown");
+    EXPECT_EQ(common::ParseEnum(kPlanStartNames, name, "start"), s);
+  }
+}
+
+}  // namespace
+}  // namespace landkit::solvers
