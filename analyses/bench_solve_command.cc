@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -128,6 +129,10 @@ void ApplyVariantSetting(const std::string& key, const std::string& value,
     nlp.weight_force_effort = number();
   } else if (key == "weight_joint") {
     nlp.weight_joint = number();
+  } else if (key == "force_effort_fz_share") {
+    nlp.force_effort_fz_share = number();
+  } else if (key == "weight_load_share") {
+    nlp.weight_load_share = number();
   } else if (key == "initial_feet") {
     nlp.initial_feet = solvers::ParseInitialFeet(value);
   } else if (key == "heading_frame") {
@@ -231,29 +236,38 @@ solvers::FallCondition BallisticCondition(const solvers::FallCondition& c, doubl
 
 struct UniqueTally {
   int n = 0, all_ok = 0, same = 0;
+  int two_ok = 0, same_ok = 0;  // conditions with >= 2 ok starts; of those, ok plans agreeing
   std::vector<double> diffs;
 };
 struct UniqueOutcome {
   bool all_ok = false;
-  double max_rel_diff = std::nan("");
+  int n_ok = 0;
+  double max_rel_diff = std::nan("");     // over all starts (nan unless all_ok)
+  double max_rel_diff_ok = std::nan("");  // over the ok starts only (nan if fewer than 2)
 };
 // Max over knots and state components of |x_a - x_b| / max(1, max_k |x_a(i, k)|) between the
-// first and every other solution; all_ok if every solve was ok.
+// first ok solution and every other ok solution; all_ok if every solve was ok.
 UniqueOutcome CompareSolutions(const std::vector<solvers::LandingSolveResult>& rs) {
   UniqueOutcome o;
-  o.all_ok = !rs.empty();
-  for (const auto& r : rs) o.all_ok = o.all_ok && r.Ok();
-  if (!o.all_ok) return o;
-  const auto& a = rs.front().plan.x;
+  const solvers::LandingSolveResult* first = nullptr;
   double worst = 0.0;
-  for (size_t j = 1; j < rs.size(); ++j) {
-    const auto& b = rs[j].plan.x;
+  for (const auto& r : rs) {
+    if (!r.Ok()) continue;
+    ++o.n_ok;
+    if (!first) {
+      first = &r;
+      continue;
+    }
+    const auto& a = first->plan.x;
+    const auto& b = r.plan.x;
     for (int i = 0; i < 12; ++i) {
       const double scale = std::max(1.0, a.row(i).cwiseAbs().maxCoeff());
       worst = std::max(worst, (a.row(i) - b.row(i)).cwiseAbs().maxCoeff() / scale);
     }
   }
-  o.max_rel_diff = worst;
+  o.all_ok = !rs.empty() && o.n_ok == static_cast<int>(rs.size());
+  if (o.n_ok >= 2) o.max_rel_diff_ok = worst;
+  if (o.all_ok) o.max_rel_diff = o.n_ok >= 2 ? worst : 0.0;
   return o;
 }
 
@@ -337,6 +351,14 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
   std::map<std::string, ConditionRanges> ranges_of = {{"table1", Table1Ranges()},
                                                        {"beyond", BeyondRanges()}};
   std::mt19937_64 warm_rng(ctx.MakeRng(2)());
+  // Uniqueness rows are written and flushed per condition, and the running tally goes to
+  // stderr, so a stopped run still has its uniqueness figures.
+  std::ofstream unique_csv;
+  if (opt.uniqueness > 0) {
+    unique_csv.open(ctx.OutputPath("uniqueness.csv"));
+    unique_csv << "sample,index,key,starts,ok_starts,all_ok,same,max_rel_diff,max_rel_diff_ok\n";
+    unique_csv.flush();
+  }
 
   // One solver per (variant, transcription), built once: re-solves reuse the structure.
   struct Config {
@@ -466,7 +488,20 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
           const UniqueOutcome uo = CompareSolutions(for_unique);
           t.all_ok += uo.all_ok ? 1 : 0;
           t.same += uo.all_ok && uo.max_rel_diff <= 1e-3 ? 1 : 0;
-          t.diffs.push_back(uo.max_rel_diff);
+          t.diffs.push_back(uo.max_rel_diff_ok);
+          if (uo.n_ok >= 2) {
+            ++t.two_ok;
+            t.same_ok += uo.max_rel_diff_ok <= 1e-3 ? 1 : 0;
+          }
+          const bool same = uo.all_ok && uo.max_rel_diff <= 1e-3;
+          unique_csv << sample_name << ',' << i << ',' << best_key << ',' << for_unique.size()
+                     << ',' << uo.n_ok << ',' << (uo.all_ok ? 1 : 0) << ',' << (same ? 1 : 0)
+                     << ',' << uo.max_rel_diff << ',' << uo.max_rel_diff_ok << '\n';
+          unique_csv.flush();
+          std::cerr << "bench-solve: unique " << best_key << " condition " << i << ": "
+                    << uo.n_ok << "/" << for_unique.size() << " ok, max rel. diff "
+                    << uo.max_rel_diff_ok << (same ? " (same)" : "") << "; so far same "
+                    << t.same << "/" << t.n << ", all ok " << t.all_ok << "\n";
         }
       }
     }
@@ -548,11 +583,12 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
   for (const auto& [key, t] : unique) {
     const double rate = t.n ? static_cast<double>(t.same) / t.n : 0.0;
     std::printf("unique optimum (%d starts)  %-*s same plan %d/%d = %.1f%% (all starts ok %d; "
-                "max rel. knot-state diff median %.2e)\n",
+                "max rel. knot-state diff among ok starts median %.2e); among ok starts: same %d/%d\n",
                 static_cast<int>(starts.size()) + opt.uniqueness, width - 10, key.c_str(), t.same,
-                t.n, 100.0 * rate, t.all_ok, Percentile(t.diffs, 50));
+                t.n, 100.0 * rate, t.all_ok, Percentile(t.diffs, 50), t.same_ok, t.two_ok);
     results["unique/" + key] = {{"n", t.n}, {"same", t.same}, {"all_ok", t.all_ok},
-                                {"rate", rate}, {"max_rel_diff_median", Percentile(t.diffs, 50)}};
+                                {"rate", rate}, {"max_rel_diff_median", Percentile(t.diffs, 50)},
+                                {"two_ok", t.two_ok}, {"same_among_ok", t.same_ok}};
   }
 
   // Box plot of solve times per group, from a table with one column per group (padded
@@ -658,7 +694,7 @@ void RegisterBenchSolveCommand(CLI::App& app, CliSession& session) {
                   "transcription, knee_constraint, knee_min_height, scale_forces, "
                   "complementarity_eps, no_slip_eps, stage1_complementarity_eps, "
                   "weight_omega_running, weight_force_rate, objective, weight_foot, foot_slope_front, "
-                  "foot_slope_hind, weight_force_effort, weight_joint, initial_feet, heading_frame, "
+                  "foot_slope_hind, weight_force_effort, weight_joint, weight_load_share, force_effort_fz_share, initial_feet, heading_frame, "
                   "guess_joint_angles, mu_strategy, mu_init, tol, "
                   "nlp_scaling, linear_solver, ipopt.<raw Ipopt option>");
   sub->callback([opt, &session]() { session.exit_code = RunBenchSolveCommand(*opt, session); });

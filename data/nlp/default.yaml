@@ -36,8 +36,11 @@ weight_foot: 1.0                    # running foot placement w dt_k |(c - p)_xy 
                                     # nominal = hip + l_td tan(slope atan(v_h / |v_z|))
 foot_slope_front: 0.7               # foot angle / velocity angle of the nominal, front legs
 foot_slope_hind: 0.5                # hind legs
-weight_force_effort: 1.0e-3         # running w dt_k |ft_k|^2 (scaled forces)
+weight_force_effort: 1.0e-3         # running w dt_k |ft_k - (0, 0, s)|^2 (scaled forces)
+force_effort_fz_share: 0.0          # s: f_z reference in shares of m g / 4 (0 = plain effort,
+                                    # 1 = rewards every stance leg staying loaded)
 weight_joint: 1.0e-2                # running w dt_k |q_k - crouch_q|^2
+weight_load_share: 0.0              # running w dt_k sum_l (ft_z,l - mean_l ft_z)^2 (even load share)
 initial_feet: world_vertical        # world_vertical (l_td straight down: rolls ~60 deg infeasible)
                                     # | body_frame (l_td along the body -z below the hips: rolls of
                                     # 60 deg converge; measured 8/10 vs 10/10 ok on Table 1)

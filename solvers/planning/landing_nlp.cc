@@ -624,8 +624,11 @@ void LandingNlpOptions::Validate() const {
   pos(terminal_omega_max, "terminal_omega_max");
   pos(z_ref, "z_ref");
   for (double w : {weight_z, weight_roll_pitch, weight_omega, weight_velocity, weight_omega_running,
-                   weight_force_rate, weight_foot, weight_force_effort, weight_joint})
+                   weight_force_rate, weight_foot, weight_force_effort, weight_joint,
+                   weight_load_share})
     req(std::isfinite(w) && w >= 0, "cost weights must be finite and >= 0");
+  req(std::isfinite(force_effort_fz_share) && force_effort_fz_share >= 0,
+      "force_effort_fz_share must be finite and >= 0");
   req(std::isfinite(stage1_complementarity_eps) && stage1_complementarity_eps >= 0,
       "stage1_complementarity_eps must be finite and >= 0 (0 = same as complementarity_eps)");
   req(crouch_q.allFinite(), "crouch_q must be finite");
@@ -676,6 +679,8 @@ LandingNlpOptions LoadLandingNlpOptions(const std::string& yaml_path) {
   o.foot_slope_hind = m.Double("foot_slope_hind");
   o.weight_force_effort = m.Double("weight_force_effort");
   o.weight_joint = m.Double("weight_joint");
+  o.weight_load_share = m.Double("weight_load_share");
+  o.force_effort_fz_share = m.Double("force_effort_fz_share");
   o.heading_frame = m.Bool("heading_frame");
   const std::string gq = m.String("guess_joint_angles");
   if (gq == "crouch") {
@@ -1214,9 +1219,25 @@ LandingNlp::LandingNlp(const plant::RobotModel& model, const plant::SrbmParams& 
         }
   }
   if (running && options_.weight_force_effort > 0.0) {
+    // f_z reference of the effort term in the optimized (scaled) forces.
+    const double fz_share_ref =
+        options_.force_effort_fz_share * srbm_.mass * srbm_.gravity / 4.0 / force_scale_;
     for (int k = 0; k < ni; ++k)
       for (int i = 0; i < 12; ++i)
-        im.AddQuad({{L.Force(k) + i, 1.0}}, options_.weight_force_effort * options_.dt[k], 0.0);
+        im.AddQuad({{L.Force(k) + i, 1.0}}, options_.weight_force_effort * options_.dt[k],
+                   i % 3 == 2 ? fz_share_ref : 0.0);
+  }
+  if (running && options_.weight_load_share > 0.0) {
+    // (ft_z,l - mean over the four legs of ft_z)^2 per interval and leg, scaled forces.
+    for (int k = 0; k < ni; ++k)
+      for (int l = 0; l < 4; ++l) {
+        const int o1 = (l + 1) % 4, o2 = (l + 2) % 4, o3 = (l + 3) % 4;
+        im.AddQuad({{L.Force(k) + 3 * l + 2, 0.75},
+                    {L.Force(k) + 3 * o1 + 2, -0.25},
+                    {L.Force(k) + 3 * o2 + 2, -0.25},
+                    {L.Force(k) + 3 * o3 + 2, -0.25}},
+                   options_.weight_load_share * options_.dt[k], 0.0);
+      }
   }
   if (running && options_.weight_joint > 0.0 && options_.kinematics) {
     for (int k = 0; k < ni; ++k)

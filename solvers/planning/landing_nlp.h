@@ -193,9 +193,23 @@ struct LandingNlpOptions {
   // the scaled forces (units of m g / 4). For a given impulse it prefers an even split over
   // legs and time (the minimum-peak distribution). Cost per s.
   double weight_force_effort = 1e-3;
+  // Reference of the effort term's normal forces, in shares of the weight per leg: the term is
+  // weight_force_effort * sum_k dt_k sum_l |ft_k,l - (0, 0, s ft_w)|^2 with ft_w = m g / 4 in
+  // the optimized units and s this value. s = 0: plain effort, which rewards unloading any
+  // leg the dynamics can spare (measured: most regularized plans then re-step); s = 1: the
+  // term pulls every stance leg toward an even share of the robot's weight, so it rewards
+  // staying loaded, and a total normal force below m g (the body falling back after a
+  // rebound, when the lightly loaded legs drop below the re-step threshold) costs too.
+  double force_effort_fz_share = 0.0;
   // Joint angles near the crouch (kRegularized): weight_joint * sum_k dt_k |q_k - crouch_q|^2,
   // cost per rad^2 s. It picks one joint configuration inside the FK tolerance box.
   double weight_joint = 1e-2;
+  // Even load share (kRegularized): weight_load_share * sum_k dt_k sum_l (ft_z,l - ft_z,mean)^2,
+  // ft_z,mean the mean of the four legs' scaled normal forces of interval k. Zero in flight and
+  // whenever every leg carries the same share; it penalizes a stance leg that carries much less
+  // than the others, i.e. the unloading before a re-step (the author's validity rule rejects a
+  // leg whose f_z drops below 5 N after its touchdown). Cost per s. 0 = off.
+  double weight_load_share = 0.0;
   // Where the fixed feet of knot 0 are (see InitialFeet). Default kWorldVertical: body_frame
   // makes rolls of about +-60 deg feasible, but on 10 Table 1 conditions it was ok on 8/10
   // against 10/10 (reports/solve_benchmark.md); select it for strongly rolled falls.

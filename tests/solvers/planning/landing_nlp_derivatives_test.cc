@@ -40,6 +40,8 @@ class NlpDerivatives : public ::testing::TestWithParam<Case> {
       options_.weight_foot = 3.0;
       options_.weight_force_effort = 0.1;
       options_.weight_joint = 0.5;
+      options_.weight_load_share = 0.7;
+      options_.force_effort_fz_share = 1.3;
     }
     nlp_ = std::make_unique<LandingNlp>(model_, srbm_, options_);
     FallCondition c;

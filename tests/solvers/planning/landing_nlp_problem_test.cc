@@ -92,6 +92,8 @@ TEST_F(LandingProblem, DefaultYamlMatchesTheBuiltInDefaults) {
   EXPECT_DOUBLE_EQ(o.foot_slope_hind, options_.foot_slope_hind);
   EXPECT_DOUBLE_EQ(o.weight_force_effort, options_.weight_force_effort);
   EXPECT_DOUBLE_EQ(o.weight_joint, options_.weight_joint);
+  EXPECT_DOUBLE_EQ(o.weight_load_share, options_.weight_load_share);
+  EXPECT_DOUBLE_EQ(o.force_effort_fz_share, options_.force_effort_fz_share);
   EXPECT_EQ(o.initial_feet, options_.initial_feet);
   EXPECT_EQ(o.heading_frame, options_.heading_frame);
 }
