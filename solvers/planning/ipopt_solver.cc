@@ -105,14 +105,12 @@ class ScopedTimer {
 class Tnlp : public Ipopt::TNLP {
  public:
   // Per-solve setup.
-  void Begin(SparseNlp* nlp, const WarmStart* warm, double budget, bool budget_on_cpu,
-             bool user_scaling) {
+  void Begin(SparseNlp* nlp, const WarmStart* warm, double budget, bool budget_on_cpu) {
     nlp_ = nlp;
     sizes_ = nlp->Sizes();
     warm_ = warm;
     budget_ = budget;
     budget_on_cpu_ = budget_on_cpu;
-    user_scaling_ = user_scaling;
     start_ = Clock::now();
     start_cpu_ = ThreadCpuSeconds();
     budget_hit_ = false;
@@ -159,16 +157,6 @@ class Tnlp : public Ipopt::TNLP {
     std::copy(g_l_.begin(), g_l_.end(), g_l);
     std::copy(g_u_.begin(), g_u_.end(), g_u);
     return n == sizes_.n && m == sizes_.m;
-  }
-
-  bool get_scaling_parameters(Ipopt::Number& obj_scaling, bool& use_x_scaling, Ipopt::Index n,
-                              Ipopt::Number* x_scaling, bool& use_g_scaling, Ipopt::Index,
-                              Ipopt::Number*) override {
-    obj_scaling = 1.0;
-    use_x_scaling = user_scaling_;
-    use_g_scaling = false;
-    if (user_scaling_) nlp_->VariableScaling(std::span<double>(x_scaling, n));
-    return true;
   }
 
   bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z,
@@ -316,7 +304,6 @@ class Tnlp : public Ipopt::TNLP {
   const WarmStart* warm_ = nullptr;
   double budget_ = 0.0;
   bool budget_on_cpu_ = false;
-  bool user_scaling_ = false;
   Clock::time_point start_;
   double start_cpu_ = 0.0;
   bool budget_hit_ = false;
@@ -460,6 +447,10 @@ void IpoptOptions::Validate() const {
   if (linear_solver != "mumps" && linear_solver != "structured") {
     fail("linear_solver", "expected \"mumps\" or \"structured\", got \"" + linear_solver + "\"");
   }
+  if (user_variable_scaling) {
+    fail("user_variable_scaling", "was removed (no NLP provides scaling hints); Ipopt's "
+                                  "gradient-based scaling is always used");
+  }
 }
 
 double MaxBoundViolation(const std::vector<double>& v, const std::vector<double>& lo,
@@ -538,7 +529,7 @@ SolveResult IpoptSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
   opts["linear_solver"] = Str(options_.linear_solver == "structured" ? "pardiso" : options_.linear_solver);
   opts["print_level"] = Int(options_.print_level);
   opts["hessian_approximation"] = Str("exact");
-  opts["nlp_scaling_method"] = Str(options_.user_variable_scaling ? "user-scaling" : "gradient-based");
+  opts["nlp_scaling_method"] = Str("gradient-based");
   opts["nlp_scaling_max_gradient"] = Num(options_.nlp_scaling_max_gradient);
   if (warm_mult) {
     opts["warm_start_init_point"] = Str("yes");
@@ -604,8 +595,7 @@ SolveResult IpoptSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
                      !options_.derivative_test;
 
   Tnlp& tnlp = *impl_->tnlp;
-  tnlp.Begin(&nlp, warm, options_.wall_time_budget, options_.budget_on_cpu_time,
-             options_.user_variable_scaling);
+  tnlp.Begin(&nlp, warm, options_.wall_time_budget, options_.budget_on_cpu_time);
   if (options_.linear_solver == "structured") DescribeStages(nlp, tnlp);
   tnlp.cancel_ = cancel_;
   tnlp.cancelled_ = false;

@@ -50,14 +50,16 @@ struct IpoptOptions {
   int max_iter = 3000;             // Ipopt "max_iter"
   bool mu_adaptive = true;         // mu_strategy adaptive (else monotone)
   double mu_init = 0.1;            // Ipopt "mu_init" (used by monotone mu and cold starts)
-  // "mumps" (Ipopt's MUMPS, the reference) or "structured" (landkit's stage-wise KKT
-  // factorization behind Ipopt's PARDISO interface, solvers/kkt/; it needs the NLP's
-  // StageStructure() and falls back to MUMPS where that does not fit).
-  std::string linear_solver = "mumps";
+  // "structured" (the default: landkit's stage-wise KKT factorization behind Ipopt's
+  // PARDISO interface, solvers/planning/kkt/; it uses the NLP's StageStructure() and falls
+  // back to MUMPS where that does not fit, e.g. an NLP without one) or "mumps" (Ipopt's own
+  // MUMPS, the reference it is benchmarked against, reports/kkt_benchmark.md).
+  std::string linear_solver = "structured";
   int print_level = 0;             // Ipopt console output, 0..12
-  // Use the NLP's VariableScaling() hints (nlp_scaling_method user-scaling) instead of
-  // Ipopt's gradient-based scaling.
-  bool user_variable_scaling = false;
+  // Removed: no NLP provides VariableScaling() hints, so user scaling was a scaling by one.
+  // Ipopt's gradient-based scaling is always used. The field stays only as long as code
+  // outside solvers/ still names it; Validate() rejects true.
+  [[deprecated("removed: has no effect, Validate() rejects true")]] bool user_variable_scaling = false;
   double nlp_scaling_max_gradient = 100.0;  // gradient-based scaling threshold
   // Run Ipopt's second-order derivative checker at the starting point before the solve;
   // the result's derivative_test_errors counts the entries it flagged.
