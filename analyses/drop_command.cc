@@ -362,15 +362,15 @@ void WriteEventsCsv(const std::filesystem::path& path, const ClosedLoopResult& r
   common::CsvWriter csv(path,
                         {"t", "type", "source", "leg", "request_id", "t_request", "latency",
                          "solve_wall_time", "solve_cpu_time", "joint_jump", "status", "iterations",
-                         "start", "warm_iterations", "plan_ok", "plan_used",
+                         "plan_ok", "plan_used", "start", "warm_iterations",
                          "from", "to", "message"},
                         common::CsvKind::kTable);
   for (const LoopEvent& e : r.events) {
     csv.WriteRow(std::vector<common::CsvCell>{
         e.t, e.type, e.source, std::int64_t{e.leg}, std::int64_t{e.request_id}, e.t_request,
         e.latency, e.solve_wall_time, e.solve_cpu_time, e.joint_jump, e.status, std::int64_t{e.iterations},
-        e.start, std::int64_t{e.warm_iterations},
-        std::int64_t{e.plan_ok}, std::int64_t{e.plan_used}, e.from, e.to, e.message});
+        std::int64_t{e.plan_ok}, std::int64_t{e.plan_used}, e.start,
+        std::int64_t{e.warm_iterations}, e.from, e.to, e.message});
   }
   csv.Close();
 }

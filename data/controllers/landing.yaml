@@ -1,4 +1,4 @@
-# Real-time landing controller (solvers/landing_controller.h LandingControllerOptions) and its
+# Real-time landing controller (solvers/control/landing_controller.h LandingControllerOptions) and its
 # Ipopt plan source. Strict: every key required, unknown keys are errors.
 control_rate: 500.0             # Hz (MIT controller rate); 1000 works too
 airborne:                       # joint PD while falling, per joint type (ab/ad, hip, knee)
@@ -33,7 +33,8 @@ stance:
   stand_ramp_time: 0.5          # s
   force_feedback: true          # stance: plan forces + the body tasks' PD wrench on the tracking
                                 # error, distributed (measured: needed for the 30 deg nose-down drop)
-  early_contact: true           # a leg detected down before the plan's contact for it is a stance leg
+  early_contact: false          # true: a leg detected down before the plan's contact for it joins the
+                                # stance (measured worse: reports/closed_loop.md)
   max_wbc_failures: 10          # consecutive invalid WBC outputs before the fallback PD
 wbc:                            # solvers/wbc.h WbcOptions (Cheetah-Software WBIC values)
   body_position: {kp: 100.0, kd: 10.0}
@@ -57,7 +58,7 @@ planner:
                                 # centre; the world's knee sphere is KR, so KR + ~2 cm;
                                 # measured: 0.0 let a hind knee touch in the 30 deg nose-down drop)
   # (the bound acts only with the NLP file's knee_constraint: true)
-  cold_start: two-stage         # without a previous plan (the measured reliable recipe)
+  cold_start: two_stage         # without a previous plan (the measured reliable recipe)
   warm_start: true              # re-plans warm-start from the last released plan
   cold_retry_after_warm_failure: true
   # Per solve call. With a simulated fixed or CPU-time latency the wall budget must not bind: a

@@ -172,12 +172,13 @@ struct LandingControllerOptions {
   // twist vs the plan), distributed over the stance feet (DistributeWrench). Off: the plan's
   // forces alone, the tracking feedback only through the WBC's task accelerations.
   bool stance_force_feedback = true;
-  // Stance: a leg the touchdown detector saw land before the plan's contact for it is a stance
-  // leg from then on (contact constraint, a share of the feedback wrench) instead of a swing
-  // leg tracking the plan's foot, which is still in the air in the plan: the WBC would push
-  // that foot against the ground with the swing task and fold the leg. Off: the plan's
-  // contact sequence alone.
-  bool stance_early_contact = true;
+  // Stance / final: a leg the touchdown detector saw land before the plan's contact for it is a
+  // stance leg from then on (contact constraint, a share of the feedback wrench) instead of a
+  // swing leg tracking the plan's foot, which is still in the air in the plan. Off (default):
+  // the plan's contact sequence alone. Measured (1.5 m release, pitch -1.2..1.2 rad, 13 drops,
+  // reports/closed_loop.md): on, pitch -1.0 ended knee_contact instead of success and the
+  // knees came lower at -0.8; no condition improved. Kept for further experiments.
+  bool stance_early_contact = false;
   double stand_ramp_time = 0.5;   // s to move from the plan's final height to stand_height
   int max_wbc_failures = 10;      // consecutive invalid WBC outputs before kFallback
   // Fallback joint PD (plant::PdHoldOptions defaults: measured on ODE drops).

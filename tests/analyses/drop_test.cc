@@ -381,7 +381,7 @@ TEST_F(DropCli, LandingControllerHalfMetreLevelDropSucceeds) {
   EXPECT_EQ(c["planner"]["cold_start"], "two-stage");
 
   const std::string events = ReadAll(dir_.path() / "run" / "events.csv");
-  EXPECT_NE(events.find(",start,warm_iterations,"), std::string::npos);
+  EXPECT_NE(events.find(",plan_used,start,warm_iterations,"), std::string::npos);
   EXPECT_NE(events.find(",cold,"), std::string::npos) << "the first plan is solved cold";
 }
 

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -120,7 +121,11 @@ TEST_F(LogCli, AnalyzeFindsTheTrueTouchdownAndFallingCondition) {
   EXPECT_EQ(s["read"]["defects"].get<int>(), 0);
   EXPECT_EQ(Lines(ReadAll(Dir() / "analyze" / "landing.csv")), 1001);
   EXPECT_EQ(Lines(ReadAll(Dir() / "analyze" / "joints.csv")), 13);
-  EXPECT_NE(r.out.find("touchdown 0.43"), std::string::npos) << r.out;
+  // The printed touchdown is the world's first contact (which moves with the flight's joint
+  // motion, i.e. with the plans).
+  const std::size_t at = r.out.find("touchdown ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  EXPECT_NEAR(std::strtod(r.out.c_str() + at + 10, nullptr), first, 0.005) << r.out;
 }
 
 TEST_F(LogCli, AnalyzeWithAPlanWritesTrackingErrors) {
