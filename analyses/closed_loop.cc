@@ -46,6 +46,14 @@ bool LandingControllerProbe::DesiredForces(
   return true;
 }
 
+bool LandingControllerProbe::SolvedForces(
+    std::array<Eigen::Vector3d, plant::kNumLegs>* f) const {
+  const solvers::LandingPhase ph = controller_.Phase();
+  if (ph != solvers::LandingPhase::kStance && ph != solvers::LandingPhase::kFinal) return false;
+  *f = controller_.LastWbcOutput().f_W;
+  return true;
+}
+
 void LandingControllerProbe::DrainEvents(std::vector<LoopEvent>* out) {
   buffer_.clear();
   events_lost_ = controller_.DrainEvents(&buffer_);
@@ -174,8 +182,8 @@ ClosedLoopResult RunClosedLoop(const plant::RobotModel& model, sim::World& world
   std::array<bool, plant::kNumLegs> touched{};
   plant::ControllerStatus last_status = plant::ControllerStatus::kOk;
   plant::JointCommand command;
-  std::array<Eigen::Vector3d, plant::kNumLegs> f_des{};
-  bool has_f_des = false;
+  std::array<Eigen::Vector3d, plant::kNumLegs> f_des{}, f_qp{};
+  bool has_f_des = false, has_f_qp = false;
   double last_tick_wall = 0.0;
   EstimateError estimate_error(options.estimate_error);
   const bool perturb_estimate = options.estimate_error.Active();
@@ -213,6 +221,7 @@ ClosedLoopResult RunClosedLoop(const plant::RobotModel& model, sim::World& world
         last_status = out.status;
       }
       has_f_des = pr.DesiredForces(&f_des);
+      has_f_qp = pr.SolvedForces(&f_qp);
     }
     const sim::WorldState& before = world.State();
     const plant::JointVector tau_cmd = plant::EvaluateJointCommand(command, before.q, before.qd);
@@ -222,6 +231,8 @@ ClosedLoopResult RunClosedLoop(const plant::RobotModel& model, sim::World& world
     log.q_des = command.q_des;
     for (int leg = 0; leg < plant::kNumLegs; ++leg)
       log.f_des[leg] = has_f_des ? f_des[leg] : Eigen::Vector3d::Constant(nan);
+    for (int leg = 0; leg < plant::kNumLegs; ++leg)
+      log.f_qp[leg] = has_f_qp ? f_qp[leg] : Eigen::Vector3d::Constant(nan);
     log.phase = pr.Phase();
     log.status = last_status;
     log.ticked = tick;

@@ -69,6 +69,11 @@ class ControllerProbe {
   virtual bool DesiredForces(std::array<Eigen::Vector3d, plant::kNumLegs>* f) const = 0;
   // True if the controller ever produces desired forces (decides the plot style).
   virtual bool HasDesiredForces() const = 0;
+  // The contact forces its own optimization settled on in the last tick (world, N; the WBC
+  // QP's forces for the landing controller), false if it has none (default).
+  virtual bool SolvedForces(std::array<Eigen::Vector3d, plant::kNumLegs>* /*f*/) const {
+    return false;
+  }
   // Appends the controller's events since the last call (called after each tick).
   virtual void DrainEvents(std::vector<LoopEvent>* out) = 0;
   // True if the controller reached touchdown without a feasible plan (sim::RunRecord::no_plan).
@@ -108,6 +113,8 @@ class LandingControllerProbe final : public ControllerProbe {
   const std::vector<std::string>& PhaseNames() const override { return names_; }
   bool DesiredForces(std::array<Eigen::Vector3d, plant::kNumLegs>* f) const override;
   bool HasDesiredForces() const override { return true; }
+  // The WBC output's f_W (stance and final phases).
+  bool SolvedForces(std::array<Eigen::Vector3d, plant::kNumLegs>* f) const override;
   void DrainEvents(std::vector<LoopEvent>* out) override;
   bool NoPlanAtTouchdown() const override { return no_plan_; }
   long EventsLost() const { return events_lost_; }
@@ -137,6 +144,7 @@ struct StepLog {
   plant::JointVector tau_ff = plant::JointVector::Zero();   // feedforward of the command
   plant::JointVector q_des = plant::JointVector::Zero();    // PD target of the command, rad
   std::array<Eigen::Vector3d, plant::kNumLegs> f_des{};     // N, world; NaN when none
+  std::array<Eigen::Vector3d, plant::kNumLegs> f_qp{};      // N, world (SolvedForces); NaN when none
   int phase = 0;                                            // index into phase_names
   plant::ControllerStatus status = plant::ControllerStatus::kOk;
   bool ticked = false;                                      // the controller ticked at this step

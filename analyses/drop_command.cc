@@ -51,6 +51,7 @@ std::vector<std::string> TimeseriesColumns() {
   per_joint("tau_");  // applied by the actuators
   per_foot("force_");
   per_foot("force_des_");
+  per_foot("force_qp_");  // the WBC QP's contact forces (landing controller; NaN otherwise)
   for (const char* l : kLeg) c.push_back(std::string(l) + "_contact");
   for (const char* l : kLeg) c.push_back(std::string(l) + "_knee_contact");
   for (const char* l : kLeg) c.push_back(std::string(l) + "_knee_z");  // knee joint centre, m
@@ -332,6 +333,7 @@ void WriteTimeseriesCsv(const std::filesystem::path& path, const plant::RobotMod
     j12(s.tau_applied);
     for (int leg = 0; leg < plant::kNumLegs; ++leg) v3(s.foot_force_W[leg]);
     for (int leg = 0; leg < plant::kNumLegs; ++leg) v3(st.f_des[leg]);
+    for (int leg = 0; leg < plant::kNumLegs; ++leg) v3(st.f_qp[leg]);
     int knees = 0;
     for (int leg = 0; leg < plant::kNumLegs; ++leg) {
       row.emplace_back(std::int64_t{s.foot_contact[leg] ? 1 : 0});

@@ -23,7 +23,8 @@
 // factor and the output directory on stdout. Exit 0 whenever the run completed, whatever the
 // outcome (a drop is a measurement); 2 on bad input.
 //
-// timeseries.csv has, besides body state, joints, torques and forces (measured and desired),
+// timeseries.csv has, besides body state, joints, torques and forces (measured, desired and,
+// for the landing controller, the WBC QP's: <leg>_force_qp_[xyz]),
 // per leg the foot contact, the knee contact and the knee joint centre's height (<leg>_knee_z,
 // the point the NLP's knee bound constrains). events.csv has one row per event; a
 // plan_released row says how its solve started (start: cold | warm | warm_primal |

@@ -135,6 +135,13 @@ TEST_F(EnvelopeCli, OneLandingStackDropEndToEnd) {
   EXPECT_TRUE(std::isfinite(std::stod(cell("td_detected_fr_s"))));
   EXPECT_NE(cell("outcome"), "no_plan");
   EXPECT_NE(cell("outcome"), "diverged");
+  // The manifest records the controller's options as the drops used them.
+  const nlohmann::json m = nlohmann::json::parse(ReadAll(out / "manifest.json"));
+  const nlohmann::json& landing = m["config"]["controllers_in_effect"]["landing"];
+  EXPECT_EQ(landing["latency_mode"], "fixed");
+  EXPECT_DOUBLE_EQ(landing["planner"]["nlp"]["knee_min_height_override"]["controller_value"].get<double>(), 0.04);
+  EXPECT_EQ(landing["planner"]["ipopt"]["option_file_name"], "");
+  EXPECT_TRUE(landing["wbc"].contains("qp"));
 }
 
 TEST_F(EnvelopeCli, KilledAndResumedGivesTheSameRows) {
