@@ -51,6 +51,7 @@ std::vector<std::string> TimeseriesColumns() {
   per_joint("tau_");  // applied by the actuators
   per_foot("force_");
   per_foot("force_des_");
+  per_foot("force_qp_");  // the WBC QP's contact forces (landing controller; NaN otherwise)
   for (const char* l : kLeg) c.push_back(std::string(l) + "_contact");
   for (const char* l : kLeg) c.push_back(std::string(l) + "_knee_contact");
   for (const char* l : kLeg) c.push_back(std::string(l) + "_knee_z");  // knee joint centre, m
@@ -332,6 +333,7 @@ void WriteTimeseriesCsv(const std::filesystem::path& path, const plant::RobotMod
     j12(s.tau_applied);
     for (int leg = 0; leg < plant::kNumLegs; ++leg) v3(s.foot_force_W[leg]);
     for (int leg = 0; leg < plant::kNumLegs; ++leg) v3(st.f_des[leg]);
+    for (int leg = 0; leg < plant::kNumLegs; ++leg) v3(st.f_qp[leg]);
     int knees = 0;
     for (int leg = 0; leg < plant::kNumLegs; ++leg) {
       row.emplace_back(std::int64_t{s.foot_contact[leg] ? 1 : 0});
@@ -362,15 +364,15 @@ void WriteEventsCsv(const std::filesystem::path& path, const ClosedLoopResult& r
   common::CsvWriter csv(path,
                         {"t", "type", "source", "leg", "request_id", "t_request", "latency",
                          "solve_wall_time", "solve_cpu_time", "joint_jump", "status", "iterations",
-                         "start", "warm_iterations", "plan_ok", "plan_used",
+                         "plan_ok", "plan_used", "start", "warm_iterations",
                          "from", "to", "message"},
                         common::CsvKind::kTable);
   for (const LoopEvent& e : r.events) {
     csv.WriteRow(std::vector<common::CsvCell>{
         e.t, e.type, e.source, std::int64_t{e.leg}, std::int64_t{e.request_id}, e.t_request,
         e.latency, e.solve_wall_time, e.solve_cpu_time, e.joint_jump, e.status, std::int64_t{e.iterations},
-        e.start, std::int64_t{e.warm_iterations},
-        std::int64_t{e.plan_ok}, std::int64_t{e.plan_used}, e.from, e.to, e.message});
+        std::int64_t{e.plan_ok}, std::int64_t{e.plan_used}, e.start,
+        std::int64_t{e.warm_iterations}, e.from, e.to, e.message});
   }
   csv.Close();
 }
