@@ -59,7 +59,7 @@ struct SolveRecord {
   solvers::FallCondition condition;
   Eigen::Vector3d v_body = Eigen::Vector3d::Zero();   // initial velocity in the body frame
   Eigen::Vector2d widening = Eigen::Vector2d::Zero();  // box widening b_x, b_y used
-  std::string status;
+  solvers::SolveStatus status = solvers::SolveStatus::kFailed;
   bool converged = false, checker_ok = false, ok = false;
   std::string checker_message;
   int iterations = 0, stage1_iterations = 0;
@@ -192,7 +192,7 @@ std::vector<std::vector<SolveRecord>> SolveAll(const BoxValidateSetup& setup,
       const solvers::LandingSolveResult r = solvers_by_box[b]->Solve(c, setup.start);
       o.cpu = ThreadCpuSeconds() - cpu0;
       o.wall = r.wall_time;
-      o.status = solvers::SolveStatusName(r.status);
+      o.status = r.status;
       o.converged = r.status == solvers::SolveStatus::kConverged;
       o.checker_ok = r.check.ok;
       o.ok = r.Ok();
@@ -228,11 +228,11 @@ BoxSummary Summarize(const std::vector<SolveRecord>& records) {
   s.n = static_cast<int>(records.size());
   std::vector<double> it, it_ok, wall, cpu, cpu_ok;
   for (const SolveRecord& o : records) {
-    s.converged += o.status == "converged";
-    s.acceptable += o.status == "acceptable";
-    s.budget_exceeded += o.status == "budget_exceeded";
-    s.infeasible += o.status == "infeasible";
-    s.failed += o.status == "failed";
+    s.converged += o.status == solvers::SolveStatus::kConverged;
+    s.acceptable += o.status == solvers::SolveStatus::kAcceptable;
+    s.budget_exceeded += o.status == solvers::SolveStatus::kBudgetExceeded;
+    s.infeasible += o.status == solvers::SolveStatus::kInfeasible;
+    s.failed += o.status == solvers::SolveStatus::kFailed;
     s.checker_ok += o.checker_ok;
     s.ok += o.ok;
     s.active += o.Active();
@@ -321,7 +321,7 @@ void WriteValidateCsv(common::RunContext& ctx, const BoxValidateSetup& setup,
       csv.WriteRow(std::vector<common::CsvCell>{
           std::int64_t(o.index), setup.boxes[b].name, std::int64_t(o.order), c.rpy.x(), c.rpy.y(),
           c.rpy.z(), c.omega_B.x(), c.omega_B.y(), c.omega_B.z(), c.v_W.x(), c.v_W.y(), c.v_W.z(),
-          o.v_body.x(), o.v_body.y(), o.widening.x(), o.widening.y(), o.status,
+          o.v_body.x(), o.v_body.y(), o.widening.x(), o.widening.y(), std::string(solvers::SolveStatusName(o.status)),
           std::int64_t(o.converged), std::int64_t(o.checker_ok), std::int64_t(o.ok),
           o.checker_message, std::int64_t(o.iterations), std::int64_t(o.stage1_iterations),
           o.solve_time, o.solve_cpu_time, o.wall, o.cpu, o.max_violation, o.slack_x, o.slack_y,

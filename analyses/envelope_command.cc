@@ -20,6 +20,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -35,6 +36,7 @@
 #include "toolkit/common/csv_writer.h"
 #include "toolkit/common/error.h"
 #include "toolkit/report/gnuplot.h"
+#include "toolkit/sim/outcome.h"
 
 namespace landkit::analyses {
 namespace {
@@ -170,6 +172,7 @@ std::vector<std::string> ReadResultLines(const fs::path& path, bool* had_partial
 struct ParsedRow {
   int condition = 0;
   std::string controller, outcome;
+  bool success = false;  // outcome is sim::OutcomeClass::kSuccess
   std::array<double, kNumEnvelopeAxes> value{};
 };
 
@@ -186,6 +189,7 @@ ParsedRow ParseRow(const std::string& line, const std::string& source) {
   r.controller = cells[1];
   for (int k = 0; k < kNumEnvelopeAxes; ++k) r.value[k] = std::strtod(cells[2 + k].c_str(), nullptr);
   r.outcome = cells[kOutcomeColumn];
+  r.success = r.outcome == sim::OutcomeName(sim::OutcomeClass::kSuccess);
   return r;
 }
 
@@ -249,12 +253,10 @@ int BinIndex(const std::vector<Bin>& bins, double v) {
   return -1;
 }
 
+// The heatmap's colour index: the outcome class's enum value, or the class count if unknown.
 int OutcomeId(const std::string& name) {
-  static const char* names[] = {"success", "body_contact", "knee_contact", "tipped",
-                                "not_settled", "slipped", "no_plan", "diverged"};
-  for (int i = 0; i < 8; ++i)
-    if (name == names[i]) return i;
-  return 8;
+  const std::optional<sim::OutcomeClass> c = common::FindEnum(sim::kOutcomeNames, name, "outcome");
+  return c ? static_cast<int>(*c) : static_cast<int>(std::size(sim::kOutcomeNames));
 }
 
 std::string Pct(const Rate& r) {
@@ -324,7 +326,7 @@ nlohmann::json Summarize(const SweepSpec& spec, const std::vector<std::string>& 
     for (const ParsedRow& r : rows) {
       if (r.controller != ctrl) continue;
       ++all.n;
-      all.k += r.outcome == "success";
+      all.k += r.success;
       ++classes[r.outcome];
     }
     cj["overall"] = all.ToJson();
@@ -342,7 +344,7 @@ nlohmann::json Summarize(const SweepSpec& spec, const std::vector<std::string>& 
         const int b = BinIndex(bins, r.value[static_cast<int>(a.axis)]);
         if (b < 0) continue;
         ++rates[b].n;
-        rates[b].k += r.outcome == "success";
+        rates[b].k += r.success;
       }
       nlohmann::json arr = nlohmann::json::array();
       for (std::size_t b = 0; b < bins.size(); ++b) {
@@ -378,7 +380,7 @@ nlohmann::json Summarize(const SweepSpec& spec, const std::vector<std::string>& 
         const double v = r.value[static_cast<int>(c.axis)];
         if (v < c.min - 1e-9 || v > c.max + 1e-9) continue;
         ++cr.n;
-        cr.k += r.outcome == "success";
+        cr.k += r.success;
       }
       const bool holds = cr.n > 0 && cr.p() >= c.required_success;
       nlohmann::json cl = cr.ToJson();
@@ -814,7 +816,7 @@ int RunEnvelope(const EnvelopeOptions& opt, const CliSession& session) {
     std::fflush(out);
     const ParsedRow r = ParseRow(line, "worker");
     lines.push_back(line);
-    progress.Add(r.controller, r.outcome == "success");
+    progress.Add(r.controller, r.success);
   };
   const double cpu_note = 0.0;
   (void)cpu_note;

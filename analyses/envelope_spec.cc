@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <set>
 #include <sstream>
@@ -13,10 +14,6 @@
 
 namespace landkit::analyses {
 namespace {
-
-constexpr const char* kAxisNames[kNumEnvelopeAxes] = {
-    "height", "roll", "pitch", "yaw", "wx", "wy", "wz", "vx", "vy", "vz", "friction",
-    "estimate_error"};
 
 std::uint64_t SplitMix64(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ull;
@@ -51,14 +48,11 @@ std::string ReadBytes(const std::string& path) {
 
 }  // namespace
 
-const char* EnvelopeAxisName(EnvelopeAxis a) { return kAxisNames[static_cast<int>(a)]; }
+const char* EnvelopeAxisName(EnvelopeAxis a) { return common::EnumName(kEnvelopeAxisNames, a); }
 
-EnvelopeAxis ParseEnvelopeAxis(const std::string& name, const std::string& source) {
-  for (int k = 0; k < kNumEnvelopeAxes; ++k)
-    if (name == kAxisNames[k]) return static_cast<EnvelopeAxis>(k);
-  std::string all;
-  for (const char* n : kAxisNames) all += std::string(all.empty() ? "" : ", ") + n;
-  throw common::ConfigError(source, "name", "unknown axis '" + name + "' (axes: " + all + ")");
+EnvelopeAxis ParseEnvelopeAxis(const std::string& name, const std::string& source,
+                               const std::string& key) {
+  return common::ParseEnum(kEnvelopeAxisNames, name, source + ": " + key);
 }
 
 double SweepAxis::Value(int k) const {
@@ -79,9 +73,10 @@ SweepSpec LoadSweepSpec(const std::string& path) {
     s.base = LoadDropScenario(base.string());
   }
   const std::string mode = r.String("mode");
-  if (mode != "grid" && mode != "random")
-    throw r.Error("mode", "expected grid or random, got '" + mode + "'");
-  s.random = mode == "random";
+  const std::optional<SweepMode> sweep_mode = common::FindEnum(kSweepModeNames, mode, path + ": mode");
+  if (!sweep_mode)
+    throw r.Error("mode", "'" + mode + "' is not one of " + common::EnumNameList(kSweepModeNames));
+  s.random = *sweep_mode == SweepMode::kRandom;
   if (r.Has("axes") || !s.random) {
     std::vector<common::YamlReader> axes = r.ChildList("axes");
     std::set<int> seen;
@@ -130,7 +125,7 @@ SweepSpec LoadSweepSpec(const std::string& path) {
       const std::string where = path + ": claims[" + std::to_string(i) + "]";
       SweepClaim cl;
       cl.name = c.String("name");
-      cl.axis = ParseEnvelopeAxis(c.String("axis"), where);
+      cl.axis = ParseEnvelopeAxis(c.String("axis"), where, "axis");
       cl.min = c.Double("min");
       cl.max = c.Double("max");
       if (cl.min > cl.max) throw c.Error("max", "empty range: max < min");

@@ -38,6 +38,7 @@
 #include <vector>
 
 #include "analyses/drop_config.h"
+#include "toolkit/common/enum_names.h"
 
 namespace landkit::analyses {
 
@@ -45,9 +46,26 @@ enum class EnvelopeAxis {
   kHeight, kRoll, kPitch, kYaw, kWx, kWy, kWz, kVx, kVy, kVz, kFriction, kEstimateError
 };
 constexpr int kNumEnvelopeAxes = 12;
-const char* EnvelopeAxisName(EnvelopeAxis a);  // the spec's names, also the results.csv columns
-// Throws common::ConfigError(source, "name", ...) for an unknown name.
-EnvelopeAxis ParseEnvelopeAxis(const std::string& name, const std::string& source);
+// The spec's axis names, also the results.csv columns (in this order).
+inline constexpr common::EnumSpelling<EnvelopeAxis> kEnvelopeAxisNames[kNumEnvelopeAxes] = {
+    {EnvelopeAxis::kHeight, "height"}, {EnvelopeAxis::kRoll, "roll"},
+    {EnvelopeAxis::kPitch, "pitch"},   {EnvelopeAxis::kYaw, "yaw"},
+    {EnvelopeAxis::kWx, "wx"},         {EnvelopeAxis::kWy, "wy"},
+    {EnvelopeAxis::kWz, "wz"},         {EnvelopeAxis::kVx, "vx"},
+    {EnvelopeAxis::kVy, "vy"},         {EnvelopeAxis::kVz, "vz"},
+    {EnvelopeAxis::kFriction, "friction"}, {EnvelopeAxis::kEstimateError, "estimate_error"},
+};
+const char* EnvelopeAxisName(EnvelopeAxis a);
+// Throws common::ConfigError("<source>: <key>: 'x' is not one of height, ...") for an unknown name.
+EnvelopeAxis ParseEnvelopeAxis(const std::string& name, const std::string& source,
+                               const std::string& key = "name");
+
+// The spec's `mode`.
+enum class SweepMode { kGrid, kRandom };
+inline constexpr common::EnumSpelling<SweepMode> kSweepModeNames[] = {
+    {SweepMode::kGrid, "grid"},
+    {SweepMode::kRandom, "random"},
+};
 
 struct SweepAxis {
   EnvelopeAxis axis = EnvelopeAxis::kHeight;

@@ -216,10 +216,11 @@ EulerErrorSetup LoadSetup(const EulerErrorOptions& opt) {
     throw common::ConfigError("--rtol/--atol", "", "rtol must be > 0 and atol >= 0");
   EulerErrorSetup s;
   for (const std::string& a : SplitList(opt.analyses)) {
-    if (a == "srbm") s.analyses.srbm = true;
-    else if (a == "convergence") s.analyses.convergence = true;
-    else if (a == "full") s.analyses.full = true;
-    else throw common::ConfigError("--analyses", a, "expected srbm, convergence, full");
+    switch (common::ParseEnum(kEulerAnalysisNames, a, "--analyses")) {
+      case EulerAnalysis::kSrbm: s.analyses.srbm = true; break;
+      case EulerAnalysis::kConvergence: s.analyses.convergence = true; break;
+      case EulerAnalysis::kFull: s.analyses.full = true; break;
+    }
   }
   s.srbm_method = integrate::ParseMethod(opt.method, "--method");
   s.robot_dir = opt.robot_dir.empty() ? ResolveDefaultDataPath(kDefaultRobotDir)

@@ -31,8 +31,17 @@
 #include <string>
 
 #include "analyses/cli_common.h"
+#include "toolkit/common/enum_names.h"
 
 namespace landkit::analyses {
+
+// The parts of --analyses.
+enum class EulerAnalysis { kSrbm, kConvergence, kFull };
+inline constexpr common::EnumSpelling<EulerAnalysis> kEulerAnalysisNames[] = {
+    {EulerAnalysis::kSrbm, "srbm"},
+    {EulerAnalysis::kConvergence, "convergence"},
+    {EulerAnalysis::kFull, "full"},
+};
 
 struct EulerErrorOptions {
   CommonOptions common;

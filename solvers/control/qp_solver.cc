@@ -22,23 +22,7 @@
 
 namespace landkit::solvers {
 
-std::string_view QpStatusName(QpStatus status) {
-  switch (status) {
-    case QpStatus::kOptimal:
-      return "optimal";
-    case QpStatus::kInfeasible:
-      return "infeasible";
-    case QpStatus::kNotPositiveDefinite:
-      return "not_positive_definite";
-    case QpStatus::kMaxIterations:
-      return "max_iterations";
-    case QpStatus::kInvalidInput:
-      return "invalid_input";
-    case QpStatus::kNumericalError:
-      return "numerical_error";
-  }
-  return "unknown";
-}
+std::string_view QpStatusName(QpStatus status) { return common::EnumName(kQpStatusNames, status); }
 
 QpWorkspace::QpWorkspace(int max_variables, int max_equalities, int max_inequalities)
     : max_variables_(max_variables),

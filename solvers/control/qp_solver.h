@@ -43,6 +43,8 @@
 #include <string_view>
 #include <vector>
 
+#include "toolkit/common/enum_names.h"
+
 namespace landkit::solvers {
 
 enum class QpStatus {
@@ -67,7 +69,15 @@ enum class QpStatus {
   kNumericalError,
 };
 
-// Short stable name ("optimal", "infeasible", ...), e.g. for CSV columns and logs.
+// Short stable names, e.g. for CSV columns and logs.
+inline constexpr common::EnumSpelling<QpStatus> kQpStatusNames[] = {
+    {QpStatus::kOptimal, "optimal"},
+    {QpStatus::kInfeasible, "infeasible"},
+    {QpStatus::kNotPositiveDefinite, "not_positive_definite"},
+    {QpStatus::kMaxIterations, "max_iterations"},
+    {QpStatus::kInvalidInput, "invalid_input"},
+    {QpStatus::kNumericalError, "numerical_error"},
+};
 std::string_view QpStatusName(QpStatus status);
 
 struct QpOptions {

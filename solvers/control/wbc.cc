@@ -63,15 +63,7 @@ void WbcCommand::SetOrientationRpy(const Eigen::Vector3d& rpy) {
   R_WB = plant::RotationFromEulerZYX<double>(rpy);
 }
 
-const char* WbcStatusName(WbcStatus status) {
-  switch (status) {
-    case WbcStatus::kOk: return "ok";
-    case WbcStatus::kQpFailed: return "qp_failed";
-    case WbcStatus::kInvalidInput: return "invalid_input";
-    case WbcStatus::kNumericalError: return "numerical_error";
-  }
-  return "unknown";
-}
+const char* WbcStatusName(WbcStatus status) { return common::EnumName(kWbcStatusNames, status); }
 
 plant::JointCommand WbcOutput::ToJointCommand() const {
   plant::JointCommand cmd;

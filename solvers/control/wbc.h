@@ -51,6 +51,7 @@
 #include "plant/multibody.h"
 #include "plant/robot_model.h"
 #include "solvers/control/qp_solver.h"
+#include "toolkit/common/enum_names.h"
 
 namespace landkit::solvers {
 
@@ -119,6 +120,12 @@ enum class WbcStatus {
   kNumericalError,  // an intermediate result became non-finite: safe output
 };
 
+inline constexpr common::EnumSpelling<WbcStatus> kWbcStatusNames[] = {
+    {WbcStatus::kOk, "ok"},
+    {WbcStatus::kQpFailed, "qp_failed"},
+    {WbcStatus::kInvalidInput, "invalid_input"},
+    {WbcStatus::kNumericalError, "numerical_error"},
+};
 const char* WbcStatusName(WbcStatus status);
 
 struct WbcOutput {

@@ -15,7 +15,7 @@ target_compile_definitions(drop_test PRIVATE LANDKIT_BINARY="$<TARGET_FILE:landk
 add_dependencies(drop_test landkit)
 landkit_add_test(euler_error_test
   SOURCES euler_error_test.cc
-  LIBS nlohmann_json::nlohmann_json
+  LIBS landkit_common nlohmann_json::nlohmann_json
   LABELS integration)
 target_compile_definitions(euler_error_test PRIVATE LANDKIT_BINARY="$<TARGET_FILE:landkit>")
 add_dependencies(euler_error_test landkit)

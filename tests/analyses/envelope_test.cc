@@ -17,9 +17,11 @@
 #include <nlohmann/json.hpp>
 
 #include "analyses/drop_config.h"
+#include "analyses/envelope_spec.h"
 #include "analyses/estimate_error.h"
 #include "plant/rotation.h"
 #include "tests/analyses/cli_run.h"
+#include "tests/common/enum_spelling_check.h"
 #include "tests/toolkit/common/test_dir.h"
 #include "toolkit/common/error.h"
 
@@ -224,6 +226,7 @@ TEST_F(EnvelopeCli, MalformedSpecsExit2WithOneLineAndWriteNothing) {
   const std::string grid = "mode: grid\ncontrollers: [pd]\naxes:\n";
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"unknown_axis", grid + "  - {name: altitude, min: 0.5, max: 1.0, count: 2}\n"},
+      {"unknown_mode", "mode: sobol\ncontrollers: [pd]\nsamples: 2\n"},
       {"empty_range", grid + "  - {name: height, min: 1.0, max: 0.5, count: 2}\n"},
       {"count_zero", grid + "  - {name: height, min: 0.5, max: 1.0, count: 0}\n"},
       {"nan_bound", grid + "  - {name: height, min: .nan, max: 1.0, count: 2}\n"},
@@ -259,6 +262,17 @@ plant::ControllerInput Truth(double t) {
   in.body.v_W = Eigen::Vector3d(0.0, 0.0, -9.81 * t);
   in.body.p_W = Eigen::Vector3d(0.0, 0.0, 1.0 - 4.9 * t * t);
   return in;
+}
+
+TEST(EnvelopeSpec, EveryAxisAndModeHasOneSpelling) {
+  using A = EnvelopeAxis;
+  landkit::testing::ExpectCompleteSpellings(
+      kEnvelopeAxisNames, {A::kHeight, A::kRoll, A::kPitch, A::kYaw, A::kWx, A::kWy, A::kWz, A::kVx,
+                           A::kVy, A::kVz, A::kFriction, A::kEstimateError});
+  // results.csv lists the axes in enum order.
+  for (int k = 0; k < kNumEnvelopeAxes; ++k)
+    EXPECT_EQ(kEnvelopeAxisNames[k].value, static_cast<A>(k)) << kEnvelopeAxisNames[k].name;
+  landkit::testing::ExpectCompleteSpellings(kSweepModeNames, {SweepMode::kGrid, SweepMode::kRandom});
 }
 
 TEST(EstimateError, BiasWithoutNoiseShiftsEveryTickAndKeepsRConsistent) {

@@ -13,6 +13,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "analyses/euler_error_command.h"
+#include "tests/common/enum_spelling_check.h"
+
 namespace {
 
 std::string ReadAll(const std::filesystem::path& p) {
@@ -20,6 +23,13 @@ std::string ReadAll(const std::filesystem::path& p) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+TEST(EulerErrorCliTest, EveryAnalysisHasOneSpelling) {
+  using landkit::analyses::EulerAnalysis;
+  landkit::testing::ExpectCompleteSpellings(
+      landkit::analyses::kEulerAnalysisNames,
+      {EulerAnalysis::kSrbm, EulerAnalysis::kConvergence, EulerAnalysis::kFull});
 }
 
 TEST(EulerErrorCliTest, SmallSampleWritesTheFiles) {

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "plant/pd_controller.h"
+#include "tests/common/enum_spelling_check.h"
 #include "toolkit/common/error.h"
 
 namespace landkit::plant {
@@ -34,6 +35,12 @@ JointTypeParams Joint(double gear_ratio, double clamp) {
 
 const JointTypeParams kHip = Joint(6.0, 17.0);
 const JointTypeParams kKnee = Joint(9.33, 26.0);
+
+TEST(ControllerStatus, EveryStatusHasOneSpelling) {
+  landkit::testing::ExpectCompleteSpellings(
+      kControllerStatusNames,
+      {ControllerStatus::kOk, ControllerStatus::kFallback, ControllerStatus::kFault});
+}
 
 TEST(ActuatorModel, BoardClampAtRest) {
   const MotorParams m = MiniCheetahMotor();

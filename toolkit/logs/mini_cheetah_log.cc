@@ -67,14 +67,7 @@ std::string Plural(std::size_t n, const char* what) {
 
 }  // namespace
 
-const char* ChannelName(Channel c) {
-  switch (c) {
-    case Channel::kLegControlData: return "leg_control_data";
-    case Channel::kLegControlCommand: return "leg_control_command";
-    case Channel::kStateEstimator: return "state_estimator";
-  }
-  return "unknown";
-}
+const char* ChannelName(Channel c) { return common::EnumName(kChannelNames, c); }
 
 std::uint64_t ChannelFingerprint(Channel c) {
   switch (c) {

@@ -29,6 +29,7 @@
 #include "leg_control_command_lcmt.hpp"
 #include "leg_control_data_lcmt.hpp"
 #include "state_estimator_lcmt.hpp"
+#include "toolkit/common/enum_names.h"
 #include "toolkit/logs/event_log.h"
 
 namespace landkit::logs {
@@ -40,7 +41,12 @@ inline constexpr std::uint64_t kLegControlDataFingerprint = 0x4fa4eeb480fbd94ful
 inline constexpr std::uint64_t kLegControlCommandFingerprint = 0x277f792b531376cfull;
 inline constexpr std::uint64_t kStateEstimatorFingerprint = 0x86530874c8755cb7ull;
 
-// "leg_control_data", "leg_control_command", "state_estimator".
+// The LCM channel names the robot logs under; also the log export's CSV file names.
+inline constexpr common::EnumSpelling<Channel> kChannelNames[] = {
+    {Channel::kLegControlData, "leg_control_data"},
+    {Channel::kLegControlCommand, "leg_control_command"},
+    {Channel::kStateEstimator, "state_estimator"},
+};
 const char* ChannelName(Channel c);
 // The documented fingerprint of the channel's type.
 std::uint64_t ChannelFingerprint(Channel c);

@@ -103,14 +103,7 @@ SpawnOutcome RunIn(const std::filesystem::path& program, const std::filesystem::
 
 }  // namespace
 
-const char* ToString(PlotStatus status) {
-  switch (status) {
-    case PlotStatus::kRendered: return "rendered";
-    case PlotStatus::kSkipped: return "skipped";
-    case PlotStatus::kFailed: return "failed";
-  }
-  return "unknown";
-}
+const char* ToString(PlotStatus status) { return common::EnumName(kPlotStatusNames, status); }
 
 std::filesystem::path FindExecutable(const std::string& name) {
   if (name.empty()) return {};

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "toolkit/common/enum_names.h"
+
 namespace landkit::report {
 
 enum class PlotStatus {
@@ -29,7 +31,12 @@ struct PlotResult {
   bool ok() const { return status == PlotStatus::kRendered; }
 };
 
-const char* ToString(PlotStatus status);
+inline constexpr common::EnumSpelling<PlotStatus> kPlotStatusNames[] = {
+    {PlotStatus::kRendered, "rendered"},
+    {PlotStatus::kSkipped, "skipped"},
+    {PlotStatus::kFailed, "failed"},
+};
+const char* ToString(PlotStatus status);  // "rendered", "skipped", "failed"
 
 struct GnuplotOptions {
   // Program name looked up on PATH, or a path containing '/'.

@@ -8,19 +8,7 @@
 
 namespace landkit::sim {
 
-const char* OutcomeName(OutcomeClass c) {
-  switch (c) {
-    case OutcomeClass::kSuccess: return "success";
-    case OutcomeClass::kBodyContact: return "body_contact";
-    case OutcomeClass::kKneeContact: return "knee_contact";
-    case OutcomeClass::kTipped: return "tipped";
-    case OutcomeClass::kNotSettled: return "not_settled";
-    case OutcomeClass::kSlipped: return "slipped";
-    case OutcomeClass::kNoPlan: return "no_plan";
-    case OutcomeClass::kDiverged: return "diverged";
-  }
-  return "unknown";
-}
+const char* OutcomeName(OutcomeClass c) { return common::EnumName(kOutcomeNames, c); }
 
 RunSample MakeSample(const WorldState& state, const ContactReport& contacts,
                      const JointVector& tau_applied) {

@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "plant/robot_model.h"
+#include "toolkit/common/enum_names.h"
 #include "toolkit/sim/world.h"
 
 namespace landkit::sim {
@@ -44,8 +45,13 @@ enum class OutcomeClass {
   kDiverged,
 };
 
-// "success", "body_contact", "knee_contact", "tipped", "not_settled", "slipped", "no_plan",
-// "diverged".
+// The spellings in outcome.json, results.csv and the CLI's output.
+inline constexpr common::EnumSpelling<OutcomeClass> kOutcomeNames[] = {
+    {OutcomeClass::kSuccess, "success"},         {OutcomeClass::kBodyContact, "body_contact"},
+    {OutcomeClass::kKneeContact, "knee_contact"}, {OutcomeClass::kTipped, "tipped"},
+    {OutcomeClass::kNotSettled, "not_settled"},  {OutcomeClass::kSlipped, "slipped"},
+    {OutcomeClass::kNoPlan, "no_plan"},          {OutcomeClass::kDiverged, "diverged"},
+};
 const char* OutcomeName(OutcomeClass c);
 
 // One sample per world step.

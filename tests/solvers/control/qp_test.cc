@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "solvers/control/qp_solver.h"
+#include "tests/common/enum_spelling_check.h"
 #include "tests/solvers/control/qp_alglib_oracle.h"
 #include "tests/solvers/control/qp_test_problems.h"
 
@@ -466,17 +467,10 @@ TEST(QpSolver, IterationLimitIsReportedWithFiniteIterate) {
   EXPECT_GT(checked, 10);
 }
 
-TEST(QpSolver, StatusNamesAreDistinct) {
-  const QpStatus all[] = {QpStatus::kOptimal,       QpStatus::kInfeasible,
-                          QpStatus::kNotPositiveDefinite, QpStatus::kMaxIterations,
-                          QpStatus::kInvalidInput,  QpStatus::kNumericalError};
-  for (QpStatus a : all) {
-    for (QpStatus b : all) {
-      if (a != b) {
-        EXPECT_NE(QpStatusName(a), QpStatusName(b));
-      }
-    }
-  }
+TEST(QpSolver, EveryStatusHasOneSpelling) {
+  landkit::testing::ExpectCompleteSpellings(
+      kQpStatusNames, {QpStatus::kOptimal, QpStatus::kInfeasible, QpStatus::kNotPositiveDefinite,
+                       QpStatus::kMaxIterations, QpStatus::kInvalidInput, QpStatus::kNumericalError});
   EXPECT_EQ(QpStatusName(QpStatus::kOptimal), "optimal");
 }
 

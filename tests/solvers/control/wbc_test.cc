@@ -11,6 +11,7 @@
 
 #include "plant/multibody.h"
 #include "solvers/control/wbc.h"
+#include "tests/common/enum_spelling_check.h"
 #include "tests/solvers/control/wbc_test_util.h"
 #include "toolkit/common/error.h"
 
@@ -64,6 +65,11 @@ plant::ContactForces ToContactForces(const WbcOutput& out) {
 
 // (a) The plant, driven by the WBC's τ (unclamped, the model-consistent value) and its contact
 // forces, reproduces the QP's generalized acceleration v̇ = v̇_cmd + [δ_fb; 0].
+TEST(WbcTest, EveryStatusHasOneSpelling) {
+  landkit::testing::ExpectCompleteSpellings(kWbcStatusNames, {WbcStatus::kOk, WbcStatus::kQpFailed,
+                                                     WbcStatus::kInvalidInput, WbcStatus::kNumericalError});
+}
+
 TEST(WbcTest, ForwardDynamicsReproducesCommandedAcceleration) {
   const plant::RobotModel& model = Model();
   plant::RobotData data(model);

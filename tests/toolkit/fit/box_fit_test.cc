@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/common/enum_spelling_check.h"
 #include "toolkit/common/csv_writer.h"
 #include "toolkit/common/error.h"
 
@@ -62,6 +63,10 @@ void ExpectWithin3Se(const FitResult& r, const std::string& name, double truth) 
   EXPECT_LE(std::abs(p.value - truth), 3.0 * p.std_error)
       << r.problem << " " << name << " = " << p.value << " +- " << p.std_error << ", truth "
       << truth;
+}
+
+TEST(BoxFit, EveryLossHasOneSpelling) {
+  landkit::testing::ExpectCompleteSpellings(kLossNames, {LossKind::kNone, LossKind::kHuber, LossKind::kCauchy});
 }
 
 TEST(BoxFit, RecoversFootAngleAndWideningWithinThreeStandardErrors) {

@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/common/enum_spelling_check.h"
 #include "toolkit/common/error.h"
 
 namespace landkit::integrate {
@@ -56,9 +57,9 @@ class AllMethods : public ::testing::TestWithParam<Method> {};
 TEST_P(AllMethods, BallisticFlightMatchesClosedForm) {
   const Eigen::VectorXd x0 = BallisticStart();
   const std::vector<double> times = Linspace(0.0, 1.0, 21);
-  testing::internal::CaptureStderr();
+  ::testing::internal::CaptureStderr();
   const IntegrationResult r = Integrate(Ballistic, 0.0, x0, times, Tight(GetParam()));
-  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
   ASSERT_EQ(r.status, IntegrationStatus::kOk) << r.message;
   ASSERT_EQ(r.t.size(), times.size());
   double worst = 0.0;
@@ -143,9 +144,9 @@ TEST_P(AllMethods, NanRightHandSideIsAStatusNotACrash) {
   // (without it, a first trial step can jump straight into the NaN region).
   IntegratorOptions o = Tight(GetParam());
   o.max_step = 0.02;
-  testing::internal::CaptureStderr();
+  ::testing::internal::CaptureStderr();
   const IntegrationResult r = Integrate(nan_after, 0.0, BallisticStart(), Linspace(0.1, 1.0, 10), o);
-  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");  // the handler captured everything
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");  // the handler captured everything
   EXPECT_EQ(r.status, IntegrationStatus::kRhsFailure);
   EXPECT_NE(r.message.find("xdot[4]"), std::string::npos) << r.message;
   // t_final and x_final describe the last accepted step (before the NaN region).
@@ -192,9 +193,9 @@ TEST_P(AllMethods, StepLimitGivesTooMuchWork) {
   IntegratorOptions o = Tight(GetParam());
   o.max_steps = 10;
   o.max_step = 1e-3;
-  testing::internal::CaptureStderr();
+  ::testing::internal::CaptureStderr();
   const IntegrationResult r = Integrate(Ballistic, 0.0, BallisticStart(), Linspace(0.002, 1.0, 50), o);
-  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
   EXPECT_EQ(r.status, IntegrationStatus::kTooMuchWork) << r.message;
   EXPECT_LE(r.stats.steps, 10);
   EXPECT_LT(r.t_final, 0.02);
@@ -234,9 +235,9 @@ TEST(Integrator, InvalidInputIsReportedNotThrownByTheFreeFunction) {
   IntegratorOptions bad_table;
   bad_table.method = Method::kArkodeErk;
   bad_table.erk_table = "ARKODE_NO_SUCH_TABLE";
-  testing::internal::CaptureStderr();
+  ::testing::internal::CaptureStderr();
   EXPECT_NE(bad_table.Validate(6).find("erk_table"), std::string::npos);
-  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
   IntegratorOptions bad_atol;
   bad_atol.atol_vector = Eigen::VectorXd::Ones(3);
   EXPECT_NE(bad_atol.Validate(6).find("atol_vector"), std::string::npos);
@@ -255,6 +256,20 @@ TEST(Integrator, InvalidInputIsReportedNotThrownByTheFreeFunction) {
   const IntegrationResult r0 = integrator.Integrate(Ballistic, 0.0, x0, {0.0, 0.5});
   ASSERT_EQ(r0.status, IntegrationStatus::kOk) << r0.message;
   EXPECT_EQ(r0.x[0], x0);
+}
+
+TEST(Integrator, EveryEnumValueHasOneSpelling) {
+  landkit::testing::ExpectCompleteSpellings(kMethodNames,
+                                   {Method::kCvodeBdf, Method::kCvodeAdams, Method::kArkodeErk});
+  using S = IntegrationStatus;
+  landkit::testing::ExpectCompleteSpellings(
+      kIntegrationStatusNames,
+      {S::kOk, S::kRootFound, S::kRhsFailure, S::kEventFailure, S::kTooMuchWork,
+       S::kTooMuchAccuracy, S::kErrorTestFailure, S::kConvergenceFailure, S::kInvalidInput,
+       S::kSolverFailure});
+  landkit::testing::ExpectCompleteSpellings(
+      kFixedStepMethodNames,
+      {FixedStepMethod::kForwardEuler, FixedStepMethod::kExplicitMidpoint, FixedStepMethod::kRk4});
 }
 
 TEST(Integrator, MethodNamesRoundTrip) {

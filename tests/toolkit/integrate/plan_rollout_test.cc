@@ -12,6 +12,7 @@
 #include "plant/robot_loader.h"
 #include "plant/rotation.h"
 #include "plant/srbm_params.h"
+#include "tests/common/enum_spelling_check.h"
 
 namespace landkit::integrate {
 namespace {
@@ -88,6 +89,14 @@ PlanArrays RandomInputs(std::uint64_t seed, double force_spread, double force_sc
   }
   p.x.col(0) << 0.0, 0.0, 0.4, 0.2, -0.3, 0.1, 0.5, -0.8, 0.3, 0.5, -0.3, -2.0;
   return p;
+}
+
+TEST(PlanRolloutTest, EveryEnumValueHasOneSpelling) {
+  landkit::testing::ExpectCompleteSpellings(kInputHoldNames, {InputHold::kZeroOrder, InputHold::kLinear});
+  landkit::testing::ExpectCompleteSpellings(kRolloutModeNames,
+                                   {RolloutMode::kOpenLoop, RolloutMode::kPerInterval});
+  landkit::testing::ExpectCompleteSpellings(kForcePointNames,
+                                   {ForcePoint::kModelFeet, ForcePoint::kPlanFootholds});
 }
 
 TEST(PlanRolloutTest, BallisticPlanMatchesClosedForm) {

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
+#include "tests/common/enum_spelling_check.h"
 #include "tests/toolkit/common/test_dir.h"
 #include "tests/toolkit/logs/test_logs.h"
 #include "toolkit/common/error.h"
@@ -36,6 +37,13 @@ void ExpectSame(const std::vector<Stamped<Msg>>& a, const std::vector<Stamped<Ms
     EXPECT_EQ(a[i].timestamp_us, b[i].timestamp_us) << i;
     EXPECT_TRUE(SameBits(a[i].msg, b[i].msg)) << i;
   }
+}
+
+TEST(LcmTypes, EveryChannelHasOneName) {
+  landkit::testing::ExpectCompleteSpellings(
+      logs::kChannelNames,
+      {logs::Channel::kLegControlData, logs::Channel::kLegControlCommand, logs::Channel::kStateEstimator});
+  EXPECT_EQ(std::size(logs::kChannelNames), static_cast<std::size_t>(logs::kNumChannels));
 }
 
 TEST(LcmTypes, FingerprintsAreTheMiniCheetahOnes) {

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/common/enum_spelling_check.h"
 #include "tests/toolkit/common/test_dir.h"
 #include "toolkit/common/csv_writer.h"
 
@@ -27,6 +28,12 @@ std::filesystem::path WriteSeries(const std::filesystem::path& dir) {
   for (int i = 0; i < 50; ++i) w.WriteRow({0.01 * i, 10.0 * std::sin(0.2 * i), 20.0 * std::cos(0.2 * i)});
   w.Close();
   return csv;
+}
+
+TEST(Gnuplot, EveryPlotStatusHasOneSpelling) {
+  landkit::testing::ExpectCompleteSpellings(
+      kPlotStatusNames, {PlotStatus::kRendered, PlotStatus::kSkipped, PlotStatus::kFailed});
+  EXPECT_STREQ(ToString(PlotStatus::kSkipped), "skipped");
 }
 
 TEST(Gnuplot, QuoteDoublesSingleQuotes) {

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/common/enum_spelling_check.h"
 #include "toolkit/common/error.h"
 
 namespace landkit::sim {
@@ -60,6 +61,13 @@ TEST(Outcome, CleanLandingIsSuccessWithMetrics) {
   EXPECT_NEAR(o.metrics.settle_time, 0.1, 1e-9);
   EXPECT_NEAR(o.metrics.min_body_height, 0.27, 1e-9);
   EXPECT_STREQ(OutcomeName(o.outcome), "success");
+}
+
+TEST(Outcome, EveryClassHasOneSpelling) {
+  using C = OutcomeClass;
+  landkit::testing::ExpectCompleteSpellings(
+      kOutcomeNames, {C::kSuccess, C::kBodyContact, C::kKneeContact, C::kTipped, C::kNotSettled,
+                      C::kSlipped, C::kNoPlan, C::kDiverged});
 }
 
 TEST(Outcome, EachFailureClass) {
