@@ -18,7 +18,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <stdexcept>
+
+#include "toolkit/common/error.h"
 
 namespace landkit::solvers {
 
@@ -29,8 +30,8 @@ QpWorkspace::QpWorkspace(int max_variables, int max_equalities, int max_inequali
       max_equalities_(max_equalities),
       max_inequalities_(max_inequalities) {
   if (max_variables < 1 || max_equalities < 0 || max_inequalities < 0) {
-    throw std::invalid_argument(
-        "QpWorkspace: need max_variables >= 1 and max_equalities, max_inequalities >= 0");
+    throw common::InternalError(
+        "QpWorkspace", "need max_variables >= 1 and max_equalities, max_inequalities >= 0");
   }
   const int n = max_variables;
   L_.setZero(n, n);

@@ -120,7 +120,7 @@ struct QpResult {
 // doubles). One workspace per concurrent caller; not thread-safe.
 class QpWorkspace {
  public:
-  // Throws std::invalid_argument if any maximum is negative or max_variables is 0.
+  // Throws common::InternalError if any maximum is negative or max_variables is 0.
   QpWorkspace(int max_variables, int max_equalities, int max_inequalities);
 
   int max_variables() const { return max_variables_; }

@@ -64,7 +64,7 @@ PlanCheck CheckPlan(const plant::RobotModel& model, const plant::SrbmParams& srb
   const int nk = options.NumKnots(), ni = nk - 1;
   if (plan.x.cols() != nk || plan.c.cols() != ni || plan.f.cols() != ni ||
       (options.kinematics && plan.q.cols() != ni))
-    throw common::ConfigError("CheckPlan: plan sizes do not match the options' time grid");
+    throw common::InternalError("CheckPlan", "plan sizes do not match the options' time grid");
   PlanCheck out;
   out.families.resize(kNumFamilies);
   for (int i = 0; i < kNumFamilies; ++i) out.families[i].name = NlpFamilyName(i);

@@ -2,8 +2,8 @@
 // NLP directly in double (not through the NLP's element code), the author's validity rules,
 // first contacts, and the plan's dynamic consistency against a fine RK4 integration of the
 // continuous SRBM under the plan's inputs (held constant per interval). Allocates; no throw
-// for a bad plan (bad plans are reported), throws common::ConfigError only for plan matrices
-// of the wrong size.
+// for a bad plan (bad plans are reported), throws common::InternalError only for plan matrices
+// of the wrong size (a caller bug).
 #pragma once
 
 #include <array>

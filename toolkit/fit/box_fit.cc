@@ -412,7 +412,7 @@ FitResult FitFootAngle(const std::vector<FootSample>& rows, const FitOptions& op
 FitResult FitBoxWidening(const std::vector<FootSample>& rows, char axis,
                          const FitOptions& options) {
   options.Validate();
-  if (axis != 'x' && axis != 'y') throw ConfigError("FitBoxWidening", "axis", "expected x or y");
+  if (axis != 'x' && axis != 'y') throw common::InternalError("FitBoxWidening", "axis must be 'x' or 'y'");
   FitResult result;
   result.problem = axis == 'x' ? "box_x" : "box_y";
   std::vector<double> speeds;

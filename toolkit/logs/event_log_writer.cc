@@ -27,9 +27,10 @@ EventLogWriter::~EventLogWriter() { delete impl_; }
 
 void EventLogWriter::Write(std::int64_t timestamp_us, const std::string& channel,
                            std::span<const std::uint8_t> data) {
-  if (impl_ == nullptr) throw common::ConfigError(path_.string(), "", "LCM log already closed");
+  if (impl_ == nullptr) throw common::InternalError("EventLogWriter " + path_.string(), "Write after Close");
   if (channel.empty() || channel.size() > kMaxChannelLength)
-    throw common::ConfigError(path_.string(), channel, "invalid LCM channel name length");
+    throw common::InternalError("EventLogWriter " + path_.string(),
+                                "invalid LCM channel name length: '" + channel + "'");
   lcm::LogEvent e;
   e.eventnum = written_;
   e.timestamp = timestamp_us;

@@ -25,7 +25,7 @@ static_assert(sizeof(dReal) == sizeof(double), "landkit needs ODE built in doubl
 class OdeLibraryGuard {
  public:
   OdeLibraryGuard() {
-    if (dInitODE2(0) == 0) throw common::ConfigError("ODE", "dInitODE2", "initialisation failed");
+    if (dInitODE2(0) == 0) throw common::InternalError("ODE", "dInitODE2 failed");
     dAllocateODEDataForThread(dAllocateMaskAll);
   }
   ~OdeLibraryGuard() { dCloseODE(); }

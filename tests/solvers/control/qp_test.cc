@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "solvers/control/qp_solver.h"
+#include "toolkit/common/error.h"
 #include "tests/common/enum_spelling_check.h"
 #include "tests/solvers/control/qp_alglib_oracle.h"
 #include "tests/solvers/control/qp_test_problems.h"
@@ -422,8 +423,8 @@ TEST(QpSolver, BadDimensionsAreInvalid) {
   EXPECT_EQ(SolveQp(p.G.topLeftCorner(9, 9), p.g, p.A_eq, p.b_eq, p.A_in, p.b_in, {}, ws, &r),
             QpStatus::kInvalidInput);
   EXPECT_TRUE(AllFinite(r));
-  EXPECT_THROW(QpWorkspace(0, 1, 1), std::invalid_argument);
-  EXPECT_THROW(QpWorkspace(3, -1, 1), std::invalid_argument);
+  EXPECT_THROW(QpWorkspace(0, 1, 1), common::InternalError);
+  EXPECT_THROW(QpWorkspace(3, -1, 1), common::InternalError);
 }
 
 TEST(QpSolver, NotPositiveDefiniteIsReported) {
