@@ -1,5 +1,5 @@
 // `landkit euler-error`: how far the continuous dynamics drift from what the landing NLP's
-// discretization (forward Euler or trapezoidal) believes.
+// discretization (forward_euler, trapezoidal, or the default trapezoidal_full) believes.
 //
 //   landkit euler-error [--plans DIR | --sample N --seed S] [--transcriptions a,b]
 //                       [--analyses srbm,convergence,full] [--rtol R --atol A]

@@ -262,10 +262,6 @@ PlanCheck CheckPlan(const plant::RobotModel& model, const plant::SrbmParams& srb
     ok = false;
     msg << "re-step (f_z < " << co.restep_force << " N after first touchdown); ";
   }
-  if (co.max_orientation_error > 0 && !(out.max_interval_orientation_error <= co.max_orientation_error)) {
-    ok = false;
-    msg << "orientation inconsistency " << out.max_interval_orientation_error << " rad; ";
-  }
   out.ok = ok;
   out.message = ok ? "ok" : msg.str();
   return out;

@@ -21,8 +21,6 @@ struct PlanCheckOptions {
   double ground_clearance = -0.025; // m, knee / foot below this height = invalid (author)
   double restep_force = 5.0;        // N, f_z below this after a leg's first touchdown = re-step
   int rk4_steps_per_interval = 50;  // fine fixed-step RK4 per interval
-  // Optional gate on consistency (largest per-interval orientation error, rad); <= 0: off.
-  double max_orientation_error = 0.0;
 };
 
 struct FamilyViolation {

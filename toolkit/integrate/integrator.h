@@ -230,7 +230,7 @@ IntegrationResult IntegrateSegments(Integrator& integrator, const SegmentRhsFunc
 // ---- Fixed-step explicit methods (no SUNDIALS) ----
 
 enum class FixedStepMethod {
-  kForwardEuler,      // order 1, 1 f evaluation per step: what the landing NLP transcribes
+  kForwardEuler,      // order 1, 1 f evaluation per step: the NLP's forward_euler transcription
   kExplicitMidpoint,  // order 2, 2 evaluations per step
   kRk4,               // classical Runge-Kutta, order 4, 4 evaluations per step
 };

@@ -1,6 +1,6 @@
 // Integration of the continuous dynamics under a landing plan's inputs: what the landing NLP's
-// discretization (forward Euler or trapezoidal) believes versus what the SRBM (and the full
-// 18-DoF plant) actually do.
+// discretization (forward Euler, trapezoidal, or the default trapezoidal_full) believes versus
+// what the SRBM (and the full 18-DoF plant) actually do.
 //
 // The plan is taken as plain arrays (PlanArrays), not solvers::LandingPlan: toolkit/integrate
 // may use plant/ only (the layering of the top-level README). Knots k = 0..N-1 at times t[k]; interval k = 0..N-2 spans
