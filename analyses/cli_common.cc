@@ -6,8 +6,11 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <system_error>
+
+#include "toolkit/common/text_file.h"
 
 namespace landkit::analyses {
 
@@ -103,32 +106,62 @@ double Percentile(std::vector<double> v, double p) {
   return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
-std::string ReadTextFile(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) return "";
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+namespace {
+
+// The template's text; nullopt (with the warning) if it is missing.
+std::optional<std::string> LoadPlotTemplate(const std::string& command,
+                                            const std::string& template_rel,
+                                            const std::string& name) {
+  std::optional<std::string> body = common::TryReadText(ResolveDefaultDataPath(template_rel));
+  if (!body || body->empty()) {
+    std::cerr << "landkit " << command << ": warning: plot template " << template_rel
+              << " not found; plot " << name << " skipped\n";
+    return std::nullopt;
+  }
+  return body;
 }
+
+// Runs the template with the variables before it; prints the warning of a failed plot.
+report::PlotStatus RenderLoadedTemplate(report::GnuplotRenderer& gnuplot, const std::string& command,
+                                        const std::string& template_rel, const std::string& body,
+                                        const std::filesystem::path& png,
+                                        const std::string& variables) {
+  const report::PlotResult pr =
+      gnuplot.RenderPng(png, "# Template: " + template_rel + "\n" + variables + body);
+  if (pr.status == report::PlotStatus::kFailed) {
+    std::cerr << "landkit " << command << ": warning: plot " << png.stem().string()
+              << " failed: " << pr.message << "\n";
+  }
+  return pr.status;
+}
+
+}  // namespace
 
 report::PlotStatus RenderPlotTemplate(common::RunContext& ctx, report::GnuplotRenderer& gnuplot,
                                       const std::string& template_rel, const std::string& png_name,
                                       const std::string& variables) {
-  const std::string body = ReadTextFile(ResolveDefaultDataPath(template_rel));
   const std::string name = std::filesystem::path(png_name).stem().string();
-  if (body.empty()) {
-    std::cerr << "landkit " << ctx.command() << ": warning: plot template " << template_rel
-              << " not found; plot " << name << " skipped\n";
-    return report::PlotStatus::kFailed;
-  }
-  const report::PlotResult pr = gnuplot.RenderPng(ctx.OutputPath(png_name),
-                                                  "# Template: " + template_rel + "\n" + variables + body);
-  if (pr.status == report::PlotStatus::kFailed) {
-    std::cerr << "landkit " << ctx.command() << ": warning: plot " << name << " failed: " << pr.message << "\n";
-  } else {
-    ctx.manifest().outputs.push_back(name + ".gp");
-  }
-  return pr.status;
+  const std::optional<std::string> body = LoadPlotTemplate(ctx.command(), template_rel, name);
+  if (!body) return report::PlotStatus::kFailed;
+  const report::PlotStatus status = RenderLoadedTemplate(
+      gnuplot, ctx.command(), template_rel, *body, ctx.OutputPath(png_name), variables);
+  if (status != report::PlotStatus::kFailed) ctx.manifest().outputs.push_back(name + ".gp");
+  return status;
+}
+
+report::PlotStatus RenderPlotTemplate(report::GnuplotRenderer& gnuplot, const std::string& command,
+                                      const std::string& template_rel,
+                                      const std::filesystem::path& png,
+                                      const std::string& variables,
+                                      std::vector<std::string>* outputs) {
+  const std::string name = png.stem().string();
+  const std::optional<std::string> body = LoadPlotTemplate(command, template_rel, name);
+  if (!body) return report::PlotStatus::kFailed;
+  const report::PlotStatus status =
+      RenderLoadedTemplate(gnuplot, command, template_rel, *body, png, variables);
+  if (status != report::PlotStatus::kFailed) outputs->push_back(name + ".gp");
+  if (status == report::PlotStatus::kRendered) outputs->push_back(name + ".png");
+  return status;
 }
 
 }  // namespace landkit::analyses

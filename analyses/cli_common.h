@@ -63,9 +63,6 @@ std::string OmpNumThreadsText();
 // Throws ConfigError("--config", ...) if a config file was given to a command that has none.
 void RejectConfigFile(const std::string& command, const CommonOptions& options);
 
-// The text of a file; empty if it cannot be read.
-std::string ReadTextFile(const std::filesystem::path& path);
-
 // Draws out_dir/<png_name> from the gnuplot template `template_rel` (e.g. "reports/drop_body.gp",
 // found like default data) with `variables` (gnuplot assignments, one per line) put before it.
 // The script is kept beside the PNG as <name>.gp and listed in the manifest with the PNG. A
@@ -75,5 +72,14 @@ std::string ReadTextFile(const std::filesystem::path& path);
 report::PlotStatus RenderPlotTemplate(common::RunContext& ctx, report::GnuplotRenderer& gnuplot,
                                       const std::string& template_rel, const std::string& png_name,
                                       const std::string& variables);
+
+// The same for a command without a RunContext: draws `png` (its directory must exist) and, unless
+// the plot failed, appends "<name>.gp" (and "<name>.png" when rendered) to *outputs. The
+// warnings start with "landkit <command>:".
+report::PlotStatus RenderPlotTemplate(report::GnuplotRenderer& gnuplot, const std::string& command,
+                                      const std::string& template_rel,
+                                      const std::filesystem::path& png,
+                                      const std::string& variables,
+                                      std::vector<std::string>* outputs);
 
 }  // namespace landkit::analyses

@@ -35,6 +35,7 @@
 #include "solvers/control/plan_worker.h"
 #include "toolkit/common/csv_writer.h"
 #include "toolkit/common/error.h"
+#include "toolkit/common/text_file.h"
 #include "toolkit/report/gnuplot.h"
 #include "toolkit/sim/outcome.h"
 
@@ -144,11 +145,7 @@ void ParseShard(const std::string& text, int* shard, int* shards) {
 // Reads results.csv: the complete lines after the header (a trailing partial line is dropped).
 // Throws if the header is not this version's.
 std::vector<std::string> ReadResultLines(const fs::path& path, bool* had_partial = nullptr) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Err(path.string(), "cannot open file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
+  const std::string text = common::ReadText(path);
   std::vector<std::string> lines;
   std::size_t pos = 0;
   bool partial = false;
@@ -267,33 +264,13 @@ std::string Pct(const Rate& r) {
   return buf;
 }
 
-std::string ReadTemplate(const std::string& rel) {
-  std::ifstream in(ResolveDefaultDataPath(rel));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 void RenderPlot(const fs::path& out_dir, const std::string& name, const std::string& tmpl_rel,
                 const std::string& vars, std::vector<std::string>* outputs) {
-  const std::string body = ReadTemplate(tmpl_rel);
-  if (body.empty()) {
-    std::cerr << "landkit envelope: warning: plot template " << tmpl_rel << " not found; " << name
-              << " skipped\n";
-    return;
-  }
   report::GnuplotOptions go;
   go.width = 1100;
   go.height = 700;
   report::GnuplotRenderer gp(go);
-  const report::PlotResult pr =
-      gp.RenderPng(out_dir / (name + ".png"), "# Template: " + tmpl_rel + "\n" + vars + body);
-  if (pr.status == report::PlotStatus::kFailed) {
-    std::cerr << "landkit envelope: warning: plot " << name << " failed: " << pr.message << "\n";
-    return;
-  }
-  outputs->push_back(name + ".gp");
-  if (pr.status == report::PlotStatus::kRendered) outputs->push_back(name + ".png");
+  RenderPlotTemplate(gp, "envelope", tmpl_rel, out_dir / (name + ".png"), vars, outputs);
 }
 
 std::string Quote(std::string s) {

@@ -2,14 +2,13 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <optional>
 #include <random>
 #include <set>
-#include <sstream>
 
 #include "analyses/cli_common.h"
 #include "toolkit/common/error.h"
+#include "toolkit/common/text_file.h"
 #include "toolkit/common/yaml_config.h"
 
 namespace landkit::analyses {
@@ -39,13 +38,6 @@ std::vector<SweepAxis> DefaultRandomAxes() {
           ax(A::kVy, -1.5, 1.5)};
 }
 
-std::string ReadBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 }  // namespace
 
 const char* EnvelopeAxisName(EnvelopeAxis a) { return common::EnumName(kEnvelopeAxisNames, a); }
@@ -64,7 +56,7 @@ SweepSpec LoadSweepSpec(const std::string& path) {
   common::YamlReader r = common::YamlReader::FromFile(path);
   SweepSpec s;
   s.path = path;
-  s.text = ReadBytes(path);
+  s.text = common::ReadText(path);
   s.description = r.String("description");
   {
     const std::filesystem::path rel(r.String("base"));

@@ -5,7 +5,6 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
-#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -67,14 +66,6 @@ plant::RobotModel LoadModel(const LogCommandOptions& o) {
   const std::filesystem::path dir = o.robot_dir.empty() ? ResolveDefaultDataPath(kDefaultRobotDir)
                                                         : std::filesystem::path(o.robot_dir);
   return plant::LoadRobotModel(dir.string());
-}
-
-std::string ReadText(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) return {};
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 void WriteLandingCsv(const std::filesystem::path& path, const LandingAnalysis& a) {
@@ -222,18 +213,8 @@ void RenderPlots(const plant::RobotModel& model, const LandingAnalysis& a, const
                              "\ntau_lim_knee = " + common::FormatDouble(model.joint_types[2].torque_limit) +
                              "\n";
   for (const std::string name : {"body", "grf", "torques"}) {
-    const std::string rel = "reports/log_" + name + ".gp";
-    const std::string body = ReadText(ResolveDefaultDataPath(rel));
-    if (body.empty()) {
-      std::cerr << "landkit log analyze: warning: plot template " << rel << " not found; plot "
-                << name << " skipped\n";
-      continue;
-    }
-    const std::string script =
-        "# Template: " + rel + "\n" + common_vars + (name == "torques" ? limits : "") + body;
-    const report::PlotResult pr = gp.RenderPng(ctx.OutputPath(name + ".png"), script);
-    if (pr.status != report::PlotStatus::kFailed) ctx.manifest().outputs.push_back(name + ".gp");
-    else std::cerr << "landkit log analyze: warning: plot " << name << " failed: " << pr.message << "\n";
+    RenderPlotTemplate(ctx, gp, "reports/log_" + name + ".gp", name + ".png",
+                       common_vars + (name == "torques" ? limits : ""));
   }
 }
 

@@ -14,6 +14,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include "toolkit/common/error.h"
+#include "toolkit/common/text_file.h"
 #include "toolkit/common/yaml_config.h"
 
 namespace landkit::plant {
@@ -47,14 +48,6 @@ Eigen::Matrix3d ToEigen(const urdf::Rotation& r) {
 }
 
 bool AllFinite(const Eigen::Vector3d& v) { return v.allFinite(); }
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path + ": cannot open file");
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
 
 // urdfdom reports bad XML and unparsable numbers only on the console and returns null. This
 // pre-pass (TinyXML, which urdfdom itself uses) turns them into one ConfigError with the line
@@ -195,7 +188,7 @@ RobotModel LoadRobotModel(const std::string& urdf_path, const std::string& yaml_
   const std::string& uf = urdf_path;
 
   // ---- URDF --------------------------------------------------------------------------------
-  const std::string xml = ReadFile(urdf_path);
+  const std::string xml = common::ReadText(urdf_path);
   PrecheckUrdfXml(uf, xml);
   const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(xml);
   if (!urdf) {

@@ -1,7 +1,7 @@
 # CLI end-to-end tests: they run the built `landkit` binary.
 landkit_add_test(cli_test
   SOURCES cli_test.cc
-  LIBS nlohmann_json::nlohmann_json
+  LIBS landkit_common nlohmann_json::nlohmann_json
   LABELS integration)
 target_compile_definitions(cli_test PRIVATE LANDKIT_BINARY="$<TARGET_FILE:landkit>")
 add_dependencies(cli_test landkit)
@@ -21,7 +21,7 @@ target_compile_definitions(euler_error_test PRIVATE LANDKIT_BINARY="$<TARGET_FIL
 add_dependencies(euler_error_test landkit)
 landkit_add_test(solve_test
   SOURCES solve_test.cc
-  LIBS nlohmann_json::nlohmann_json
+  LIBS landkit_common nlohmann_json::nlohmann_json
   LABELS integration)
 target_compile_definitions(solve_test PRIVATE LANDKIT_BINARY="$<TARGET_FILE:landkit>")
 add_dependencies(solve_test landkit)

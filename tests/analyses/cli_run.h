@@ -7,10 +7,11 @@
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "toolkit/common/text_file.h"
 
 #ifndef LANDKIT_BINARY
 #error "tests/analyses/cli_run.h needs LANDKIT_BINARY (the path of the built landkit)"
@@ -23,11 +24,9 @@ struct RunResult {
   std::string out, err;
 };
 
+// The file's text; empty if it cannot be read.
 inline std::string ReadAll(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return common::TryReadText(p).value_or(std::string());
 }
 
 // Number of '\n' in s (a one-line error message has 1).

@@ -15,14 +15,12 @@
 
 #include "analyses/euler_error_command.h"
 #include "tests/common/enum_spelling_check.h"
+#include "toolkit/common/text_file.h"
 
 namespace {
 
 std::string ReadAll(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return landkit::common::TryReadText(p).value_or(std::string());
 }
 
 TEST(EulerErrorCliTest, EveryAnalysisHasOneSpelling) {

@@ -24,6 +24,7 @@
 #include "plant/robot_loader.h"
 #include "plant/rotation.h"
 #include "tests/plant/dynamics_test_util.h"
+#include "toolkit/common/text_file.h"
 
 namespace landkit::plant {
 namespace {
@@ -32,10 +33,7 @@ using DynMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::R
 
 // The URDF with the floating base and the compiler options MuJoCo needs, written to a temp file.
 std::string WriteMujocoUrdf(const std::string& urdf_path) {
-  std::ifstream in(urdf_path);
-  std::stringstream buf;
-  buf << in.rdbuf();
-  std::string text = buf.str();
+  std::string text = common::TryReadText(urdf_path).value_or(std::string());
   const std::string tag = "<robot name=\"mini_cheetah\">";
   const size_t at = text.find(tag);
   if (at == std::string::npos) return "";

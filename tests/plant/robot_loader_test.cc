@@ -13,19 +13,13 @@
 #include <unistd.h>
 
 #include "toolkit/common/error.h"
+#include "toolkit/common/text_file.h"
 
 namespace landkit::plant {
 namespace {
 
 const std::string kRobotDir = LANDKIT_SOURCE_DIR "/data/robots/mini_cheetah";
 const char* const kLegs[kNumLegs] = {"FR", "FL", "HR", "HL"};
-
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
 
 // A temporary directory holding a copy of the robot files, removed at the end of the test.
 class TempRobot {
@@ -35,8 +29,8 @@ class TempRobot {
     dir_ = std::filesystem::temp_directory_path() /
            ("landkit_robot_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
     std::filesystem::create_directories(dir_);
-    urdf_ = ReadText(kRobotDir + "/mini_cheetah.urdf");
-    yaml_ = ReadText(kRobotDir + "/robot.yaml");
+    urdf_ = common::ReadText(kRobotDir + "/mini_cheetah.urdf");
+    yaml_ = common::ReadText(kRobotDir + "/robot.yaml");
   }
   ~TempRobot() { std::filesystem::remove_all(dir_); }
   std::string& urdf() { return urdf_; }

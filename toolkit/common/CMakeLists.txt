@@ -1,5 +1,5 @@
 # landkit_common: errors, enum spellings, strict YAML config, CSV writer, manifest, progress,
-# run context, small math helpers.
+# run context, whole-file reading, small math helpers.
 # Depends on nothing of the project.
 add_library(landkit_common STATIC
   build_info.cc
@@ -10,6 +10,7 @@ add_library(landkit_common STATIC
   manifest.cc
   progress.cc
   run_context.cc
+  text_file.cc
   ${CMAKE_CURRENT_BINARY_DIR}/build_info_generated.cc
 )
 target_include_directories(landkit_common PUBLIC ${PROJECT_SOURCE_DIR})

@@ -7,6 +7,8 @@
 #include <set>
 #include <sstream>
 
+#include "toolkit/common/text_file.h"
+
 namespace landkit::common {
 
 namespace {
@@ -67,8 +69,7 @@ YAML::Node ParseChecked(std::istream& in, const std::string& name) {
 }  // namespace
 
 YAML::Node LoadYamlFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open file");
+  std::istringstream in(ReadText(path));
   return ParseChecked(in, path);
 }
 

@@ -284,6 +284,31 @@ void CaptureError(int error_code, const char* module, const char* function, char
   }
 }
 
+// Records a callback failure; it stays for the rest of the call (see RhsCallback). Returns the
+// SUNDIALS "unrecoverable" code.
+int Fail(CallbackState* state, IntegrationStatus status, std::string message) {
+  state->callback_status = status;
+  state->callback_error = std::move(message);
+  return -1;
+}
+
+// Runs one user callback and turns an exception into a `failure` status instead of letting it
+// unwind through SUNDIALS' C frames. `what()` names the callback in the message ("right-hand
+// side", "event 'touchdown'"); it is only called on failure, so the hot path builds no string.
+// Returns false if the callback threw.
+template <typename What, typename Call>
+bool CallUser(CallbackState* state, IntegrationStatus failure, double t, What&& what, Call&& call) {
+  try {
+    call();
+    return true;
+  } catch (const std::exception& e) {
+    Fail(state, failure, what() + " threw at t = " + FormatDouble(t) + ": " + e.what());
+  } catch (...) {
+    Fail(state, failure, what() + " threw a non-std exception at t = " + FormatDouble(t));
+  }
+  return false;
+}
+
 int RhsCallback(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
   auto* state = State(user_data);
   // A failure is sticky for the rest of the call: some SUNDIALS paths (CVODE's fixed-point
@@ -292,24 +317,16 @@ int RhsCallback(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
   if (state->callback_status) return -1;
   const Eigen::Map<const Eigen::VectorXd> x(N_VGetArrayPointer(y), state->n);
   Eigen::Map<Eigen::VectorXd> xdot(N_VGetArrayPointer(ydot), state->n);
-  try {
-    (*state->rhs)(t, x, xdot);
-  } catch (const std::exception& e) {
-    state->callback_status = IntegrationStatus::kRhsFailure;
-    state->callback_error = "right-hand side threw at t = " + FormatDouble(t) + ": " + e.what();
+  if (!CallUser(state, IntegrationStatus::kRhsFailure, t, [] { return std::string("right-hand side"); },
+                [&] { (*state->rhs)(t, x, xdot); }))
     return -1;
-  } catch (...) {
-    state->callback_status = IntegrationStatus::kRhsFailure;
-    state->callback_error = "right-hand side threw a non-std exception at t = " + FormatDouble(t);
-    return -1;
-  }
   for (int i = 0; i < state->n; ++i) {
     if (!std::isfinite(xdot(i))) {
-      state->callback_status = IntegrationStatus::kRhsFailure;
-      state->callback_error = "right-hand side returned xdot[" + std::to_string(i) + "] = " +
-                             FormatDouble(xdot(i)) + " at t = " + FormatDouble(t) +
-                             (x.allFinite() ? "" : " (the state itself was non-finite)");
-      return -1;  // unrecoverable: a non-finite model value is not cured by a smaller step
+      // Unrecoverable: a non-finite model value is not cured by a smaller step.
+      return Fail(state, IntegrationStatus::kRhsFailure,
+                  "right-hand side returned xdot[" + std::to_string(i) + "] = " +
+                      FormatDouble(xdot(i)) + " at t = " + FormatDouble(t) +
+                      (x.allFinite() ? "" : " (the state itself was non-finite)"));
     }
   }
   return 0;
@@ -320,24 +337,13 @@ int RootCallback(sunrealtype t, N_Vector y, sunrealtype* gout, void* user_data) 
   const Eigen::Map<const Eigen::VectorXd> x(N_VGetArrayPointer(y), state->n);
   const std::vector<Event>& events = *state->events;
   for (size_t i = 0; i < events.size(); ++i) {
+    const auto what = [&] { return "event '" + events[i].name + "'"; };
     double g = 0.0;
-    try {
-      g = events[i].g(t, x);
-    } catch (const std::exception& e) {
-      state->callback_status = IntegrationStatus::kEventFailure;
-      state->callback_error = "event '" + events[i].name + "' threw at t = " + FormatDouble(t) +
-                             ": " + e.what();
+    if (!CallUser(state, IntegrationStatus::kEventFailure, t, what, [&] { g = events[i].g(t, x); }))
       return -1;
-    } catch (...) {
-      state->callback_status = IntegrationStatus::kEventFailure;
-      state->callback_error = "event '" + events[i].name + "' threw at t = " + FormatDouble(t);
-      return -1;
-    }
     if (!std::isfinite(g)) {
-      state->callback_status = IntegrationStatus::kEventFailure;
-      state->callback_error = "event '" + events[i].name + "' returned " + FormatDouble(g) +
-                             " at t = " + FormatDouble(t);
-      return -1;
+      return Fail(state, IntegrationStatus::kEventFailure,
+                  what() + " returned " + FormatDouble(g) + " at t = " + FormatDouble(t));
     }
     gout[i] = g;
   }
@@ -350,21 +356,12 @@ int JacobianCallback(sunrealtype t, N_Vector y, N_Vector /*fy*/, SUNMatrix jac, 
   const Eigen::Map<const Eigen::VectorXd> x(N_VGetArrayPointer(y), state->n);
   // SUNDIALS dense matrices are column-major with leading dimension n, as Eigen's default.
   Eigen::Map<Eigen::MatrixXd> j(SUNDenseMatrix_Data(jac), state->n, state->n);
-  try {
-    (*state->jacobian)(t, x, j);
-  } catch (const std::exception& e) {
-    state->callback_status = IntegrationStatus::kRhsFailure;
-    state->callback_error = "Jacobian threw at t = " + FormatDouble(t) + ": " + e.what();
+  if (!CallUser(state, IntegrationStatus::kRhsFailure, t, [] { return std::string("Jacobian"); },
+                [&] { (*state->jacobian)(t, x, j); }))
     return -1;
-  } catch (...) {
-    state->callback_status = IntegrationStatus::kRhsFailure;
-    state->callback_error = "Jacobian threw at t = " + FormatDouble(t);
-    return -1;
-  }
   if (!j.allFinite()) {
-    state->callback_status = IntegrationStatus::kRhsFailure;
-    state->callback_error = "Jacobian returned a non-finite entry at t = " + FormatDouble(t);
-    return -1;
+    return Fail(state, IntegrationStatus::kRhsFailure,
+                "Jacobian returned a non-finite entry at t = " + FormatDouble(t));
   }
   return 0;
 }

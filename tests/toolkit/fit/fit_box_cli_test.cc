@@ -18,23 +18,21 @@
 #include <gtest/gtest.h>
 
 #include "toolkit/common/csv_writer.h"
+#include "toolkit/common/text_file.h"
 #include "toolkit/fit/box_fit.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
+std::string ReadAll(const fs::path& p) {
+  return landkit::common::TryReadText(p).value_or(std::string());
+}
+
 struct CliRun {
   int exit_code;
   std::string out, err;
 };
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 class FitBoxCli : public ::testing::Test {
  protected:
@@ -46,7 +44,7 @@ class FitBoxCli : public ::testing::Test {
     const std::string cmd = std::string(LANDKIT_BINARY) + " " + args + " >" +
                             (dir_ / "stdout.txt").string() + " 2>" + (dir_ / "stderr.txt").string();
     const int status = std::system(cmd.c_str());
-    return {WEXITSTATUS(status), Slurp(dir_ / "stdout.txt"), Slurp(dir_ / "stderr.txt")};
+    return {WEXITSTATUS(status), ReadAll(dir_ / "stdout.txt"), ReadAll(dir_ / "stderr.txt")};
   }
 
   // b_max_x = 0.18, b_max_y = 0.22 (v_max 2), noise 5 mm; foot angles slope 0.6.
@@ -90,7 +88,7 @@ TEST_F(FitBoxCli, FitsSyntheticTableAndWritesABoxTheSolverReads) {
   const CliRun r = Landkit("fit-box --data " + data.string() + " --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("box x: b_max"), std::string::npos) << r.out;
-  const std::string yaml = Slurp(out / "box_fitted.yaml");
+  const std::string yaml = landkit::common::ReadText(out / "box_fitted.yaml");
   EXPECT_NEAR(YamlNumber(yaml, "b_max_x"), 0.18, 0.01) << yaml;
   EXPECT_NEAR(YamlNumber(yaml, "b_max_y"), 0.22, 0.01) << yaml;
   EXPECT_EQ(YamlNumber(yaml, "x_half"), 0.125);  // copied from the hand-tuned base box

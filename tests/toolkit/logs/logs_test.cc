@@ -356,6 +356,15 @@ TEST(LcmCsvExport, ColumnsAndValues) {
   EXPECT_EQ(cols.back(), "tau_est_hl_knee");
   EXPECT_EQ(ChannelCsvColumns(Channel::kLegControlCommand).size(), 2u + 120u);
   EXPECT_EQ(ChannelCsvColumns(Channel::kStateEstimator).size(), 2u + 22u);
+  // Every channel writes rows as wide as its header (CsvWriter throws otherwise).
+  EXPECT_EQ(WriteChannelCsv(dir.path() / "cmd.csv", log, Channel::kLegControlCommand), 3u);
+  EXPECT_EQ(WriteChannelCsv(dir.path() / "se.csv", log, Channel::kStateEstimator), 3u);
+  const std::vector<std::string> se = ChannelCsvColumns(Channel::kStateEstimator);
+  EXPECT_EQ(se[2], "p_x");
+  EXPECT_EQ(se[2 + 9], "roll");
+  EXPECT_EQ(se[2 + 12], "omega_body_x");
+  EXPECT_EQ(se.back(), "quat_z");
+  EXPECT_EQ(ChannelCsvColumns(Channel::kLegControlCommand)[2 + 12], "f_ff_fr_x");
   std::ifstream in(path);
   std::string header, row1, row2;
   std::getline(in, header);

@@ -13,10 +13,14 @@
 
 namespace landkit::testing {
 
-template <std::size_t N>
-void FillRandom(float (&a)[N], std::mt19937& rng) {
+// Fills each float array with uniform values in [-30, 30], in the order given.
+template <typename... Arrays>
+void FillRandom(std::mt19937& rng, Arrays&... arrays) {
   std::uniform_real_distribution<float> u(-30.0f, 30.0f);
-  for (float& v : a) v = u(rng);
+  const auto fill = [&](auto& a) {
+    for (float& v : a) v = u(rng);
+  };
+  (fill(arrays), ...);
 }
 
 // `n` events per channel at 500 Hz (timestamps 2000 us apart from t0), random fields.
@@ -25,37 +29,16 @@ inline logs::MiniCheetahLog MakeRandomLog(int n, std::uint32_t seed, std::int64_
   logs::MiniCheetahLog log;
   for (int k = 0; k < n; ++k) {
     const std::int64_t ts = t0 + 2000 * k;
-    logs::Stamped<leg_control_data_lcmt> d;
-    d.timestamp_us = ts;
-    FillRandom(d.msg.q, rng);
-    FillRandom(d.msg.qd, rng);
-    FillRandom(d.msg.p, rng);
-    FillRandom(d.msg.v, rng);
-    FillRandom(d.msg.tau_est, rng);
-    log.leg_data.push_back(d);
-    logs::Stamped<leg_control_command_lcmt> c;
-    c.timestamp_us = ts;
-    FillRandom(c.msg.tau_ff, rng);
-    FillRandom(c.msg.f_ff, rng);
-    FillRandom(c.msg.q_des, rng);
-    FillRandom(c.msg.qd_des, rng);
-    FillRandom(c.msg.p_des, rng);
-    FillRandom(c.msg.v_des, rng);
-    FillRandom(c.msg.kp_cartesian, rng);
-    FillRandom(c.msg.kd_cartesian, rng);
-    FillRandom(c.msg.kp_joint, rng);
-    FillRandom(c.msg.kd_joint, rng);
-    log.leg_command.push_back(c);
-    logs::Stamped<state_estimator_lcmt> s;
-    s.timestamp_us = ts;
-    FillRandom(s.msg.p, rng);
-    FillRandom(s.msg.vWorld, rng);
-    FillRandom(s.msg.vBody, rng);
-    FillRandom(s.msg.rpy, rng);
-    FillRandom(s.msg.omegaBody, rng);
-    FillRandom(s.msg.omegaWorld, rng);
-    FillRandom(s.msg.quat, rng);
-    log.estimator.push_back(s);
+    leg_control_data_lcmt d;
+    FillRandom(rng, d.q, d.qd, d.p, d.v, d.tau_est);
+    log.leg_data.push_back({ts, d});
+    leg_control_command_lcmt c;
+    FillRandom(rng, c.tau_ff, c.f_ff, c.q_des, c.qd_des, c.p_des, c.v_des, c.kp_cartesian,
+               c.kd_cartesian, c.kp_joint, c.kd_joint);
+    log.leg_command.push_back({ts, c});
+    state_estimator_lcmt s;
+    FillRandom(rng, s.p, s.vWorld, s.vBody, s.rpy, s.omegaBody, s.omegaWorld, s.quat);
+    log.estimator.push_back({ts, s});
   }
   log.t0_us = t0;
   return log;

@@ -11,16 +11,10 @@
 #include "tests/common/enum_spelling_check.h"
 #include "tests/toolkit/common/test_dir.h"
 #include "toolkit/common/csv_writer.h"
+#include "toolkit/common/text_file.h"
 
 namespace landkit::report {
 namespace {
-
-std::string ReadAll(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 std::filesystem::path WriteSeries(const std::filesystem::path& dir) {
   const auto csv = dir / "torque.csv";
@@ -109,7 +103,7 @@ TEST(Gnuplot, RendersPngAndScriptBesideIt) {
   ASSERT_EQ(res.status, PlotStatus::kRendered) << res.message;
   EXPECT_GT(std::filesystem::file_size(dir.path() / "torque.png"), 1000u);
   // The script names the CSV relative to its directory, so it re-renders from there.
-  const std::string script = ReadAll(dir.path() / "torque.gp");
+  const std::string script = common::ReadText(dir.path() / "torque.gp");
   EXPECT_NE(script.find("set terminal pngcairo"), std::string::npos);
   EXPECT_NE(script.find("set output 'torque.png'"), std::string::npos);
   EXPECT_NE(script.find("'torque.csv'"), std::string::npos);
