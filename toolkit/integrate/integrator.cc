@@ -33,31 +33,21 @@ std::string FormatDouble(double v) {
 
 // ---- RAII holders. Each frees its object exactly once; nullptr is a valid empty state. ----
 
-struct ContextDeleter {
-  void operator()(SUNContext ctx) const { SUNContext_Free(&ctx); }
+// The deleter of a SUNDIALS handle type H: calls its free function F.
+template <typename H, auto F>
+struct Deleter {
+  void operator()(H handle) const { F(handle); }
 };
-using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter>;
+template <typename H, auto F>
+using Owned = std::unique_ptr<std::remove_pointer_t<H>, Deleter<H, F>>;
 
-struct VectorDeleter {
-  void operator()(N_Vector v) const { N_VDestroy(v); }
-};
-using VectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter>;
+void FreeContext(SUNContext ctx) { SUNContext_Free(&ctx); }  // takes the handle's address
 
-struct MatrixDeleter {
-  void operator()(SUNMatrix m) const { SUNMatDestroy(m); }
-};
-using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
-
-struct LinearSolverDeleter {
-  void operator()(SUNLinearSolver ls) const { SUNLinSolFree(ls); }
-};
-using LinearSolverPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinearSolverDeleter>;
-
-struct NonlinearSolverDeleter {
-  void operator()(SUNNonlinearSolver nls) const { SUNNonlinSolFree(nls); }
-};
-using NonlinearSolverPtr =
-    std::unique_ptr<std::remove_pointer_t<SUNNonlinearSolver>, NonlinearSolverDeleter>;
+using ContextPtr = Owned<SUNContext, &FreeContext>;
+using VectorPtr = Owned<N_Vector, &N_VDestroy>;
+using MatrixPtr = Owned<SUNMatrix, &SUNMatDestroy>;
+using LinearSolverPtr = Owned<SUNLinearSolver, &SUNLinSolFree>;
+using NonlinearSolverPtr = Owned<SUNNonlinearSolver, &SUNNonlinSolFree>;
 
 // CVODE or ERKStep memory: freed with the function of the module that created it.
 class SolverMemory {
