@@ -1,5 +1,5 @@
 // `landkit euler-error`: how far the continuous dynamics drift from what the landing NLP's
-// discretization (forward Euler or trapezoidal) believes.
+// discretization (forward_euler, trapezoidal, or the default trapezoidal_full) believes.
 //
 //   landkit euler-error [--plans DIR | --sample N --seed S] [--transcriptions a,b]
 //                       [--analyses srbm,convergence,full] [--rtol R --atol A]
@@ -31,8 +31,17 @@
 #include <string>
 
 #include "analyses/cli_common.h"
+#include "toolkit/common/enum_names.h"
 
 namespace landkit::analyses {
+
+// The parts of --analyses.
+enum class EulerAnalysis { kSrbm, kConvergence, kFull };
+inline constexpr common::EnumSpelling<EulerAnalysis> kEulerAnalysisNames[] = {
+    {EulerAnalysis::kSrbm, "srbm"},
+    {EulerAnalysis::kConvergence, "convergence"},
+    {EulerAnalysis::kFull, "full"},
+};
 
 struct EulerErrorOptions {
   CommonOptions common;

@@ -18,35 +18,20 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <stdexcept>
+
+#include "toolkit/common/error.h"
 
 namespace landkit::solvers {
 
-std::string_view QpStatusName(QpStatus status) {
-  switch (status) {
-    case QpStatus::kOptimal:
-      return "optimal";
-    case QpStatus::kInfeasible:
-      return "infeasible";
-    case QpStatus::kNotPositiveDefinite:
-      return "not_positive_definite";
-    case QpStatus::kMaxIterations:
-      return "max_iterations";
-    case QpStatus::kInvalidInput:
-      return "invalid_input";
-    case QpStatus::kNumericalError:
-      return "numerical_error";
-  }
-  return "unknown";
-}
+std::string_view QpStatusName(QpStatus status) { return common::EnumName(kQpStatusNames, status); }
 
 QpWorkspace::QpWorkspace(int max_variables, int max_equalities, int max_inequalities)
     : max_variables_(max_variables),
       max_equalities_(max_equalities),
       max_inequalities_(max_inequalities) {
   if (max_variables < 1 || max_equalities < 0 || max_inequalities < 0) {
-    throw std::invalid_argument(
-        "QpWorkspace: need max_variables >= 1 and max_equalities, max_inequalities >= 0");
+    throw common::InternalError(
+        "QpWorkspace", "need max_variables >= 1 and max_equalities, max_inequalities >= 0");
   }
   const int n = max_variables;
   L_.setZero(n, n);

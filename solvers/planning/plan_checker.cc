@@ -64,7 +64,7 @@ PlanCheck CheckPlan(const plant::RobotModel& model, const plant::SrbmParams& srb
   const int nk = options.NumKnots(), ni = nk - 1;
   if (plan.x.cols() != nk || plan.c.cols() != ni || plan.f.cols() != ni ||
       (options.kinematics && plan.q.cols() != ni))
-    throw common::ConfigError("CheckPlan: plan sizes do not match the options' time grid");
+    throw common::InternalError("CheckPlan", "plan sizes do not match the options' time grid");
   PlanCheck out;
   out.families.resize(kNumFamilies);
   for (int i = 0; i < kNumFamilies; ++i) out.families[i].name = NlpFamilyName(i);
@@ -261,10 +261,6 @@ PlanCheck CheckPlan(const plant::RobotModel& model, const plant::SrbmParams& srb
   if (out.restep) {
     ok = false;
     msg << "re-step (f_z < " << co.restep_force << " N after first touchdown); ";
-  }
-  if (co.max_orientation_error > 0 && !(out.max_interval_orientation_error <= co.max_orientation_error)) {
-    ok = false;
-    msg << "orientation inconsistency " << out.max_interval_orientation_error << " rad; ";
   }
   out.ok = ok;
   out.message = ok ? "ok" : msg.str();

@@ -12,6 +12,8 @@
 #include <vector>
 
 #include "solvers/control/qp_solver.h"
+#include "toolkit/common/error.h"
+#include "tests/common/enum_spelling_check.h"
 #include "tests/solvers/control/qp_alglib_oracle.h"
 #include "tests/solvers/control/qp_test_problems.h"
 
@@ -421,8 +423,8 @@ TEST(QpSolver, BadDimensionsAreInvalid) {
   EXPECT_EQ(SolveQp(p.G.topLeftCorner(9, 9), p.g, p.A_eq, p.b_eq, p.A_in, p.b_in, {}, ws, &r),
             QpStatus::kInvalidInput);
   EXPECT_TRUE(AllFinite(r));
-  EXPECT_THROW(QpWorkspace(0, 1, 1), std::invalid_argument);
-  EXPECT_THROW(QpWorkspace(3, -1, 1), std::invalid_argument);
+  EXPECT_THROW(QpWorkspace(0, 1, 1), common::InternalError);
+  EXPECT_THROW(QpWorkspace(3, -1, 1), common::InternalError);
 }
 
 TEST(QpSolver, NotPositiveDefiniteIsReported) {
@@ -466,17 +468,10 @@ TEST(QpSolver, IterationLimitIsReportedWithFiniteIterate) {
   EXPECT_GT(checked, 10);
 }
 
-TEST(QpSolver, StatusNamesAreDistinct) {
-  const QpStatus all[] = {QpStatus::kOptimal,       QpStatus::kInfeasible,
-                          QpStatus::kNotPositiveDefinite, QpStatus::kMaxIterations,
-                          QpStatus::kInvalidInput,  QpStatus::kNumericalError};
-  for (QpStatus a : all) {
-    for (QpStatus b : all) {
-      if (a != b) {
-        EXPECT_NE(QpStatusName(a), QpStatusName(b));
-      }
-    }
-  }
+TEST(QpSolver, EveryStatusHasOneSpelling) {
+  landkit::testing::ExpectCompleteSpellings(
+      kQpStatusNames, {QpStatus::kOptimal, QpStatus::kInfeasible, QpStatus::kNotPositiveDefinite,
+                       QpStatus::kMaxIterations, QpStatus::kInvalidInput, QpStatus::kNumericalError});
   EXPECT_EQ(QpStatusName(QpStatus::kOptimal), "optimal");
 }
 

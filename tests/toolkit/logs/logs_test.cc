@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
+#include "tests/common/enum_spelling_check.h"
 #include "tests/toolkit/common/test_dir.h"
 #include "tests/toolkit/logs/test_logs.h"
 #include "toolkit/common/error.h"
@@ -36,6 +37,13 @@ void ExpectSame(const std::vector<Stamped<Msg>>& a, const std::vector<Stamped<Ms
     EXPECT_EQ(a[i].timestamp_us, b[i].timestamp_us) << i;
     EXPECT_TRUE(SameBits(a[i].msg, b[i].msg)) << i;
   }
+}
+
+TEST(LcmTypes, EveryChannelHasOneName) {
+  landkit::testing::ExpectCompleteSpellings(
+      logs::kChannelNames,
+      {logs::Channel::kLegControlData, logs::Channel::kLegControlCommand, logs::Channel::kStateEstimator});
+  EXPECT_EQ(std::size(logs::kChannelNames), static_cast<std::size_t>(logs::kNumChannels));
 }
 
 TEST(LcmTypes, FingerprintsAreTheMiniCheetahOnes) {
@@ -348,6 +356,15 @@ TEST(LcmCsvExport, ColumnsAndValues) {
   EXPECT_EQ(cols.back(), "tau_est_hl_knee");
   EXPECT_EQ(ChannelCsvColumns(Channel::kLegControlCommand).size(), 2u + 120u);
   EXPECT_EQ(ChannelCsvColumns(Channel::kStateEstimator).size(), 2u + 22u);
+  // Every channel writes rows as wide as its header (CsvWriter throws otherwise).
+  EXPECT_EQ(WriteChannelCsv(dir.path() / "cmd.csv", log, Channel::kLegControlCommand), 3u);
+  EXPECT_EQ(WriteChannelCsv(dir.path() / "se.csv", log, Channel::kStateEstimator), 3u);
+  const std::vector<std::string> se = ChannelCsvColumns(Channel::kStateEstimator);
+  EXPECT_EQ(se[2], "p_x");
+  EXPECT_EQ(se[2 + 9], "roll");
+  EXPECT_EQ(se[2 + 12], "omega_body_x");
+  EXPECT_EQ(se.back(), "quat_z");
+  EXPECT_EQ(ChannelCsvColumns(Channel::kLegControlCommand)[2 + 12], "f_ff_fr_x");
   std::ifstream in(path);
   std::string header, row1, row2;
   std::getline(in, header);
