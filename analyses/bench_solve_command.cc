@@ -153,11 +153,6 @@ void ApplyVariantSetting(const std::string& key, const std::string& value,
     ipopt.mu_init = number();
   } else if (key == "tol") {
     ipopt.tol = number();
-  } else if (key == "nlp_scaling") {
-    if (value != "gradient-based" && value != "user-scaling")
-      throw common::ConfigError("--variant", key + "=" + value,
-                                "expected gradient-based or user-scaling");
-    ipopt.user_variable_scaling = value == "user-scaling";
   } else if (key == "linear_solver") {
     ipopt.linear_solver = value;  // mumps | structured (checked by ipopt.Validate() below)
   } else if (key.rfind("ipopt.", 0) == 0 && key.size() > 6) {
@@ -696,7 +691,7 @@ void RegisterBenchSolveCommand(CLI::App& app, CliSession& session) {
                   "weight_omega_running, weight_force_rate, objective, weight_foot, foot_slope_front, "
                   "foot_slope_hind, weight_force_effort, weight_joint, weight_load_share, force_effort_fz_share, initial_feet, heading_frame, "
                   "guess_joint_angles, mu_strategy, mu_init, tol, "
-                  "nlp_scaling, linear_solver, ipopt.<raw Ipopt option>");
+                  "linear_solver, ipopt.<raw Ipopt option>");
   sub->callback([opt, &session]() { session.exit_code = RunBenchSolveCommand(*opt, session); });
 }
 

@@ -27,8 +27,8 @@
 // no_slip_eps, stage1_complementarity_eps, weight_omega_running, weight_force_rate, objective
 // (terminal | regularized), weight_foot, foot_slope_front, foot_slope_hind,
 // weight_force_effort, weight_joint, weight_load_share, force_effort_fz_share, initial_feet, heading_frame, guess_joint_angles; the Ipopt
-// fields mu_strategy (adaptive | monotone), mu_init, tol, nlp_scaling (gradient-based |
-// user-scaling), linear_solver (mumps | structured: e.g. --variant mumps:linear_solver=mumps
+// fields mu_strategy (adaptive | monotone), mu_init, tol, linear_solver (mumps | structured:
+// e.g. --variant mumps:linear_solver=mumps
 // --variant structured:linear_solver=structured compares the two on the same conditions);
 // and any raw Ipopt option as ipopt.NAME=VALUE (e.g. ipopt.mumps_pivot_order=2).
 // Without --variant there is one variant, "default" (the config and the Ipopt defaults). The

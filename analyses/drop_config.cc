@@ -252,8 +252,7 @@ nlohmann::json LandingConfigToJson(const solvers::LandingControllerConfig& cfg) 
          {{"tolerance", p.check.tolerance},
           {"ground_clearance", p.check.ground_clearance},
           {"restep_force", p.check.restep_force},
-          {"rk4_steps_per_interval", p.check.rk4_steps_per_interval},
-          {"max_orientation_error", p.check.max_orientation_error}}},
+          {"rk4_steps_per_interval", p.check.rk4_steps_per_interval}}},
         {"nlp", nlp},
         {"ipopt", IpoptOptionsToJson(p.ipopt)}}}};
 }

@@ -168,7 +168,7 @@ nlohmann::json IpoptOptionsToJson(const solvers::IpoptOptions& o) {
           {"mu_strategy", o.mu_adaptive ? "adaptive" : "monotone"},
           {"mu_init", o.mu_init},
           {"linear_solver", o.linear_solver},
-          {"nlp_scaling", o.user_variable_scaling ? "user" : "gradient-based"},
+          {"nlp_scaling", "gradient-based"},
           {"nlp_scaling_max_gradient", o.nlp_scaling_max_gradient},
           {"print_level", o.print_level},
           {"derivative_test", o.derivative_test},
@@ -584,7 +584,7 @@ void RegisterSolveCommand(CLI::App& app, CliSession& session) {
       ->capture_default_str();
   sub->add_option("--print-level", opt->print_level, "Ipopt console output 0..12");
   sub->add_option("--linear-solver", opt->linear_solver,
-                  "mumps (reference) | structured (stage-wise KKT factorization)")
+                  "structured (stage-wise KKT factorization, the default) | mumps (the reference)")
       ->capture_default_str();
   sub->add_option("--robot", opt->robot_dir, "robot directory (URDF + robot.yaml)");
   sub->callback([opt, &session]() { session.exit_code = RunSolveCommand(*opt, session); });

@@ -38,7 +38,7 @@ struct SolveCommandOptions {
   bool warm_primal_only = false;  // --warm-primal-only: ignore multipliers.csv
   double budget = 2.0;         // s, whole solve
   int print_level = 0;         // Ipopt console output
-  std::string linear_solver = "mumps";  // --linear-solver: mumps | structured
+  std::string linear_solver = "structured";  // --linear-solver: structured | mumps
   // Condition flags; NaN = not given (scenario value or 0; v_z default -3).
   double roll, pitch, yaw, wx, wy, wz, vx, vy, vz;
   SolveCommandOptions();

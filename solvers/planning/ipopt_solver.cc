@@ -447,10 +447,6 @@ void IpoptOptions::Validate() const {
   if (linear_solver != "mumps" && linear_solver != "structured") {
     fail("linear_solver", "expected \"mumps\" or \"structured\", got \"" + linear_solver + "\"");
   }
-  if (user_variable_scaling) {
-    fail("user_variable_scaling", "was removed (no NLP provides scaling hints); Ipopt's "
-                                  "gradient-based scaling is always used");
-  }
 }
 
 double MaxBoundViolation(const std::vector<double>& v, const std::vector<double>& lo,

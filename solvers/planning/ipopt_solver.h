@@ -56,10 +56,7 @@ struct IpoptOptions {
   // MUMPS, the reference it is benchmarked against, reports/kkt_benchmark.md).
   std::string linear_solver = "structured";
   int print_level = 0;             // Ipopt console output, 0..12
-  // Removed: no NLP provides VariableScaling() hints, so user scaling was a scaling by one.
-  // Ipopt's gradient-based scaling is always used. The field stays only as long as code
-  // outside solvers/ still names it; Validate() rejects true.
-  [[deprecated("removed: has no effect, Validate() rejects true")]] bool user_variable_scaling = false;
+  // Ipopt's gradient-based NLP scaling is always used (no user scaling hints).
   double nlp_scaling_max_gradient = 100.0;  // gradient-based scaling threshold
   // Run Ipopt's second-order derivative checker at the starting point before the solve;
   // the result's derivative_test_errors counts the entries it flagged.

@@ -38,10 +38,6 @@ class SparseNlp {
   virtual void HessianStructure(std::span<int> rows, std::span<int> cols) const = 0;
   virtual void HessianValues(std::span<const double> x, double sigma,
                              std::span<const double> lambda, std::span<double> values) = 0;
-  // Optional scaling hints (1 = none). Default: no scaling.
-  virtual void VariableScaling(std::span<double> s) const {
-    for (double& v : s) v = 1.0;
-  }
   // Optional stage structure, for structure-exploiting linear solvers: the stage (e.g. knot
   // of an optimal control problem, numbered in time order) of every variable (size n) and of
   // every constraint row (size m), such that rows and Hessian entries couple only the same or

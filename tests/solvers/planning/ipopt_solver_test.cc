@@ -266,9 +266,6 @@ TEST(IpoptSolver, InvalidOptionsThrowConfigError) {
   o.linear_solver = "ma57";
   EXPECT_THROW(o.Validate(), common::ConfigError);
   o = IpoptOptions{};
-  o.user_variable_scaling = true;  // removed option: rejected, not silently ignored
-  EXPECT_THROW(o.Validate(), common::ConfigError);
-  o = IpoptOptions{};
   o.extra["no_such_ipopt_option"] = "1";
   IpoptSolver s(o);
   Hs071 nlp;
