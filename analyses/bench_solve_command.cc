@@ -244,6 +244,8 @@ struct UniqueOutcome {
   int n_ok = 0;
   double max_rel_diff = std::nan("");     // over all starts (nan unless all_ok)
   double max_rel_diff_ok = std::nan("");  // over the ok starts only (nan if fewer than 2)
+  int worst_row = -1, worst_knot = -1;    // state component and knot of that difference
+  std::string costs;                      // final cost of every start, ';'-separated
 };
 // Max over knots and state components of |x_a - x_b| / max(1, max_k |x_a(i, k)|) between the
 // first ok solution and every other ok solution; all_ok if every solve was ok.
@@ -262,8 +264,19 @@ UniqueOutcome CompareSolutions(const std::vector<solvers::LandingSolveResult>& r
     const auto& b = r.plan.x;
     for (int i = 0; i < 12; ++i) {
       const double scale = std::max(1.0, a.row(i).cwiseAbs().maxCoeff());
-      worst = std::max(worst, (a.row(i) - b.row(i)).cwiseAbs().maxCoeff() / scale);
+      Eigen::Index knot = 0;
+      const double d = (a.row(i) - b.row(i)).cwiseAbs().maxCoeff(&knot) / scale;
+      if (d > worst) {
+        worst = d;
+        o.worst_row = i;
+        o.worst_knot = static_cast<int>(knot);
+      }
     }
+  }
+  for (const auto& r : rs) {
+    std::ostringstream c;
+    c << (r.stages.empty() ? std::nan("") : r.stages.back().cost) << (r.Ok() ? "" : "!");
+    o.costs += (o.costs.empty() ? "" : ";") + c.str();
   }
   o.all_ok = !rs.empty() && o.n_ok == static_cast<int>(rs.size());
   if (o.n_ok >= 2) o.max_rel_diff_ok = worst;
@@ -356,7 +369,8 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
   std::ofstream unique_csv;
   if (opt.uniqueness > 0) {
     unique_csv.open(ctx.OutputPath("uniqueness.csv"));
-    unique_csv << "sample,index,key,starts,ok_starts,all_ok,same,max_rel_diff,max_rel_diff_ok\n";
+    unique_csv << "sample,index,key,starts,ok_starts,all_ok,same,max_rel_diff,max_rel_diff_ok,"
+                  "worst_state_row,worst_knot,costs\n";
     unique_csv.flush();
   }
 
@@ -496,7 +510,8 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
           const bool same = uo.all_ok && uo.max_rel_diff <= 1e-3;
           unique_csv << sample_name << ',' << i << ',' << best_key << ',' << for_unique.size()
                      << ',' << uo.n_ok << ',' << (uo.all_ok ? 1 : 0) << ',' << (same ? 1 : 0)
-                     << ',' << uo.max_rel_diff << ',' << uo.max_rel_diff_ok << '\n';
+                     << ',' << uo.max_rel_diff << ',' << uo.max_rel_diff_ok << ','
+                     << uo.worst_row << ',' << uo.worst_knot << ',' << uo.costs << '\n';
           unique_csv.flush();
           std::cerr << "bench-solve: unique " << best_key << " condition " << i << ": "
                     << uo.n_ok << "/" << for_unique.size() << " ok, max rel. diff "
@@ -599,7 +614,7 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
     for (const std::string& name : group_order) {
       std::string c = "g_" + name;
       for (char& ch : c) {
-        if (ch == '/' || ch == '-') ch = '_';
+        if (ch == '/' || ch == '-' || ch == '.') ch = '_';
       }
       cols.push_back(c);
       rows = std::max(rows, groups[name].time.size());

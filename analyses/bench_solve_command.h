@@ -62,7 +62,10 @@ struct BenchSolveOptions {
   bool warm = false;
   // --uniqueness K: K more primal starts per condition (the physical guess with seeded noise
   // on feet, forces and joint angles) besides --starts; summary: the share of conditions where
-  // every start was ok and all plans agree within 1e-3 relative (max knot-state difference).
+  // every start was ok and all plans agree within 1e-3 relative (max knot-state difference),
+  // and how often the ok starts agree. One row per condition goes to uniqueness.csv (flushed
+  // at once: ok starts, largest difference, its state component and knot, the final cost of
+  // every start) and a running tally to stderr, so a stopped run keeps its figures.
   int uniqueness = 0;
 };
 

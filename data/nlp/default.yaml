@@ -29,15 +29,16 @@ weight_omega: 10.0
 weight_velocity: 10.0
 weight_omega_running: 0.0           # running cost w dt_k |omega_k|^2, k = 1..N-2 (0 = off)
 weight_force_rate: 0.0             # w sum_k |ft_{k+1} - ft_k|^2, ft = f / (m g / 4) (0 = off)
-objective: terminal                 # terminal (the author's terminal-only cost; running weights
-                                    # ignored) | regularized (+ the running terms below; measured:
-                                    # 3/10 ok vs 10/10 on Table 1, re-steps; not tuned yet)
+objective: regularized              # regularized (default: terminal cost + the running terms
+                                    # below; unique, isolated optima, warm starts grip; measured
+                                    # 19/20 ok vs 16/20 on Table 1) | terminal (the author's
+                                    # terminal-only cost; running weights ignored)
 weight_foot: 1.0                    # running foot placement w dt_k |(c - p)_xy - nominal|^2,
                                     # nominal = hip + l_td tan(slope atan(v_h / |v_z|))
 foot_slope_front: 0.7               # foot angle / velocity angle of the nominal, front legs
 foot_slope_hind: 0.5                # hind legs
-weight_force_effort: 1.0e-3         # running w dt_k |ft_k - (0, 0, s)|^2 (scaled forces)
-force_effort_fz_share: 0.0          # s: f_z reference in shares of m g / 4 (0 = plain effort,
+weight_force_effort: 1.0e-2         # running w dt_k |ft_k - (0, 0, s)|^2 (scaled forces)
+force_effort_fz_share: 1.0          # s: f_z reference in shares of m g / 4 (0 = plain effort,
                                     # 1 = rewards every stance leg staying loaded)
 weight_joint: 1.0e-2                # running w dt_k |q_k - crouch_q|^2
 weight_load_share: 0.0              # running w dt_k sum_l (ft_z,l - mean_l ft_z)^2 (even load share)

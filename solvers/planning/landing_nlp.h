@@ -36,8 +36,9 @@
 // Cost: terminal, sum_i Q_i (x_{N-1,i} - x_ref,i)^2 with x_ref = 0 except z = z_ref; with
 // options.objective = kRegularized plus the running terms weight_omega_running *
 // sum_{k=1}^{N-2} dt_k |omega_k|^2, weight_force_rate * sum_k |ft_{k+1} - ft_k|^2 (scaled
-// forces), foot placement toward a velocity-aligned world foothold, force effort and joint
-// angles near the crouch (see LandingNlpOptions).
+// forces), foot placement toward a velocity-aligned world foothold, forces toward an even
+// share of the weight, an even load share and joint angles near the crouch (see
+// LandingNlpOptions).
 //
 // Derivatives: every nonlinear row is a sum of small element functions (<= 9 local inputs,
 // each local input a variable or a difference of two), evaluated with the forward-mode AD
@@ -113,10 +114,13 @@ enum class GuessJointAngles { kCrouch, kInverseKinematics };
 //   the reference, so the optimum is a manifold: the multipliers carry no information and a
 //   solver started near one solution drifts to another (warm starts do not grip, feet land
 //   wherever the start put them).
-// - kRegularized: the terminal cost plus small running terms that make the optimum unique and
-//   physically meaningful: foot placement near a velocity-aligned nominal foothold, force
-//   effort (which also spreads the load evenly over the stance legs and over time), force
-//   rate, body rate and joint angles near the crouch (see the weight_* fields).
+// - kRegularized (default): the terminal cost plus small running terms that make every
+//   optimum isolated and physically meaningful: foot placement near a velocity-aligned
+//   nominal foothold, forces near an even share of the weight per leg (which rewards staying
+//   loaded), optionally an even load share, force rate and body rate, and joint angles near
+//   the crouch (see the weight_* fields). The problem stays nonconvex (contact
+//   complementarity): starts far apart can still reach different local optima, typically
+//   differing in the body rate just after touchdown (reports/solve_benchmark.md).
 enum class Objective { kTerminal, kRegularized };
 const char* ObjectiveName(Objective o);              // "terminal", "regularized"
 Objective ParseObjective(const std::string& name);  // throws common::ConfigError
@@ -170,12 +174,13 @@ struct LandingNlpOptions {
   // its touchdown). 0 = off.
   double weight_force_rate = 0.0;
   // The objective variant. With kTerminal every running weight (weight_omega_running,
-  // weight_force_rate and the four below) is ignored. Default kTerminal: on 10 Table 1
-  // conditions (bench-solve, 2 s CPU budget, two-stage) the regularized objective with the
-  // weights below was converged + checker-clean on 3/10 (mostly re-steps: a lightly loaded
-  // leg lifts off again), the terminal cost on 10/10; the regularized variant stays selectable
-  // for its unique optimum until its weights are tuned (reports/solve_benchmark.md).
-  Objective objective = Objective::kTerminal;
+  // weight_force_rate and the five below) is ignored. Default kRegularized with the effort
+  // term pulled toward an even share of the weight (force_effort_fz_share 1, weight 1e-2):
+  // measured (bench-solve, 2 s CPU budget, two-stage, reports/solve_benchmark.md) converged +
+  // checker-clean on 19/20 Table 1 conditions against 16/20 for the terminal cost, and its
+  // warm starts grip (0 iterations from the exact solution, 7 median to a 1 % neighbour).
+  // The first regularized version (plain effort toward zero force) re-stepped on 7/10.
+  Objective objective = Objective::kRegularized;
   // Running foot placement (kRegularized): weight_foot * sum_{k=1}^{N-2} dt_k *
   // |c_k,xy - n_xy|^2 per leg, cost per m^2 s. The nominal foothold n is fixed in the world:
   // the COM's x, y at the expected touchdown (knot 1, ballistic) plus hip_xy + d in the heading
@@ -189,10 +194,10 @@ struct LandingNlpOptions {
   double weight_foot = 1.0;
   double foot_slope_front = 0.7;
   double foot_slope_hind = 0.5;
-  // Force effort (kRegularized): weight_force_effort * sum_k dt_k |ft_k|^2 over all legs, in
-  // the scaled forces (units of m g / 4). For a given impulse it prefers an even split over
-  // legs and time (the minimum-peak distribution). Cost per s.
-  double weight_force_effort = 1e-3;
+  // Force effort (kRegularized): weight_force_effort * sum_k dt_k |ft_k - ft_ref|^2 over all
+  // legs, in the scaled forces (units of m g / 4), ft_ref = (0, 0, force_effort_fz_share).
+  // For a given impulse it prefers an even split over legs and time. Cost per s.
+  double weight_force_effort = 1e-2;
   // Reference of the effort term's normal forces, in shares of the weight per leg: the term is
   // weight_force_effort * sum_k dt_k sum_l |ft_k,l - (0, 0, s ft_w)|^2 with ft_w = m g / 4 in
   // the optimized units and s this value. s = 0: plain effort, which rewards unloading any
@@ -200,7 +205,7 @@ struct LandingNlpOptions {
   // term pulls every stance leg toward an even share of the robot's weight, so it rewards
   // staying loaded, and a total normal force below m g (the body falling back after a
   // rebound, when the lightly loaded legs drop below the re-step threshold) costs too.
-  double force_effort_fz_share = 0.0;
+  double force_effort_fz_share = 1.0;
   // Joint angles near the crouch (kRegularized): weight_joint * sum_k dt_k |q_k - crouch_q|^2,
   // cost per rad^2 s. It picks one joint configuration inside the FK tolerance box.
   double weight_joint = 1e-2;

@@ -1,6 +1,7 @@
 // Tests of the landing solve driver on the full landing NLP (integration: real Ipopt solves).
 #include "solvers/planning/landing_solver.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -193,6 +194,40 @@ TEST_F(LandingSolverTest, PrimalDualWarmStartFromItsOwnSolutionNeedsAFewIteratio
   const LandingSolveResult next = solver.Solve(later, StartKind::kWarm, &replan);
   EXPECT_TRUE(next.Ok()) << next.message << " / " << next.check.message;
   EXPECT_THROW(MakeReplanWarmStart(*srbm_, o, base, later, -1.0), common::ConfigError);
+}
+
+// The default (regularized) objective has isolated optima: a primal start a few millimetres,
+// percent and centiradians away from a solution (no multipliers, Ipopt's normal
+// initialization) converges back to the same plan (the terminal-only cost has a manifold of
+// optima instead; bench-solve --uniqueness measures both).
+TEST_F(LandingSolverTest, RegularizedOptimumIsIsolated) {
+  LandingNlpOptions o;
+  ASSERT_EQ(o.objective, Objective::kRegularized);
+  IpoptOptions ip = TestIpopt();
+  ip.tol = 1e-6;  // agreement to 1e-3 needs the optimum resolved below Ipopt's default 1e-4
+  LandingSolver solver(*model_, *srbm_, o, ip);
+  FallCondition c = Level(-3.0);
+  c.rpy = Eigen::Vector3d(0.1, 0.2, 0.0);
+  c.v_W = Eigen::Vector3d(0.3, -0.2, -3.0);
+  const LandingSolveResult base = solver.Solve(c, StartKind::kTwoStage);
+  ASSERT_TRUE(base.Ok()) << base.message << " / " << base.check.message;
+  LandingWarmStart w;
+  w.plan = base.plan;
+  for (int k = 1; k < w.plan.c.cols(); ++k)
+    for (int e = 0; e < 12; ++e) {
+      const double sign = (k + e) % 2 == 0 ? 1.0 : -1.0;
+      if (e % 3 != 2) w.plan.c(e, k) += 0.005 * sign;
+      w.plan.f(e, k) *= 1.0 + 0.05 * sign;
+      w.plan.q(e, k) += 0.02 * sign;
+    }
+  const LandingSolveResult again = solver.Solve(c, StartKind::kWarm, &w);
+  ASSERT_TRUE(again.Ok()) << again.message << " / " << again.check.message;
+  double worst = 0.0;
+  for (int i = 0; i < 12; ++i) {
+    const double scale = std::max(1.0, base.plan.x.row(i).cwiseAbs().maxCoeff());
+    worst = std::max(worst, (base.plan.x.row(i) - again.plan.x.row(i)).cwiseAbs().maxCoeff() / scale);
+  }
+  EXPECT_LT(worst, 1e-3);
 }
 
 // In the heading frame the same fall at another yaw is the same problem: the plan is the
