@@ -825,7 +825,7 @@ struct LandingNlp::Impl {
     return l;
   }
 
-  void Finalize(int n);
+  void Finalize();
 
   // Refill the per-knot rotation cache of the scalar type S from x (S = double, Dual1<3>,
   // Dual2<3>; the Euler angles seeded as sub-variables 0..2).
@@ -897,8 +897,7 @@ struct LandingNlp::Impl {
   }
 };
 
-void LandingNlp::Impl::Finalize(int n) {
-  (void)n;
+void LandingNlp::Impl::Finalize() {
   // Jacobian pattern: linear terms + element (row, var) pairs, deduplicated and sorted.
   std::vector<std::int64_t> jkeys;
   for (const LinearTerm& t : linear) jkeys.push_back(Key(t.row, t.var));
@@ -1246,7 +1245,7 @@ LandingNlp::LandingNlp(const plant::RobotModel& model, const plant::SrbmParams& 
           im.AddQuad({{L.Joint(k, l) + j, 1.0}}, options_.weight_joint * options_.dt[k],
                      options_.crouch_q(j));
   }
-  im.Finalize(L.NumVariables());
+  im.Finalize();
 
   const int n = L.NumVariables();
   x_l_.assign(n, -kInf);
