@@ -203,7 +203,16 @@ TEST_F(LogCli, CorruptedLogIsReadWithAWarning) {
   EXPECT_EQ(s["read"]["truncated"].get<int>(), 1);
   EXPECT_EQ(s["read"]["garbage_regions"].get<int>(), 1);  // the 50 bytes + the split event's rest
   EXPECT_EQ(s["read"]["unterminated"].get<int>(), 1);     // the split event, not decoded
-  EXPECT_NEAR(s["touchdown_s"].get<double>(), 0.436, 0.005);
+  // Same touchdown as the intact log: the world's first contact in the drop that wrote it.
+  std::stringstream events(ReadAll(Dir() / "drop" / "events.csv"));
+  std::string line;
+  double first = INFINITY;
+  while (std::getline(events, line)) {
+    const std::vector<std::string> e = SplitCsvLine(line);
+    if (e.size() > 2 && e[1] == "touchdown" && e[2] == "world") first = std::min(first, std::stod(e[0]));
+  }
+  ASSERT_TRUE(std::isfinite(first));
+  EXPECT_NEAR(s["touchdown_s"].get<double>(), first, 0.005);
 }
 
 TEST_F(LogCli, NotAnLcmLogExitsTwo) {
