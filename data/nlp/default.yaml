@@ -29,10 +29,10 @@ weight_omega: 10.0
 weight_velocity: 10.0
 weight_omega_running: 0.0           # running cost w dt_k |omega_k|^2, k = 1..N-2 (0 = off)
 weight_force_rate: 0.0             # w sum_k |ft_{k+1} - ft_k|^2, ft = f / (m g / 4) (0 = off)
-objective: regularized              # regularized (default: terminal cost + the running terms
-                                    # below; unique, isolated optima, warm starts grip; measured
-                                    # 19/20 ok vs 16/20 on Table 1) | terminal (the author's
-                                    # terminal-only cost; running weights ignored)
+objective: terminal                 # terminal (the author's terminal-only cost; running weights
+                                    # ignored) | regularized (+ the running terms below: isolated
+                                    # optima, 96/100 ok vs 94/100 on Table 1, but the nose-down
+                                    # drop ends in knee contact in closed loop)
 weight_foot: 1.0                    # running foot placement w dt_k |(c - p)_xy - nominal|^2,
                                     # nominal = hip + l_td tan(slope atan(v_h / |v_z|))
 foot_slope_front: 0.7               # foot angle / velocity angle of the nominal, front legs

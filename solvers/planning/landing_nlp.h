@@ -114,7 +114,7 @@ enum class GuessJointAngles { kCrouch, kInverseKinematics };
 //   the reference, so the optimum is a manifold: the multipliers carry no information and a
 //   solver started near one solution drifts to another (warm starts do not grip, feet land
 //   wherever the start put them).
-// - kRegularized (default): the terminal cost plus small running terms that make every
+// - kRegularized: the terminal cost plus small running terms that make every
 //   optimum isolated and physically meaningful: foot placement near a velocity-aligned
 //   nominal foothold, forces near an even share of the weight per leg (which rewards staying
 //   loaded), optionally an even load share, force rate and body rate, and joint angles near
@@ -174,13 +174,16 @@ struct LandingNlpOptions {
   // its touchdown). 0 = off.
   double weight_force_rate = 0.0;
   // The objective variant. With kTerminal every running weight (weight_omega_running,
-  // weight_force_rate and the five below) is ignored. Default kRegularized with the effort
-  // term pulled toward an even share of the weight (force_effort_fz_share 1, weight 1e-2):
-  // measured (bench-solve, 2 s CPU budget, two-stage, reports/solve_benchmark.md) converged +
-  // checker-clean on 19/20 Table 1 conditions against 16/20 for the terminal cost, and its
-  // warm starts grip (0 iterations from the exact solution, 7 median to a 1 % neighbour).
-  // The first regularized version (plain effort toward zero force) re-stepped on 7/10.
-  Objective objective = Objective::kRegularized;
+  // weight_force_rate and the five below) is ignored. Measured offline (bench-solve, 2 s CPU
+  // budget, two-stage, reports/solve_benchmark.md) the regularized objective with the effort
+  // term pulled toward an even share of the weight (force_effort_fz_share 1, weight 1e-2) is
+  // converged + checker-clean on 96/100 Table 1 conditions against 94/100 for the terminal
+  // cost, and its warm starts grip better (7 vs 8.5 iterations median to a 1 % neighbour).
+  // The default stays kTerminal because in closed loop the regularized plans made the asserted
+  // 30-degree nose-down drop end in knee contact (min body height 0.158 m against 0.263 m;
+  // reports/closed_loop.md). The first regularized version (plain effort toward zero force)
+  // re-stepped on 7/10.
+  Objective objective = Objective::kTerminal;
   // Running foot placement (kRegularized): weight_foot * sum_{k=1}^{N-2} dt_k *
   // |c_k,xy - n_xy|^2 per leg, cost per m^2 s. The nominal foothold n is fixed in the world:
   // the COM's x, y at the expected touchdown (knot 1, ballistic) plus hip_xy + d in the heading

@@ -196,13 +196,13 @@ TEST_F(LandingSolverTest, PrimalDualWarmStartFromItsOwnSolutionNeedsAFewIteratio
   EXPECT_THROW(MakeReplanWarmStart(*srbm_, o, base, later, -1.0), common::ConfigError);
 }
 
-// The default (regularized) objective has isolated optima: a primal start a few millimetres,
+// The regularized objective has isolated optima: a primal start a few millimetres,
 // percent and centiradians away from a solution (no multipliers, Ipopt's normal
 // initialization) converges back to the same plan (the terminal-only cost has a manifold of
 // optima instead; bench-solve --uniqueness measures both).
 TEST_F(LandingSolverTest, RegularizedOptimumIsIsolated) {
   LandingNlpOptions o;
-  ASSERT_EQ(o.objective, Objective::kRegularized);
+  o.objective = Objective::kRegularized;
   IpoptOptions ip = TestIpopt();
   ip.tol = 1e-6;  // agreement to 1e-3 needs the optimum resolved below Ipopt's default 1e-4
   LandingSolver solver(*model_, *srbm_, o, ip);
