@@ -289,7 +289,7 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
   for (const std::string& s : SplitList(opt.starts)) {
     const solvers::StartKind k = solvers::ParseStartKind(s);
     if (k == solvers::StartKind::kWarm) {
-      throw common::ConfigError("--starts", s, "warm needs a plan per condition; use cold, two-stage");
+      throw common::ConfigError("--starts", s, "warm needs a plan per condition; use cold, two_stage");
     }
     starts.push_back(k);
   }
@@ -685,7 +685,7 @@ void RegisterBenchSolveCommand(CLI::App& app, CliSession& session) {
   AddCommonOptions(*sub, opt->common);
   sub->add_option("--sample", opt->sample, "conditions per sample")->capture_default_str();
   sub->add_flag("--beyond", opt->beyond, "also the sample beyond Table 1 (reported separately)");
-  sub->add_option("--starts", opt->starts, "comma list of cold, two-stage")->capture_default_str();
+  sub->add_option("--starts", opt->starts, "comma list of cold, two_stage")->capture_default_str();
   sub->add_option("--transcriptions", opt->transcriptions,
                   "comma list (forward_euler, trapezoidal, ...); default: the config's");
   sub->add_option("--budget", opt->budget, "wall-clock budget per solve, s")->capture_default_str();

@@ -1,7 +1,7 @@
 // `landkit bench-solve`: the landing-solve benchmark.
 //
 //   landkit bench-solve [--sample N=200] [--seed S] [--beyond | --only-beyond]
-//                       [--starts two-stage,cold] [--transcriptions forward_euler,trapezoidal]
+//                       [--starts two_stage,cold] [--transcriptions forward_euler,trapezoidal]
 //                       [--budget 2] [--cpu-budget] [--config F] [--out DIR]
 //                       [--variant NAME[:key=value,key=value...]]... [--warm]
 //                       [--uniqueness K]
@@ -49,7 +49,7 @@ struct BenchSolveOptions {
   int sample = 200;
   bool beyond = false;
   bool only_beyond = false;  // --only-beyond: skip the Table 1 sample
-  std::string starts = "two-stage,cold";
+  std::string starts = "two_stage,cold";
   std::string transcriptions;  // empty: the config's transcription only
   double budget = 2.0;
   bool cpu_budget = false;  // --cpu-budget: IpoptOptions::budget_on_cpu_time

@@ -62,7 +62,7 @@ Scenario LoadScenario(const std::string& path) {
     try {
       solvers::ParseStartKind(s.start);
     } catch (const common::ConfigError&) {
-      throw common::ConfigError(path, "start", "expected cold, two-stage or warm, got '" +
+      throw common::ConfigError(path, "start", "expected cold, two_stage or warm, got '" +
                                                    s.start + "'");
     }
   }
@@ -568,7 +568,7 @@ void RegisterSolveCommand(CLI::App& app, CliSession& session) {
   sub->add_option("--vy", opt->vy, "COM velocity y (world), m/s")->check(finite);
   sub->add_option("--vz", opt->vz, "COM velocity z (world, < 0 falling), m/s; default -3")
       ->check(finite);
-  sub->add_option("--start", opt->start, "cold | two-stage | warm")->capture_default_str();
+  sub->add_option("--start", opt->start, "cold | two_stage | warm")->capture_default_str();
   sub->add_option("--warm-from", opt->warm_from,
                   "knots.csv of an earlier solve (implies warm; its multipliers.csv, if beside "
                   "it, makes the start primal-dual)");

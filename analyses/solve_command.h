@@ -31,7 +31,7 @@ struct SolveCommandOptions {
   std::string scenario_path;   // --scenario
   std::string box_params_path; // --box-params
   std::string robot_dir;       // --robot (empty: data/robots/mini_cheetah)
-  std::string start = "two-stage";
+  std::string start = "two_stage";
   std::string warm_from;       // --warm-from: knots.csv of an earlier solve (start = warm)
   std::string transcription;   // empty: the config's
   std::string objective;       // --objective: empty = the config's

@@ -5,4 +5,4 @@ condition:
   rpy: [0.0, 0.0, 0.0]
   omega_B: [0.0, 0.0, 0.0]
   v_W: [0.0, 0.0, -7.0]
-start: two-stage
+start: two_stage

@@ -4,4 +4,4 @@ condition:
   rpy: [0.0, 0.0, 0.0]        # rad, roll pitch yaw (ZYX)
   omega_B: [0.0, 0.0, 0.0]    # rad/s, body frame
   v_W: [0.0, 0.0, -3.0]       # m/s, world frame
-start: two-stage
+start: two_stage

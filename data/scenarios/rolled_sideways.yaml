@@ -4,4 +4,4 @@ condition:
   rpy: [0.5, 0.0, 0.3]
   omega_B: [0.8, 0.0, 0.0]
   v_W: [0.0, 1.0, -4.0]
-start: two-stage
+start: two_stage

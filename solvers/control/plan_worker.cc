@@ -61,7 +61,7 @@ void IpoptPlanSourceOptions::Validate() const {
   ipopt.Validate();
   if (cold_start == StartKind::kWarm) {
     throw common::ConfigError("IpoptPlanSourceOptions", "cold_start",
-                              "must be cold or two-stage (a warm start needs a plan)");
+                              "must be cold or two_stage (a warm start needs a plan)");
   }
 }
 

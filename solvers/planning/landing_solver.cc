@@ -53,20 +53,10 @@ void AddStage(LandingSolveResult& out, SolveResult stage) {
 
 }  // namespace
 
-const char* StartKindName(StartKind start) {
-  switch (start) {
-    case StartKind::kCold: return "cold";
-    case StartKind::kTwoStage: return "two-stage";
-    case StartKind::kWarm: return "warm";
-  }
-  return "cold";
-}
+const char* StartKindName(StartKind start) { return common::EnumName(kStartKindNames, start); }
 
 StartKind ParseStartKind(const std::string& name) {
-  if (name == "cold") return StartKind::kCold;
-  if (name == "two-stage" || name == "two_stage") return StartKind::kTwoStage;
-  if (name == "warm") return StartKind::kWarm;
-  throw common::ConfigError("start", name, "expected cold, two-stage or warm");
+  return common::ParseEnum(kStartKindNames, name, "start");
 }
 
 IpoptOptions LandingIpoptDefaults() {

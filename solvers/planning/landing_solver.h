@@ -29,12 +29,18 @@
 #include "solvers/planning/ipopt_solver.h"
 #include "solvers/planning/landing_nlp.h"
 #include "solvers/planning/plan_checker.h"
+#include "toolkit/common/enum_names.h"
 
 namespace landkit::solvers {
 
 enum class StartKind { kCold, kTwoStage, kWarm };
-const char* StartKindName(StartKind start);  // "cold", "two-stage", "warm"
-// Throws common::ConfigError for anything but "cold", "two-stage" (or "two_stage"), "warm".
+inline constexpr common::EnumSpelling<StartKind> kStartKindNames[] = {
+    {StartKind::kCold, "cold"},
+    {StartKind::kTwoStage, "two_stage", "two-stage"},  // the old spelling still parses (warning)
+    {StartKind::kWarm, "warm"},
+};
+const char* StartKindName(StartKind start);  // "cold", "two_stage", "warm"
+// Throws common::ConfigError listing the valid names for anything else.
 StartKind ParseStartKind(const std::string& name);
 
 // The Ipopt options of the measured recipe (reports/solve_benchmark.md): tol 1e-4, constr_viol_tol 1e-4

@@ -378,7 +378,7 @@ TEST_F(DropCli, LandingControllerHalfMetreLevelDropSucceeds) {
   EXPECT_DOUBLE_EQ(c["planner"]["nlp"]["knee_min_height"].get<double>(), 0.04);
   EXPECT_EQ(c["planner"]["ipopt"]["option_file_name"], "");
   EXPECT_EQ(c["planner"]["ipopt"]["max_iter"], 300);
-  EXPECT_EQ(c["planner"]["cold_start"], "two-stage");
+  EXPECT_EQ(c["planner"]["cold_start"], "two_stage");
 
   const std::string events = ReadAll(dir_.path() / "run" / "events.csv");
   EXPECT_NE(events.find(",plan_used,start,warm_iterations,"), std::string::npos);

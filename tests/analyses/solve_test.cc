@@ -53,7 +53,7 @@ class SolveCli : public ::testing::Test {
 
 TEST_F(SolveCli, LevelDropWritesKnotsSummaryPlotsAndManifest) {
   const auto out = dir_.path() / "level";
-  const RunResult r = Landkit("solve --vz -3 --start two-stage --budget 20 --out '" +
+  const RunResult r = Landkit("solve --vz -3 --start two_stage --budget 20 --out '" +
                               out.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("status converged"), std::string::npos) << r.out;
@@ -91,7 +91,7 @@ TEST_F(SolveCli, LevelDropWritesKnotsSummaryPlotsAndManifest) {
   const nlohmann::json s = nlohmann::json::parse(ReadAll(out / "summary.json"));
   EXPECT_EQ(s.at("status"), "converged");
   EXPECT_TRUE(s.at("ok").get<bool>());
-  EXPECT_EQ(s.at("start"), "two-stage");
+  EXPECT_EQ(s.at("start"), "two_stage");
   EXPECT_GT(s.at("iterations").get<int>(), 0);
   EXPECT_GT(s.at("solve_time_s").get<double>(), 0.0);
   EXPECT_GE(s.at("cost").get<double>(), 0.0);
@@ -163,7 +163,7 @@ TEST_F(SolveCli, ScenarioFileGivesTheConditionAndFlagsOverrideIt) {
   const nlohmann::json s = nlohmann::json::parse(ReadAll(out / "summary.json"));
   EXPECT_DOUBLE_EQ(s.at("condition").at("rpy")[1].get<double>(), 0.5);
   EXPECT_DOUBLE_EQ(s.at("condition").at("v_W")[2].get<double>(), -2.5);
-  EXPECT_EQ(s.at("start"), "two-stage");
+  EXPECT_EQ(s.at("start"), "two_stage");
   if (r.exit_code == 0) {
     // Nose down: a front leg (fr / fl) touches first.
     const nlohmann::json& fc = s.at("first_contact");

@@ -2,7 +2,7 @@
 // structured KKT solver (solvers/planning/kkt/), the same seeded conditions solved by both in one run.
 //
 //   OMP_NUM_THREADS=1 build/tests/benchmarks/bench_kkt [--sample 40] [--seed 1]
-//       [--start two-stage|cold] [--budget 2] [--beyond] [--csv FILE] [--report-at N]
+//       [--start two_stage|cold] [--budget 2] [--beyond] [--csv FILE] [--report-at N]
 //   OMP_NUM_THREADS=1 build/tests/benchmarks/bench_kkt --profile 200 [--repeat 20]
 //
 // --profile K: solve the first condition with the structured solver, keep the first K
@@ -139,7 +139,7 @@ int main(int argc, char** argv) {
   double budget = 2.0;
   bool beyond = false;
   int profile = 0, repeat = 20, report_at = 0;
-  std::string start = "two-stage", csv_path;
+  std::string start = "two_stage", csv_path;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {

@@ -264,7 +264,10 @@ TEST_F(LandingSolverTest, BadInputsThrowConfigError) {
   EXPECT_THROW(solver.Solve(c, StartKind::kCold), common::ConfigError);
   EXPECT_THROW(solver.Solve(Level(-3.0), StartKind::kWarm, nullptr), common::ConfigError);
   EXPECT_THROW(ParseStartKind("hot"), common::ConfigError);
-  EXPECT_EQ(ParseStartKind("two-stage"), StartKind::kTwoStage);
+  EXPECT_EQ(ParseStartKind("two_stage"), StartKind::kTwoStage);
+  EXPECT_EQ(ParseStartKind("two-stage"), StartKind::kTwoStage);  // deprecated, still accepted
+  for (StartKind k : {StartKind::kCold, StartKind::kTwoStage, StartKind::kWarm})
+    EXPECT_EQ(ParseStartKind(StartKindName(k)), k);
 }
 
 }  // namespace
