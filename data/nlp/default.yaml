@@ -33,8 +33,9 @@ objective: terminal                 # terminal (the author's terminal-only cost;
                                     # ignored) | regularized (+ the running terms below: isolated
                                     # optima, 96/100 ok vs 94/100 on Table 1, but the nose-down
                                     # drop ends in knee contact in closed loop)
-weight_foot: 1.0                    # running foot placement w dt_k |(c - p)_xy - nominal|^2,
-                                    # nominal = hip + l_td tan(slope atan(v_h / |v_z|))
+weight_foot: 1.0                    # running foot placement w dt_k |c_xy - n_xy|^2, n fixed in
+                                    # the world: COM x, y at the expected touchdown + hip + l_td
+                                    # tan(slope atan(v_h / |v_z|)) in the heading frame
 foot_slope_front: 0.7               # foot angle / velocity angle of the nominal, front legs
 foot_slope_hind: 0.5                # hind legs
 weight_force_effort: 1.0e-2         # running w dt_k |ft_k - (0, 0, s)|^2 (scaled forces)
