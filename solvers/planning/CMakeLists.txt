@@ -3,6 +3,11 @@
 # Ipopt is PRIVATE: its headers appear only in ipopt_solver.cc.
 add_library(landkit_planning STATIC
   landing_nlp.cc
+  landing_nlp_contact.cc
+  landing_nlp_dynamics.cc
+  landing_nlp_kinematics.cc
+  landing_nlp_objective.cc
+  landing_nlp_options.cc
   initial_guess.cc
   plan_checker.cc
   ipopt_solver.cc

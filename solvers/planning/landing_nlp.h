@@ -66,6 +66,10 @@
 
 namespace landkit::solvers {
 
+namespace nlp_detail {
+struct Tables;  // landing_nlp_internal.h
+}
+
 // The problem input z in R^9: the falling condition at the first knot.
 struct FallCondition {
   Eigen::Vector3d rpy = Eigen::Vector3d::Zero();      // roll, pitch, yaw (ZYX), rad
@@ -316,9 +320,9 @@ class LandingNlp : public SparseNlp {
 
   int NumFamilies() const { return kNumFamilies; }
   const std::string& FamilyName(int family) const { return NlpFamilyName(family); }
-  int ConstraintFamily(int row) const { return row_family_[row]; }
+  int ConstraintFamily(int row) const;
   // Family of a variable's bounds, or -1 if the variable has no bounds.
-  int VariableFamily(int var) const { return var_family_[var]; }
+  int VariableFamily(int var) const;
 
   const NlpLayout& Layout() const { return layout_; }
   const LandingNlpOptions& Options() const { return options_; }
@@ -345,7 +349,7 @@ class LandingNlp : public SparseNlp {
   bool StageStructure(std::span<int> var_stage, std::span<int> row_stage) const override;
 
  private:
-  struct Impl;  // element lists, slot maps, kernel constants (landing_nlp.cc)
+  // Re-evaluates every row's and variable's recorded bound rule for the current condition.
   void UpdateBounds();
 
   plant::RobotModel model_;
@@ -356,8 +360,8 @@ class LandingNlp : public SparseNlp {
   FallCondition condition_;
   InitialState initial_;
   std::vector<double> x_l_, x_u_, g_l_, g_u_, x_init_;
-  std::vector<int> row_family_, var_family_;
-  std::unique_ptr<Impl> impl_;
+  // Rows, bound rules, element lists, slot maps, kernel constants (landing_nlp_internal.h).
+  std::unique_ptr<nlp_detail::Tables> impl_;
 };
 
 }  // namespace landkit::solvers
