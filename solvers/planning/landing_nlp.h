@@ -63,6 +63,7 @@
 #include "plant/srbm.h"
 #include "solvers/planning/nlp_layout.h"
 #include "solvers/planning/sparse_nlp.h"
+#include "toolkit/common/enum_names.h"
 
 namespace landkit::solvers {
 
@@ -99,8 +100,8 @@ struct BoxParams {
   Eigen::Vector2d Widening(const Eigen::Vector3d& v_B) const;
 };
 
-// Strict YAML (every key above required, unknown keys rejected). Throws common::ConfigError
-// naming the file and key.
+// Strict YAML through common::YamlReader (every key above required, unknown keys rejected).
+// Throws common::ConfigError naming the file and key.
 BoxParams LoadBoxParams(const std::string& yaml_path);
 
 enum class Transcription {
@@ -108,10 +109,25 @@ enum class Transcription {
   kTrapezoidal,       // p and Theta updated with the mean of their rates at both knots
   kTrapezoidalFull,   // p, Theta and omega trapezoidal (moment at both knots, same c, f)
 };
+// The spellings in the CLI, YAML and outputs (toolkit/common/enum_names.h); the functions below
+// are one line over each table. Parse* throw common::ConfigError listing the valid spellings.
+inline constexpr common::EnumSpelling<Transcription> kTranscriptionNames[] = {
+    {Transcription::kForwardEuler, "forward_euler"},
+    {Transcription::kTrapezoidal, "trapezoidal"},
+    {Transcription::kTrapezoidalFull, "trapezoidal_full"},
+};
 const char* TranscriptionName(Transcription t);  // "forward_euler", "trapezoidal", ...
-Transcription ParseTranscription(const std::string& name);  // throws common::ConfigError
+Transcription ParseTranscription(const std::string& name);
 
+// Joint angles of the physical guess: the crouch everywhere, or inverse kinematics of the
+// guessed feet.
 enum class GuessJointAngles { kCrouch, kInverseKinematics };
+inline constexpr common::EnumSpelling<GuessJointAngles> kGuessJointAnglesNames[] = {
+    {GuessJointAngles::kCrouch, "crouch"},
+    {GuessJointAngles::kInverseKinematics, "ik"},
+};
+const char* GuessJointAnglesName(GuessJointAngles g);  // "crouch", "ik"
+GuessJointAngles ParseGuessJointAngles(const std::string& name);
 
 // Which cost the NLP minimizes.
 // - kTerminal: the author's terminal-only cost. It is zero on every feasible plan that ends at
@@ -126,8 +142,12 @@ enum class GuessJointAngles { kCrouch, kInverseKinematics };
 //   complementarity): starts far apart can still reach different local optima, typically
 //   differing in the body rate just after touchdown (reports/solve_benchmark.md).
 enum class Objective { kTerminal, kRegularized };
+inline constexpr common::EnumSpelling<Objective> kObjectiveNames[] = {
+    {Objective::kTerminal, "terminal"},
+    {Objective::kRegularized, "regularized"},
+};
 const char* ObjectiveName(Objective o);              // "terminal", "regularized"
-Objective ParseObjective(const std::string& name);  // throws common::ConfigError
+Objective ParseObjective(const std::string& name);
 
 // Where the fixed feet of knot 0 are.
 // - kWorldVertical: l_td straight below each SRBM hip in the world (the first implementation).
@@ -136,8 +156,12 @@ Objective ParseObjective(const std::string& name);  // throws common::ConfigErro
 // - kBodyFrame: l_td along the body's -z axis below each hip, i.e. where legs hanging in the
 //   crouch actually are whatever the attitude (ab/ad angle 0).
 enum class InitialFeet { kWorldVertical, kBodyFrame };
+inline constexpr common::EnumSpelling<InitialFeet> kInitialFeetNames[] = {
+    {InitialFeet::kWorldVertical, "world_vertical"},
+    {InitialFeet::kBodyFrame, "body_frame"},
+};
 const char* InitialFeetName(InitialFeet f);              // "world_vertical", "body_frame"
-InitialFeet ParseInitialFeet(const std::string& name);  // throws common::ConfigError
+InitialFeet ParseInitialFeet(const std::string& name);
 
 struct LandingNlpOptions {
   // N-1 interval lengths, s (N = dt.size() + 1). Author: 0.05, 0.02 x 15, 0.05, 0.05, 0.1, 0.2.
@@ -243,8 +267,10 @@ struct LandingNlpOptions {
   void Validate() const;  // throws common::ConfigError with a clear message
 };
 
-// Strict YAML (data/nlp/default.yaml). Key `box` is a path to a BoxParams file, relative to the
-// directory of yaml_path (default: box_hand_tuned.yaml). Throws common::ConfigError.
+// Strict YAML (data/nlp/default.yaml) through common::YamlReader: every field above is a
+// required key, unknown keys are rejected, enums use the spellings of the tables above. Key
+// `box` is a path to a BoxParams file, relative to the directory of yaml_path (default:
+// box_hand_tuned.yaml). Throws common::ConfigError "<file>: <key>: <what> (line N)".
 LandingNlpOptions LoadLandingNlpOptions(const std::string& yaml_path);
 
 // A trajectory in physical units.

@@ -4,15 +4,15 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <set>
+#include <optional>
 #include <string>
 #include <vector>
 
-#include <yaml-cpp/yaml.h>
-
 #include "plant/rotation.h"
 #include "solvers/planning/landing_nlp.h"
+#include "toolkit/common/enum_names.h"
 #include "toolkit/common/error.h"
+#include "toolkit/common/yaml_config.h"
 
 namespace landkit::solvers {
 
@@ -22,76 +22,14 @@ using common::ConfigError;
 
 bool Finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
 
-// ---------------------------------------------------------------------------------------------
-// Strict YAML map reader: every requested key must exist; Finish() rejects keys never read.
-class StrictMap {
- public:
-  StrictMap(const YAML::Node& node, std::string file) : node_(node), file_(std::move(file)) {
-    if (!node_.IsMap()) throw ConfigError(file_, "<root>", "expected a YAML map");
-  }
-  YAML::Node Get(const std::string& key) {
-    const YAML::Node n = node_[key];
-    if (!n) throw ConfigError(file_, key, "missing key");
-    read_.insert(key);
-    return n;
-  }
-  double Double(const std::string& key) {
-    const YAML::Node n = Get(key);
-    try {
-      const double v = n.as<double>();
-      if (!std::isfinite(v)) throw ConfigError(file_, key, "must be finite");
-      return v;
-    } catch (const YAML::Exception&) {
-      throw ConfigError(file_, key, "expected a number");
-    }
-  }
-  bool Bool(const std::string& key) {
-    const YAML::Node n = Get(key);
-    try {
-      return n.as<bool>();
-    } catch (const YAML::Exception&) {
-      throw ConfigError(file_, key, "expected true or false");
-    }
-  }
-  std::string String(const std::string& key) {
-    const YAML::Node n = Get(key);
-    if (!n.IsScalar()) throw ConfigError(file_, key, "expected a string");
-    return n.as<std::string>();
-  }
-  std::vector<double> DoubleList(const std::string& key) {
-    const YAML::Node n = Get(key);
-    if (!n.IsSequence()) throw ConfigError(file_, key, "expected a list of numbers");
-    std::vector<double> out;
-    for (const auto& e : n) {
-      try {
-        out.push_back(e.as<double>());
-      } catch (const YAML::Exception&) {
-        throw ConfigError(file_, key, "expected a list of numbers");
-      }
-    }
-    return out;
-  }
-  void Finish() const {
-    for (const auto& kv : node_) {
-      const std::string key = kv.first.as<std::string>();
-      if (!read_.count(key)) throw ConfigError(file_, key, "unknown key");
-    }
-  }
-
- private:
-  YAML::Node node_;
-  std::string file_;
-  std::set<std::string> read_;
-};
-
-YAML::Node LoadYamlFile(const std::string& path) {
-  try {
-    return YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(path, "<file>", "cannot open");
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(path, "<file>", std::string("YAML parse error: ") + e.what());
-  }
+// The enum spelled by the string value of `key` (a deprecated spelling works with a warning);
+// a ConfigError naming the file, key and line, and listing the valid spellings, otherwise.
+template <typename E, std::size_t N>
+E ReadEnum(common::YamlReader& r, const std::string& key,
+           const common::EnumSpelling<E> (&table)[N]) {
+  const std::string text = r.String(key);
+  if (const std::optional<E> v = common::FindEnum(table, text, r.file() + ": " + key)) return *v;
+  throw r.Error(key, "'" + text + "' is not one of " + common::EnumNameList(table));
 }
 
 }  // namespace
@@ -131,18 +69,18 @@ Eigen::Vector2d BoxParams::Widening(const Eigen::Vector3d& v_B) const {
 }
 
 BoxParams LoadBoxParams(const std::string& yaml_path) {
-  StrictMap m(LoadYamlFile(yaml_path), yaml_path);
+  common::YamlReader r = common::YamlReader::FromFile(yaml_path);
   BoxParams b;
-  b.b_max_x = m.Double("b_max_x");
-  b.b_max_y = m.Double("b_max_y");
-  b.v_max = m.Double("v_max");
-  b.velocity_adaptive = m.Bool("velocity_adaptive");
-  b.x_half = m.Double("x_half");
-  b.y_outboard = m.Double("y_outboard");
-  b.y_inboard = m.Double("y_inboard");
-  b.z_min = m.Double("z_min");
-  b.z_max = m.Double("z_max");
-  m.Finish();
+  b.b_max_x = r.Double("b_max_x");
+  b.b_max_y = r.Double("b_max_y");
+  b.v_max = r.Double("v_max");
+  b.velocity_adaptive = r.Bool("velocity_adaptive");
+  b.x_half = r.Double("x_half");
+  b.y_outboard = r.Double("y_outboard");
+  b.y_inboard = r.Double("y_inboard");
+  b.z_min = r.Double("z_min");
+  b.z_max = r.Double("z_max");
+  r.Finish();
   try {
     b.Validate();
   } catch (const ConfigError& e) {
@@ -151,46 +89,23 @@ BoxParams LoadBoxParams(const std::string& yaml_path) {
   return b;
 }
 
-const char* TranscriptionName(Transcription t) {
-  switch (t) {
-    case Transcription::kForwardEuler:
-      return "forward_euler";
-    case Transcription::kTrapezoidal:
-      return "trapezoidal";
-    case Transcription::kTrapezoidalFull:
-      return "trapezoidal_full";
-  }
-  return "?";
-}
-
+const char* TranscriptionName(Transcription t) { return common::EnumName(kTranscriptionNames, t); }
 Transcription ParseTranscription(const std::string& name) {
-  for (Transcription t : {Transcription::kForwardEuler, Transcription::kTrapezoidal,
-                          Transcription::kTrapezoidalFull}) {
-    if (name == TranscriptionName(t)) return t;
-  }
-  throw ConfigError("transcription: unknown '" + name +
-                    "' (expected forward_euler, trapezoidal or trapezoidal_full)");
+  return common::ParseEnum(kTranscriptionNames, name, "transcription");
 }
-
-const char* ObjectiveName(Objective o) {
-  return o == Objective::kTerminal ? "terminal" : "regularized";
-}
-
+const char* ObjectiveName(Objective o) { return common::EnumName(kObjectiveNames, o); }
 Objective ParseObjective(const std::string& name) {
-  if (name == "terminal") return Objective::kTerminal;
-  if (name == "regularized") return Objective::kRegularized;
-  throw ConfigError("objective: unknown '" + name + "' (expected terminal or regularized)");
+  return common::ParseEnum(kObjectiveNames, name, "objective");
 }
-
-const char* InitialFeetName(InitialFeet f) {
-  return f == InitialFeet::kWorldVertical ? "world_vertical" : "body_frame";
-}
-
+const char* InitialFeetName(InitialFeet f) { return common::EnumName(kInitialFeetNames, f); }
 InitialFeet ParseInitialFeet(const std::string& name) {
-  if (name == "world_vertical") return InitialFeet::kWorldVertical;
-  if (name == "body_frame") return InitialFeet::kBodyFrame;
-  throw ConfigError("initial_feet: unknown '" + name +
-                    "' (expected world_vertical or body_frame)");
+  return common::ParseEnum(kInitialFeetNames, name, "initial_feet");
+}
+const char* GuessJointAnglesName(GuessJointAngles g) {
+  return common::EnumName(kGuessJointAnglesNames, g);
+}
+GuessJointAngles ParseGuessJointAngles(const std::string& name) {
+  return common::ParseEnum(kGuessJointAnglesNames, name, "guess_joint_angles");
 }
 
 void LandingNlpOptions::Validate() const {
@@ -234,61 +149,48 @@ void LandingNlpOptions::Validate() const {
 }
 
 LandingNlpOptions LoadLandingNlpOptions(const std::string& yaml_path) {
-  StrictMap m(LoadYamlFile(yaml_path), yaml_path);
+  common::YamlReader r = common::YamlReader::FromFile(yaml_path);
   LandingNlpOptions o;
-  o.dt = m.DoubleList("dt");
-  o.transcription = ParseTranscription(m.String("transcription"));
-  o.kinematics = m.Bool("kinematics");
-  o.scale_forces = m.Bool("scale_forces");
-  o.knee_constraint = m.Bool("knee_constraint");
-  o.knee_min_height = m.Double("knee_min_height");
-  o.complementarity_eps = m.Double("complementarity_eps");
-  o.no_slip_eps = m.Double("no_slip_eps");
-  o.mu = m.Double("mu");
-  o.pyramid_factor = m.Double("pyramid_factor");
-  o.l_max = m.Double("l_max");
-  o.l_td = m.Double("l_td");
-  o.fk_tolerance = m.Double("fk_tolerance");
-  o.z_min = m.Double("z_min");
-  o.pitch_max = m.Double("pitch_max");
-  o.terminal_z_min = m.Double("terminal_z_min");
-  o.terminal_roll_pitch_max = m.Double("terminal_roll_pitch_max");
-  o.terminal_omega_max = m.Double("terminal_omega_max");
-  o.z_ref = m.Double("z_ref");
-  o.weight_z = m.Double("weight_z");
-  o.weight_roll_pitch = m.Double("weight_roll_pitch");
-  o.weight_omega = m.Double("weight_omega");
-  o.weight_velocity = m.Double("weight_velocity");
-  o.weight_omega_running = m.Double("weight_omega_running");
-  o.weight_force_rate = m.Double("weight_force_rate");
-  o.stage1_complementarity_eps = m.Double("stage1_complementarity_eps");
-  try {
-    o.objective = ParseObjective(m.String("objective"));
-    o.initial_feet = ParseInitialFeet(m.String("initial_feet"));
-  } catch (const ConfigError& e) {
-    throw ConfigError(yaml_path + ": " + e.what());
-  }
-  o.weight_foot = m.Double("weight_foot");
-  o.foot_slope_front = m.Double("foot_slope_front");
-  o.foot_slope_hind = m.Double("foot_slope_hind");
-  o.weight_force_effort = m.Double("weight_force_effort");
-  o.weight_joint = m.Double("weight_joint");
-  o.weight_load_share = m.Double("weight_load_share");
-  o.force_effort_fz_share = m.Double("force_effort_fz_share");
-  o.heading_frame = m.Bool("heading_frame");
-  const std::string gq = m.String("guess_joint_angles");
-  if (gq == "crouch") {
-    o.guess_joint_angles = GuessJointAngles::kCrouch;
-  } else if (gq == "ik") {
-    o.guess_joint_angles = GuessJointAngles::kInverseKinematics;
-  } else {
-    throw ConfigError(yaml_path, "guess_joint_angles", "expected crouch or ik, got '" + gq + "'");
-  }
-  const std::vector<double> cq = m.DoubleList("crouch_q");
-  if (cq.size() != 3) throw ConfigError(yaml_path, "crouch_q", "expected 3 numbers");
-  o.crouch_q = Eigen::Vector3d(cq[0], cq[1], cq[2]);
-  const std::string box = m.String("box");
-  m.Finish();
+  o.dt = r.DoubleVector("dt");
+  o.transcription = ReadEnum(r, "transcription", kTranscriptionNames);
+  o.kinematics = r.Bool("kinematics");
+  o.scale_forces = r.Bool("scale_forces");
+  o.knee_constraint = r.Bool("knee_constraint");
+  o.knee_min_height = r.Double("knee_min_height");
+  o.complementarity_eps = r.Double("complementarity_eps");
+  o.no_slip_eps = r.Double("no_slip_eps");
+  o.mu = r.Double("mu");
+  o.pyramid_factor = r.Double("pyramid_factor");
+  o.l_max = r.Double("l_max");
+  o.l_td = r.Double("l_td");
+  o.fk_tolerance = r.Double("fk_tolerance");
+  o.z_min = r.Double("z_min");
+  o.pitch_max = r.Double("pitch_max");
+  o.terminal_z_min = r.Double("terminal_z_min");
+  o.terminal_roll_pitch_max = r.Double("terminal_roll_pitch_max");
+  o.terminal_omega_max = r.Double("terminal_omega_max");
+  o.z_ref = r.Double("z_ref");
+  o.weight_z = r.Double("weight_z");
+  o.weight_roll_pitch = r.Double("weight_roll_pitch");
+  o.weight_omega = r.Double("weight_omega");
+  o.weight_velocity = r.Double("weight_velocity");
+  o.weight_omega_running = r.Double("weight_omega_running");
+  o.weight_force_rate = r.Double("weight_force_rate");
+  o.stage1_complementarity_eps = r.Double("stage1_complementarity_eps");
+  o.objective = ReadEnum(r, "objective", kObjectiveNames);
+  o.initial_feet = ReadEnum(r, "initial_feet", kInitialFeetNames);
+  o.weight_foot = r.Double("weight_foot");
+  o.foot_slope_front = r.Double("foot_slope_front");
+  o.foot_slope_hind = r.Double("foot_slope_hind");
+  o.weight_force_effort = r.Double("weight_force_effort");
+  o.weight_joint = r.Double("weight_joint");
+  o.weight_load_share = r.Double("weight_load_share");
+  o.force_effort_fz_share = r.Double("force_effort_fz_share");
+  o.heading_frame = r.Bool("heading_frame");
+  o.guess_joint_angles = ReadEnum(r, "guess_joint_angles", kGuessJointAnglesNames);
+  o.crouch_q = r.Vector3("crouch_q");
+  const std::string box = r.String("box");
+  r.Finish();
   const std::filesystem::path box_path =
       std::filesystem::path(box).is_absolute()
           ? std::filesystem::path(box)

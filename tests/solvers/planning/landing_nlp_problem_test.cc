@@ -13,6 +13,7 @@
 #include "solvers/planning/initial_guess.h"
 #include "solvers/planning/landing_nlp.h"
 #include "solvers/planning/plan_checker.h"
+#include "tests/common/enum_spelling_check.h"
 #include "tests/solvers/planning/nlp_test_model.h"
 #include "toolkit/common/error.h"
 
@@ -139,6 +140,101 @@ TEST_F(LandingProblem, StrictYamlRejectsUnknownAndMissingKeys) {
   }
   EXPECT_THROW(LoadLandingNlpOptions((dir / "bad_transcription.yaml").string()), common::ConfigError);
   EXPECT_THROW(LoadBoxParams((dir / "does_not_exist.yaml").string()), common::ConfigError);
+}
+
+// Each bad value in a copy of default.yaml gives one ConfigError that names the file, the key
+// and what is wrong (and, for an enum, the valid spellings).
+TEST_F(LandingProblem, YamlErrorsNameTheFileTheKeyAndTheProblem) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "landkit_nlp_yaml_messages_test";
+  std::filesystem::create_directories(dir);
+  std::filesystem::copy_file(LANDKIT_SOURCE_DIR "/data/nlp/box_hand_tuned.yaml",
+                             dir / "box_hand_tuned.yaml",
+                             std::filesystem::copy_options::overwrite_existing);
+  std::ifstream in(LANDKIT_SOURCE_DIR "/data/nlp/default.yaml");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  struct Bad {
+    std::string key, value;
+    std::vector<std::string> expected;  // substrings of the message
+  };
+  const std::vector<Bad> cases = {
+      {"transcription", "rk45", {"transcription", "'rk45'", "forward_euler, trapezoidal, trapezoidal_full"}},
+      {"objective", "effort", {"objective", "'effort'", "terminal, regularized"}},
+      {"initial_feet", "hips", {"initial_feet", "'hips'", "world_vertical, body_frame"}},
+      {"guess_joint_angles", "zero", {"guess_joint_angles", "'zero'", "crouch, ik"}},
+      {"mu", "abc", {"mu", "expected a finite number"}},
+      {"kinematics", "maybe", {"kinematics", "expected true or false"}},
+      {"crouch_q", "[0.0, 1.0]", {"crouch_q", "expected 3 numbers"}},
+      {"dt", "0.02", {"dt", "expected a sequence of numbers"}},
+      {"box", "no_such_box.yaml", {"no_such_box.yaml"}},
+  };
+  for (const Bad& bad : cases) {
+    SCOPED_TRACE(bad.key);
+    std::string edited = text;
+    const size_t pos = edited.find("\n" + bad.key + ":");
+    ASSERT_NE(pos, std::string::npos);
+    size_t end = edited.find('\n', pos + 1);
+    // dt spans two lines in default.yaml: drop its continuation too.
+    if (bad.key == "dt") end = edited.find('\n', end + 1);
+    edited.replace(pos, end - pos, "\n" + bad.key + ": " + bad.value);
+    const std::string path = (dir / ("bad_" + bad.key + ".yaml")).string();
+    {
+      std::ofstream out(path);
+      out << edited;
+    }
+    try {
+      LoadLandingNlpOptions(path);
+      ADD_FAILURE() << "accepted " << bad.key << ": " << bad.value;
+    } catch (const common::ConfigError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find(bad.key == "box" ? std::string("no_such_box.yaml") : path),
+                std::string::npos)
+          << msg;
+      for (const std::string& sub : bad.expected) EXPECT_NE(msg.find(sub), std::string::npos) << msg;
+    }
+  }
+  // The box file is strict too, and its errors name the box file.
+  {
+    std::ofstream out(dir / "box_extra.yaml");
+    std::ifstream box_in(LANDKIT_SOURCE_DIR "/data/nlp/box_hand_tuned.yaml");
+    out << box_in.rdbuf() << "\nwidth: 1.0\n";
+  }
+  try {
+    LoadBoxParams((dir / "box_extra.yaml").string());
+    ADD_FAILURE() << "unknown box key accepted";
+  } catch (const common::ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("box_extra.yaml"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("width"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("unknown key"), std::string::npos) << msg;
+  }
+}
+
+TEST(LandingNlpEnums, EverySpellingTableIsCompleteAndTheWrappersUseIt) {
+  landkit::testing::ExpectCompleteSpellings(
+      kTranscriptionNames, {Transcription::kForwardEuler, Transcription::kTrapezoidal,
+                            Transcription::kTrapezoidalFull});
+  landkit::testing::ExpectCompleteSpellings(kObjectiveNames,
+                                            {Objective::kTerminal, Objective::kRegularized});
+  landkit::testing::ExpectCompleteSpellings(
+      kInitialFeetNames, {InitialFeet::kWorldVertical, InitialFeet::kBodyFrame});
+  landkit::testing::ExpectCompleteSpellings(
+      kGuessJointAnglesNames, {GuessJointAngles::kCrouch, GuessJointAngles::kInverseKinematics});
+  EXPECT_STREQ(TranscriptionName(Transcription::kTrapezoidalFull), "trapezoidal_full");
+  EXPECT_EQ(ParseTranscription("forward_euler"), Transcription::kForwardEuler);
+  EXPECT_STREQ(ObjectiveName(Objective::kRegularized), "regularized");
+  EXPECT_EQ(ParseObjective("terminal"), Objective::kTerminal);
+  EXPECT_STREQ(InitialFeetName(InitialFeet::kBodyFrame), "body_frame");
+  EXPECT_EQ(ParseInitialFeet("world_vertical"), InitialFeet::kWorldVertical);
+  EXPECT_STREQ(GuessJointAnglesName(GuessJointAngles::kInverseKinematics), "ik");
+  EXPECT_EQ(ParseGuessJointAngles("crouch"), GuessJointAngles::kCrouch);
+  try {
+    ParseTranscription("rk4");
+    ADD_FAILURE() << "rk4 accepted";
+  } catch (const common::ConfigError& e) {
+    EXPECT_STREQ(e.what(),
+                 "transcription: 'rk4' is not one of forward_euler, trapezoidal, trapezoidal_full");
+  }
 }
 
 TEST_F(LandingProblem, InitialHeightPutsTheLowestFootOneStepAboveTheGround) {
