@@ -29,9 +29,20 @@
 //                    her validity check rejects knees below -2.5 cm after the fact)
 // (box and leg length are skipped at k = 0, where all their variables are fixed.) The last
 // three families exist only with kinematics. Variable-bound families (not rows) are reported
-// through VariableFamily(): initial (x_0, c_0 fixed), state_bounds (z >= z_min, |pitch| <=
-// pitch_max at k >= 1), terminal (z, roll, pitch, omega at k = N-1), contact_bounds (c_z >= 0,
-// f_z >= 0), joint_limits.
+// through VariableFamily(), each variable in at most one: initial (x_0, c_0 fixed),
+// state_bounds (z >= z_min, |pitch| <= pitch_max at k = 1..N-2), terminal (z, roll, pitch,
+// omega at k = N-1, intersected with the state bounds), contact_bounds (c_z >= 0, f_z >= 0),
+// joint_limits.
+//
+// Rows and bounds have one source: each family creates its rows together with their bound
+// rule (a constant [lo, hi], or a rule re-evaluated by SetCondition: the velocity-dependent
+// box widening of kinematic_box x and y and the fixed knot-0 values of initial). Rows are
+// numbered in construction order: per interval k, the 12 dynamics rows, then per leg
+// complementarity, no_slip, friction, kinematic_box, leg_length, foot_fk, torque,
+// knee_height. Files: landing_nlp.cc (construction, bounds, evaluation calls),
+// landing_nlp_{dynamics,contact,kinematics,objective}.cc (one file per family group, kernels
+// and builders), landing_nlp_options.cc (conditions, options, YAML, enum spellings, initial
+// state), landing_nlp_internal.h (the private tables).
 //
 // Cost: terminal, sum_i Q_i (x_{N-1,i} - x_ref,i)^2 with x_ref = 0 except z = z_ref; with
 // options.objective = kRegularized plus the running terms weight_omega_running *

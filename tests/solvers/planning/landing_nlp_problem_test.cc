@@ -1,6 +1,7 @@
 // The landing NLP's formulation pieces: conditions, options and YAML, the initial state, the
 // physical guess, Pack/Unpack, and the independent plan checker (against a hand-built feasible
 // standing trajectory, hand-broken ones, and the NLP's own constraint values).
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -235,6 +236,71 @@ TEST(LandingNlpEnums, EverySpellingTableIsCompleteAndTheWrappersUseIt) {
     EXPECT_STREQ(e.what(),
                  "transcription: 'rk4' is not one of forward_euler, trapezoidal, trapezoidal_full");
   }
+}
+
+// The bounds that depend on the condition are exactly the recorded rules: between two
+// conditions only kinematic_box x / y rows (by the box widening) and initial variables (the
+// fixed knot 0) change, and every box x row is +-(x_half + b_x) of the new condition.
+TEST_F(LandingProblem, SetConditionChangesOnlyTheConditionDependentBounds) {
+  LandingNlp nlp(model_, srbm_, options_);
+  const NlpSizes sz = nlp.Sizes();
+  auto bounds = [&] {
+    std::vector<double> xl(sz.n), xu(sz.n), gl(sz.m), gu(sz.m);
+    nlp.Bounds(xl, xu, gl, gu);
+    return std::array<std::vector<double>, 4>{xl, xu, gl, gu};
+  };
+  FallCondition a;
+  a.v_W = Eigen::Vector3d(0.3, -0.2, -3.0);
+  nlp.SetCondition(a);
+  const auto ba = bounds();
+  FallCondition b;
+  b.rpy = Eigen::Vector3d(0.3, -0.4, 0.7);
+  b.omega_B = Eigen::Vector3d(0.2, 0.1, -0.3);
+  b.v_W = Eigen::Vector3d(1.4, 1.1, -5.0);
+  nlp.SetCondition(b);
+  const auto bb = bounds();
+  const Eigen::Vector2d w = nlp.Initial().box_widening;
+  ASSERT_GT(w.x(), 0.0);
+  ASSERT_GT(w.y(), 0.0);
+  int changed_rows = 0, changed_vars = 0, box_row = 0;
+  for (int r = 0; r < sz.m; ++r) {
+    const int fam = nlp.ConstraintFamily(r);
+    if (fam == kFamKinematicBox) {
+      const int axis = box_row++ % 3;
+      if (axis == 0) {
+        EXPECT_EQ(bb[2][r], -(options_.box.x_half + w.x())) << r;
+        EXPECT_EQ(bb[3][r], options_.box.x_half + w.x()) << r;
+      }
+      if (axis == 1) {
+        // One side is the widened outboard limit, the other the fixed inboard one.
+        const bool positive_side = bb[3][r] == options_.box.y_outboard + w.y();
+        EXPECT_EQ(positive_side ? bb[2][r] : bb[3][r],
+                  positive_side ? -options_.box.y_inboard : options_.box.y_inboard)
+            << r;
+        if (!positive_side) {
+          EXPECT_EQ(bb[2][r], -(options_.box.y_outboard + w.y())) << r;
+        }
+      }
+      if (axis == 2) {
+        EXPECT_EQ(bb[2][r], options_.box.z_min) << r;
+        EXPECT_EQ(bb[3][r], options_.box.z_max) << r;
+      }
+    }
+    if (ba[2][r] != bb[2][r] || ba[3][r] != bb[3][r]) {
+      ++changed_rows;
+      EXPECT_EQ(fam, kFamKinematicBox) << "row " << r << " (" << NlpFamilyName(fam) << ")";
+    }
+  }
+  for (int v = 0; v < sz.n; ++v) {
+    if (ba[0][v] != bb[0][v] || ba[1][v] != bb[1][v]) {
+      ++changed_vars;
+      EXPECT_EQ(nlp.VariableFamily(v), kFamInitial) << "variable " << v;
+    }
+  }
+  // Every box x and y row of the 19 intervals k >= 1 and 4 legs, and the non-zero entries of
+  // x_0 and c_0 that differ between the conditions.
+  EXPECT_EQ(changed_rows, 2 * 4 * (nlp.Layout().NumIntervals() - 1));
+  EXPECT_GE(changed_vars, 12);
 }
 
 TEST_F(LandingProblem, InitialHeightPutsTheLowestFootOneStepAboveTheGround) {
