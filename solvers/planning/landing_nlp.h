@@ -29,9 +29,20 @@
 //                    her validity check rejects knees below -2.5 cm after the fact)
 // (box and leg length are skipped at k = 0, where all their variables are fixed.) The last
 // three families exist only with kinematics. Variable-bound families (not rows) are reported
-// through VariableFamily(): initial (x_0, c_0 fixed), state_bounds (z >= z_min, |pitch| <=
-// pitch_max at k >= 1), terminal (z, roll, pitch, omega at k = N-1), contact_bounds (c_z >= 0,
-// f_z >= 0), joint_limits.
+// through VariableFamily(), each variable in at most one: initial (x_0, c_0 fixed),
+// state_bounds (z >= z_min, |pitch| <= pitch_max at k = 1..N-2), terminal (z, roll, pitch,
+// omega at k = N-1, intersected with the state bounds), contact_bounds (c_z >= 0, f_z >= 0),
+// joint_limits.
+//
+// Rows and bounds have one source: each family creates its rows together with their bound
+// rule (a constant [lo, hi], or a rule re-evaluated by SetCondition: the velocity-dependent
+// box widening of kinematic_box x and y and the fixed knot-0 values of initial). Rows are
+// numbered in construction order: per interval k, the 12 dynamics rows, then per leg
+// complementarity, no_slip, friction, kinematic_box, leg_length, foot_fk, torque,
+// knee_height. Files: landing_nlp.cc (construction, bounds, evaluation calls),
+// landing_nlp_{dynamics,contact,kinematics,objective}.cc (one file per family group, kernels
+// and builders), landing_nlp_options.cc (conditions, options, YAML, enum spellings, initial
+// state), landing_nlp_internal.h (the private tables).
 //
 // Cost: terminal, sum_i Q_i (x_{N-1,i} - x_ref,i)^2 with x_ref = 0 except z = z_ref; with
 // options.objective = kRegularized plus the running terms weight_omega_running *
@@ -63,8 +74,13 @@
 #include "plant/srbm.h"
 #include "solvers/planning/nlp_layout.h"
 #include "solvers/planning/sparse_nlp.h"
+#include "toolkit/common/enum_names.h"
 
 namespace landkit::solvers {
+
+namespace nlp_detail {
+struct Tables;  // landing_nlp_internal.h
+}
 
 // The problem input z in R^9: the falling condition at the first knot.
 struct FallCondition {
@@ -95,8 +111,8 @@ struct BoxParams {
   Eigen::Vector2d Widening(const Eigen::Vector3d& v_B) const;
 };
 
-// Strict YAML (every key above required, unknown keys rejected). Throws common::ConfigError
-// naming the file and key.
+// Strict YAML through common::YamlReader (every key above required, unknown keys rejected).
+// Throws common::ConfigError naming the file and key.
 BoxParams LoadBoxParams(const std::string& yaml_path);
 
 enum class Transcription {
@@ -104,10 +120,25 @@ enum class Transcription {
   kTrapezoidal,       // p and Theta updated with the mean of their rates at both knots
   kTrapezoidalFull,   // p, Theta and omega trapezoidal (moment at both knots, same c, f)
 };
+// The spellings in the CLI, YAML and outputs (toolkit/common/enum_names.h); the functions below
+// are one line over each table. Parse* throw common::ConfigError listing the valid spellings.
+inline constexpr common::EnumSpelling<Transcription> kTranscriptionNames[] = {
+    {Transcription::kForwardEuler, "forward_euler"},
+    {Transcription::kTrapezoidal, "trapezoidal"},
+    {Transcription::kTrapezoidalFull, "trapezoidal_full"},
+};
 const char* TranscriptionName(Transcription t);  // "forward_euler", "trapezoidal", ...
-Transcription ParseTranscription(const std::string& name);  // throws common::ConfigError
+Transcription ParseTranscription(const std::string& name);
 
+// Joint angles of the physical guess: the crouch everywhere, or inverse kinematics of the
+// guessed feet.
 enum class GuessJointAngles { kCrouch, kInverseKinematics };
+inline constexpr common::EnumSpelling<GuessJointAngles> kGuessJointAnglesNames[] = {
+    {GuessJointAngles::kCrouch, "crouch"},
+    {GuessJointAngles::kInverseKinematics, "ik"},
+};
+const char* GuessJointAnglesName(GuessJointAngles g);  // "crouch", "ik"
+GuessJointAngles ParseGuessJointAngles(const std::string& name);
 
 // Which cost the NLP minimizes.
 // - kTerminal: the author's terminal-only cost. It is zero on every feasible plan that ends at
@@ -122,8 +153,12 @@ enum class GuessJointAngles { kCrouch, kInverseKinematics };
 //   complementarity): starts far apart can still reach different local optima, typically
 //   differing in the body rate just after touchdown (reports/solve_benchmark.md).
 enum class Objective { kTerminal, kRegularized };
+inline constexpr common::EnumSpelling<Objective> kObjectiveNames[] = {
+    {Objective::kTerminal, "terminal"},
+    {Objective::kRegularized, "regularized"},
+};
 const char* ObjectiveName(Objective o);              // "terminal", "regularized"
-Objective ParseObjective(const std::string& name);  // throws common::ConfigError
+Objective ParseObjective(const std::string& name);
 
 // Where the fixed feet of knot 0 are.
 // - kWorldVertical: l_td straight below each SRBM hip in the world (the first implementation).
@@ -132,8 +167,12 @@ Objective ParseObjective(const std::string& name);  // throws common::ConfigErro
 // - kBodyFrame: l_td along the body's -z axis below each hip, i.e. where legs hanging in the
 //   crouch actually are whatever the attitude (ab/ad angle 0).
 enum class InitialFeet { kWorldVertical, kBodyFrame };
+inline constexpr common::EnumSpelling<InitialFeet> kInitialFeetNames[] = {
+    {InitialFeet::kWorldVertical, "world_vertical"},
+    {InitialFeet::kBodyFrame, "body_frame"},
+};
 const char* InitialFeetName(InitialFeet f);              // "world_vertical", "body_frame"
-InitialFeet ParseInitialFeet(const std::string& name);  // throws common::ConfigError
+InitialFeet ParseInitialFeet(const std::string& name);
 
 struct LandingNlpOptions {
   // N-1 interval lengths, s (N = dt.size() + 1). Author: 0.05, 0.02 x 15, 0.05, 0.05, 0.1, 0.2.
@@ -239,8 +278,10 @@ struct LandingNlpOptions {
   void Validate() const;  // throws common::ConfigError with a clear message
 };
 
-// Strict YAML (data/nlp/default.yaml). Key `box` is a path to a BoxParams file, relative to the
-// directory of yaml_path (default: box_hand_tuned.yaml). Throws common::ConfigError.
+// Strict YAML (data/nlp/default.yaml) through common::YamlReader: every field above is a
+// required key, unknown keys are rejected, enums use the spellings of the tables above. Key
+// `box` is a path to a BoxParams file, relative to the directory of yaml_path (default:
+// box_hand_tuned.yaml). Throws common::ConfigError "<file>: <key>: <what> (line N)".
 LandingNlpOptions LoadLandingNlpOptions(const std::string& yaml_path);
 
 // A trajectory in physical units.
@@ -316,9 +357,9 @@ class LandingNlp : public SparseNlp {
 
   int NumFamilies() const { return kNumFamilies; }
   const std::string& FamilyName(int family) const { return NlpFamilyName(family); }
-  int ConstraintFamily(int row) const { return row_family_[row]; }
+  int ConstraintFamily(int row) const;
   // Family of a variable's bounds, or -1 if the variable has no bounds.
-  int VariableFamily(int var) const { return var_family_[var]; }
+  int VariableFamily(int var) const;
 
   const NlpLayout& Layout() const { return layout_; }
   const LandingNlpOptions& Options() const { return options_; }
@@ -345,7 +386,7 @@ class LandingNlp : public SparseNlp {
   bool StageStructure(std::span<int> var_stage, std::span<int> row_stage) const override;
 
  private:
-  struct Impl;  // element lists, slot maps, kernel constants (landing_nlp.cc)
+  // Re-evaluates every row's and variable's recorded bound rule for the current condition.
   void UpdateBounds();
 
   plant::RobotModel model_;
@@ -356,8 +397,8 @@ class LandingNlp : public SparseNlp {
   FallCondition condition_;
   InitialState initial_;
   std::vector<double> x_l_, x_u_, g_l_, g_u_, x_init_;
-  std::vector<int> row_family_, var_family_;
-  std::unique_ptr<Impl> impl_;
+  // Rows, bound rules, element lists, slot maps, kernel constants (landing_nlp_internal.h).
+  std::unique_ptr<nlp_detail::Tables> impl_;
 };
 
 }  // namespace landkit::solvers
