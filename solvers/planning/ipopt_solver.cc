@@ -414,17 +414,6 @@ void DescribeStages(const SparseNlp& nlp, const Tnlp& tnlp) {
 
 }  // namespace
 
-const char* SolveStatusName(SolveStatus status) {
-  switch (status) {
-    case SolveStatus::kConverged: return "converged";
-    case SolveStatus::kAcceptable: return "acceptable";
-    case SolveStatus::kBudgetExceeded: return "budget_exceeded";
-    case SolveStatus::kInfeasible: return "infeasible";
-    case SolveStatus::kFailed: return "failed";
-  }
-  return "failed";
-}
-
 void IpoptOptions::Validate() const {
   auto fail = [](const std::string& key, const std::string& what) {
     throw common::ConfigError("ipopt options", key, what);

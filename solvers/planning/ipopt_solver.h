@@ -23,19 +23,19 @@
 #include <vector>
 
 #include "solvers/planning/sparse_nlp.h"
+#include "toolkit/common/solve_status.h"
 
 namespace landkit::solvers {
 
-enum class SolveStatus {
-  kConverged,       // Ipopt's "Solve_Succeeded" (tol, constr_viol_tol, ... met)
-  kAcceptable,      // "Solved_To_Acceptable_Level"
-  kBudgetExceeded,  // wall-clock budget or max_iter reached; x is the best iterate seen
-  kInfeasible,      // Ipopt detected local infeasibility
-  kFailed,          // anything else (restoration failure, tiny steps, evaluation error, ...)
-};
-
-// "converged", "acceptable", "budget_exceeded", "infeasible", "failed".
-const char* SolveStatusName(SolveStatus status);
+// The status of a solve and its spellings (toolkit/common/solve_status.h): kConverged
+// (Ipopt's "Solve_Succeeded"), kAcceptable ("Solved_To_Acceptable_Level"), kBudgetExceeded
+// (wall-clock budget or max_iter reached; x is the best iterate seen), kInfeasible (Ipopt
+// detected local infeasibility), kFailed (anything else). SolveStatusName gives "converged",
+// "acceptable", "budget_exceeded", "infeasible", "failed"; ParseSolveStatus reads them back.
+using common::kSolveStatusNames;
+using common::ParseSolveStatus;
+using common::SolveStatus;
+using common::SolveStatusName;
 
 struct IpoptOptions {
   double tol = 1e-4;               // Ipopt "tol" (scaled NLP error)

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <optional>
 #include <random>
 #include <set>
 #include <stdexcept>
@@ -12,6 +13,7 @@
 #include <ceres/ceres.h>
 
 #include "toolkit/common/error.h"
+#include "toolkit/common/solve_status.h"
 
 namespace landkit::fit {
 namespace {
@@ -257,7 +259,10 @@ FootTable ReadFootTable(const std::filesystem::path& path) {
                         "has " + std::to_string(cells.size()) + " cells, header has " +
                             std::to_string(header.size()));
     auto num = [&](const std::string& name) { return ParseNumber(cells[col.at(name)]); };
-    const std::string& status = cells[col.at("status")];
+    // A solve status (converged, acceptable, ...) or another source's own word for an unusable
+    // row (foot-sweep's no_touchdown, log foot-angles' estimate_frozen): nullopt, skipped.
+    const std::optional<common::SolveStatus> status =
+        common::FindEnum(common::kSolveStatusNames, cells[col.at("status")], "status");
     FootSample s;
     s.v_x = num("v_x");
     s.v_y = num("v_y");
@@ -284,7 +289,7 @@ FootTable ReadFootTable(const std::filesystem::path& path) {
     if (c_roll >= 0) s.roll = ParseNumber(cells[static_cast<size_t>(c_roll)]);
     if (c_pitch >= 0) s.pitch = ParseNumber(cells[static_cast<size_t>(c_pitch)]);
     if (c_yaw >= 0) s.yaw = ParseNumber(cells[static_cast<size_t>(c_yaw)]);
-    if (!finite || (status != "converged" && status != "acceptable")) {
+    if (!finite || !status || !common::SolveSucceeded(*status)) {
       ++table.rows_skipped;
       continue;
     }

@@ -17,8 +17,9 @@
 //   foot_angle_y      atan(p_rel_y / p_rel_z), rad                              (optional)
 //   touchdown_knot    first knot with contact force (integer)                   (optional)
 //   touchdown_t       its time, s                                               (optional)
-//   status            solve status text; rows whose status is neither `converged` nor
-//                     `acceptable` are skipped                                  (required)
+//   status            solve status (toolkit/common/solve_status.h); a row is used only
+//                     when it is `converged` or `acceptable`: other statuses and other
+//                     text (foot-sweep's no_touchdown) skip the row             (required)
 // Rows with a non-finite required number are skipped too. ReadFootTable throws
 // common::ConfigError naming the file (and column) for: missing file, empty file, missing
 // required column, no usable row.

@@ -231,7 +231,12 @@ TEST_F(FootTableFile, RoundTripThroughCsvWriter) {
     common::CsvWriter w(path, FootTableColumns());
     for (size_t i = 0; i < rows.size(); ++i) {
       const FootSample& s = rows[i];
-      const std::string status = i == 3 ? "infeasible" : "converged";
+      // Only converged and acceptable rows are used; other statuses and other words skip.
+      const std::string status = i == 3   ? "infeasible"
+                                 : i == 5 ? "acceptable"
+                                 : i == 6 ? "no_touchdown"
+                                 : i == 7 ? "Converged"
+                                          : "converged";
       w.WriteRow(std::vector<common::CsvCell>{
           std::int64_t{s.condition_id}, std::string("vx"), 0.0, 0.0, 0.0, s.v_x, s.v_y, s.v_z,
           s.velocity_angle_x, std::atan(s.v_y / s.v_z), std::int64_t{s.leg}, s.p_rel_x,
@@ -242,8 +247,10 @@ TEST_F(FootTableFile, RoundTripThroughCsvWriter) {
   }
   const FootTable table = ReadFootTable(path);
   EXPECT_EQ(table.rows_read, static_cast<int>(rows.size()));
-  EXPECT_EQ(table.rows_skipped, 1);
-  ASSERT_EQ(table.rows.size(), rows.size() - 1);
+  ASSERT_GT(rows.size(), 8u);
+  EXPECT_EQ(table.rows_skipped, 3);
+  ASSERT_EQ(table.rows.size(), rows.size() - 3);
+  EXPECT_EQ(table.rows[4].p_rel_x, rows[5].p_rel_x);  // the acceptable row is kept
   EXPECT_EQ(table.rows[3].p_rel_x, rows[4].p_rel_x);  // exact round trip
   EXPECT_EQ(table.rows[0].sweep, "vx");
 }
