@@ -16,6 +16,7 @@
 #include "plant/leg_kinematics.h"
 #include "plant/pd_controller.h"
 #include "plant/robot_loader.h"
+#include "plant/robot_model.h"
 #include "solvers/control/landing_controller.h"
 #include "toolkit/common/csv_writer.h"
 #include "toolkit/report/gnuplot.h"
@@ -28,7 +29,7 @@ constexpr const char* kDefaultScenario = "data/scenarios/drop_default.yaml";
 constexpr const char* kDefaultRobotDir = "data/robots/mini_cheetah";
 constexpr const char* kDefaultPdConfig = "data/controllers/pd_landing.yaml";
 constexpr const char* kDefaultLandingConfig = "data/controllers/landing.yaml";
-constexpr const char* kLeg[4] = {"fr", "fl", "hr", "hl"};
+using plant::kLegNames;  // fr, fl, hr, hl
 constexpr const char* kAxis[3] = {"x", "y", "z"};
 constexpr const char* kJoint[3] = {"abad", "hip", "knee"};
 
@@ -36,11 +37,11 @@ std::vector<std::string> TimeseriesColumns() {
   std::vector<std::string> c = {"t",  "px", "py",    "pz",  "roll", "pitch", "yaw",
                                 "wx", "wy", "wz",    "vx",  "vy",   "vz"};
   auto per_joint = [&](const std::string& what) {
-    for (const char* l : kLeg)
+    for (const char* l : kLegNames)
       for (const char* j : kJoint) c.push_back(std::string(l) + "_" + what + j);
   };
   auto per_foot = [&](const std::string& what) {
-    for (const char* l : kLeg)
+    for (const char* l : kLegNames)
       for (const char* a : kAxis) c.push_back(std::string(l) + "_" + what + a);
   };
   per_joint("q_");
@@ -52,20 +53,12 @@ std::vector<std::string> TimeseriesColumns() {
   per_foot("force_");
   per_foot("force_des_");
   per_foot("force_qp_");  // the WBC QP's contact forces (landing controller; NaN otherwise)
-  for (const char* l : kLeg) c.push_back(std::string(l) + "_contact");
-  for (const char* l : kLeg) c.push_back(std::string(l) + "_knee_contact");
-  for (const char* l : kLeg) c.push_back(std::string(l) + "_knee_z");  // knee joint centre, m
+  for (const char* l : kLegNames) c.push_back(std::string(l) + "_contact");
+  for (const char* l : kLegNames) c.push_back(std::string(l) + "_knee_contact");
+  for (const char* l : kLegNames) c.push_back(std::string(l) + "_knee_z");  // knee joint centre, m
   c.insert(c.end(), {"knee_contact", "trunk_contact", "trunk_clearance", "ticked", "phase_id",
                      "phase", "status"});
   return c;
-}
-
-std::string ReadTextFile(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) return {};
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 // Largest 10 ms moving average of f_z over the legs (or of the desired f_z), N.
@@ -188,21 +181,8 @@ void RenderPlots(const plant::RobotModel& model, const DropScenario& scenario,
                       "\ntau_lim_knee = " + Num(model.joint_types[2].torque_limit) + "\n"},
   };
   for (const Plot& p : plots) {
-    const std::string tmpl_rel = std::string("reports/drop_") + p.name + ".gp";
-    const std::filesystem::path tmpl = ResolveDefaultDataPath(tmpl_rel);
-    const std::string body = ReadTextFile(tmpl);
-    if (body.empty()) {
-      std::cerr << "landkit drop: warning: plot template " << tmpl_rel
-                << " not found; plot " << p.name << " skipped\n";
-      continue;
-    }
-    const std::string script = "# Template: " + tmpl_rel + "\n" + common_vars + p.vars + body;
-    const report::PlotResult pr =
-        gp.RenderPng(ctx.OutputPath(std::string(p.name) + ".png"), script);
-    if (pr.status != report::PlotStatus::kFailed)
-      ctx.manifest().outputs.push_back(std::string(p.name) + ".gp");
-    if (pr.status == report::PlotStatus::kFailed)
-      std::cerr << "landkit drop: warning: plot " << p.name << " failed: " << pr.message << "\n";
+    RenderPlotTemplate(ctx, gp, std::string("reports/drop_") + p.name + ".gp",
+                       std::string(p.name) + ".png", common_vars + p.vars);
   }
 }
 
@@ -385,10 +365,10 @@ nlohmann::json OutcomeToJson(const plant::RobotModel& model, const sim::Outcome&
   nlohmann::json slip = nlohmann::json::object();
   for (int leg = 0; leg < plant::kNumLegs; ++leg) {
     for (int j = 0; j < 3; ++j)
-      peak_ratio[std::string(kLeg[leg]) + "_" + kJoint[j]] = m.peak_torque_ratio(3 * leg + j);
-    peak_grf[kLeg[leg]] = m.peak_grf[leg];
-    td[kLeg[leg]] = Finite(m.touchdown_time[leg]);
-    slip[kLeg[leg]] = m.max_slip[leg];
+      peak_ratio[std::string(kLegNames[leg]) + "_" + kJoint[j]] = m.peak_torque_ratio(3 * leg + j);
+    peak_grf[kLegNames[leg]] = m.peak_grf[leg];
+    td[kLegNames[leg]] = Finite(m.touchdown_time[leg]);
+    slip[kLegNames[leg]] = m.max_slip[leg];
   }
   const sim::OutcomeFlags& f = o.flags;
   return {{"class", sim::OutcomeName(o.outcome)},
@@ -511,7 +491,7 @@ int RunDropCommand(const DropCommandOptions& opt, const CliSession& session) {
   if (scenario.controller == DropControllerType::kLanding) {
     nlohmann::json per_leg = nlohmann::json::object();
     for (int leg = 0; leg < plant::kNumLegs; ++leg)
-      per_leg[kLeg[leg]] = {{"world_contact_s", Finite(td.t_contact[leg])},
+      per_leg[kLegNames[leg]] = {{"world_contact_s", Finite(td.t_contact[leg])},
                             {"detected_s", Finite(td.t_detected[leg])},
                             {"delay_s", Finite(td.delay[leg])}};
     outcome["touchdown_detection"] = {{"legs", per_leg},

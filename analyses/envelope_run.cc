@@ -20,7 +20,7 @@
 namespace landkit::analyses {
 namespace {
 
-constexpr const char* kLegs[4] = {"fr", "fl", "hr", "hl"};
+constexpr const auto& kLegs = plant::kLegNames;  // fr, fl, hr, hl
 
 double ProcessCpuSeconds() {
   timespec ts{};

@@ -8,6 +8,7 @@
 
 #include "analyses/commands.h"
 #include "plant/robot_loader.h"
+#include "plant/robot_model.h"
 #include "plant/srbm_params.h"
 #include "toolkit/common/csv_writer.h"
 #include "toolkit/common/yaml_config.h"
@@ -18,7 +19,7 @@ namespace {
 
 constexpr const char* kDefaultRobotDir = "data/robots/mini_cheetah";
 constexpr const char* kDefaultNlpConfig = "data/nlp/default.yaml";
-constexpr const char* kLeg[4] = {"fr", "fl", "hr", "hl"};
+using plant::kLegNames;  // fr, fl, hr, hl
 constexpr const char* kAxis[3] = {"x", "y", "z"};
 constexpr const char* kJoint[3] = {"abad", "hip", "knee"};
 constexpr const char* kState[12] = {"px", "py", "pz", "roll", "pitch", "yaw",
@@ -30,13 +31,13 @@ std::vector<std::string> KnotColumns() {
   std::vector<std::string> cols = {"t"};
   for (const char* s : kState) cols.push_back(s);
   for (int l = 0; l < 4; ++l)
-    for (int a = 0; a < 3; ++a) cols.push_back(std::string(kLeg[l]) + "_foot_" + kAxis[a]);
+    for (int a = 0; a < 3; ++a) cols.push_back(std::string(kLegNames[l]) + "_foot_" + kAxis[a]);
   for (int l = 0; l < 4; ++l)
-    for (int a = 0; a < 3; ++a) cols.push_back(std::string(kLeg[l]) + "_force_" + kAxis[a]);
+    for (int a = 0; a < 3; ++a) cols.push_back(std::string(kLegNames[l]) + "_force_" + kAxis[a]);
   for (int l = 0; l < 4; ++l)
-    for (int j = 0; j < 3; ++j) cols.push_back(std::string(kLeg[l]) + "_q_" + kJoint[j]);
+    for (int j = 0; j < 3; ++j) cols.push_back(std::string(kLegNames[l]) + "_q_" + kJoint[j]);
   for (int l = 0; l < 4; ++l)
-    for (int j = 0; j < 3; ++j) cols.push_back(std::string(kLeg[l]) + "_tau_" + kJoint[j]);
+    for (int j = 0; j < 3; ++j) cols.push_back(std::string(kLegNames[l]) + "_tau_" + kJoint[j]);
   cols.push_back("force_z_total");
   return cols;
 }
@@ -220,7 +221,7 @@ nlohmann::json SolveResultToJson(const solvers::LandingSolveResult& r) {
   }
   nlohmann::json contact = nlohmann::json::object();
   for (int l = 0; l < 4; ++l) {
-    contact[kLeg[l]] = {{"knot", c.first_contact_knot[l]}, {"time_s", c.first_contact_time[l]}};
+    contact[kLegNames[l]] = {{"knot", c.first_contact_knot[l]}, {"time_s", c.first_contact_time[l]}};
   }
   j["check"] = {{"ok", c.ok},
                 {"message", c.message},
@@ -473,7 +474,7 @@ int RunSolveCommand(const SolveCommandOptions& opt, const CliSession& session) {
     report::TimePlotSpec s;
     s.title = "Ground reaction force (normal) per leg";
     s.y_label = "f_z [N]";
-    for (const char* l : kLeg) s.y_columns.push_back(std::string(l) + "_force_z");
+    for (const char* l : kLegNames) s.y_columns.push_back(std::string(l) + "_force_z");
     plot("grf", s);
   }
   {
@@ -497,14 +498,14 @@ int RunSolveCommand(const SolveCommandOptions& opt, const CliSession& session) {
     report::TimePlotSpec s;
     s.title = "Foot heights";
     s.y_label = "c_z [m]";
-    for (const char* l : kLeg) s.y_columns.push_back(std::string(l) + "_foot_z");
+    for (const char* l : kLegNames) s.y_columns.push_back(std::string(l) + "_foot_z");
     plot("foot_heights", s);
   }
   {
     report::TimePlotSpec s;
     s.title = "Joint torques (limits dashed)";
     s.y_label = "tau [N m]";
-    for (const char* l : kLeg)
+    for (const char* l : kLegNames)
       for (const char* j : kJoint) s.y_columns.push_back(std::string(l) + "_tau_" + j);
     for (int j = 0; j < 3; ++j) {
       s.limits.push_back({model.joint_types[j].torque_limit,

@@ -23,7 +23,7 @@ namespace {
 
 using common::ConfigError;
 
-constexpr const char* kLegNames[kNumLegs] = {"FR", "FL", "HR", "HL"};
+constexpr const char* kUrdfLegNames[kNumLegs] = {"FR", "FL", "HR", "HL"};
 constexpr const char* kJointTypeNames[kJointsPerLeg] = {"abad", "hip", "knee"};
 constexpr const char* kLinkSuffix[kJointsPerLeg] = {"abad", "thigh", "shank"};
 // Structural tolerance for "zero" offsets and unit axes: the URDF is written with ~10
@@ -101,10 +101,10 @@ void PrecheckUrdfXml(const std::string& file, const std::string& xml) {
 
 // Expected names in model order: link i (1..12) is moved by joint i-1.
 std::string LinkName(int leg, int type) {
-  return std::string(kLegNames[leg]) + "_" + kLinkSuffix[type];
+  return std::string(kUrdfLegNames[leg]) + "_" + kLinkSuffix[type];
 }
 std::string JointName(int leg, int type) {
-  return std::string(kLegNames[leg]) + "_" + kJointTypeNames[type] + "_joint";
+  return std::string(kUrdfLegNames[leg]) + "_" + kJointTypeNames[type] + "_joint";
 }
 
 const urdf::Collision* FindCollision(const urdf::Link& link, const std::string& name) {
@@ -335,15 +335,15 @@ RobotModel LoadRobotModel(const std::string& urdf_path, const std::string& yaml_
     const urdf::Link& shank = *urdf->links_.at(LinkName(leg, 2));
     Eigen::Vector3d knee_centre, foot_centre;
     double knee_r = 0.0, foot_r = 0.0;
-    ReadSphere(uf, thigh, std::string(kLegNames[leg]) + "_knee", &knee_centre, &knee_r);
-    ReadSphere(uf, shank, std::string(kLegNames[leg]) + "_foot", &foot_centre, &foot_r);
+    ReadSphere(uf, thigh, std::string(kUrdfLegNames[leg]) + "_knee", &knee_centre, &knee_r);
+    ReadSphere(uf, shank, std::string(kUrdfLegNames[leg]) + "_foot", &foot_centre, &foot_r);
     if ((knee_centre - k).norm() > kStructTol) {
-      throw ConfigError(uf, "link " + thigh.name + ": collision " + kLegNames[leg] + "_knee",
+      throw ConfigError(uf, "link " + thigh.name + ": collision " + kUrdfLegNames[leg] + "_knee",
                         "must be centred on the knee joint " + Vec(k) + ", got " +
                             Vec(knee_centre));
     }
     if (std::abs(foot_centre.x()) > kStructTol || !(foot_centre.z() < 0.0)) {
-      throw ConfigError(uf, "link " + shank.name + ": collision " + kLegNames[leg] + "_foot",
+      throw ConfigError(uf, "link " + shank.name + ": collision " + kUrdfLegNames[leg] + "_foot",
                         "foot point must lie along -z of the shank (x = 0, z < 0), got " +
                             Vec(foot_centre));
     }

@@ -28,6 +28,10 @@ inline constexpr int kNv = 6 + kNumJoints;                    // floating-base v
 
 enum class Leg : int { kFR = 0, kFL = 1, kHR = 2, kHL = 3 };
 
+// The legs' names in that order, as column names, JSON keys and CSV cells spell them
+// ("fr_force_z", "touchdown_s": {"fr": ...}); the URDF's link names use the upper-case form.
+inline constexpr const char* kLegNames[kNumLegs] = {"fr", "fl", "hr", "hl"};
+
 // -1 for right legs (FR, HR), +1 for left legs (FL, HL).
 constexpr double SideSign(int leg) { return (leg == 0 || leg == 2) ? -1.0 : 1.0; }
 

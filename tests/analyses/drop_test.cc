@@ -30,6 +30,7 @@
 #include "plant/leg_kinematics.h"
 #include "plant/pd_controller.h"
 #include "plant/robot_loader.h"
+#include "plant/robot_model.h"
 #include "plant/rotation.h"
 #include "tests/analyses/cli_run.h"
 #include "tests/solvers/control/controller_test_util.h"
@@ -327,7 +328,7 @@ TEST_F(DropCli, PdBaselineLandsHalfMetreLevelDrop) {
   EXPECT_NE(r.out.find("outcome success"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("run"), std::string::npos) << r.out;
   // Touchdown of a 0.5 m free fall at sqrt(2 h / g) = 0.319 s.
-  for (const char* leg : {"fr", "fl", "hr", "hl"})
+  for (const char* leg : plant::kLegNames)
     EXPECT_NEAR(o["metrics"]["touchdown_time_s"][leg].get<double>(), std::sqrt(2 * 0.5 / 9.81),
                 0.005)
         << leg;

@@ -1,5 +1,6 @@
-# landkit_logs: LCM event logs in the Mini Cheetah message types. Depends on landkit_common and
-# Debian's liblcm (pkg-config `lcm`; its 1.3 package ships no CMake config).
+# landkit_logs: LCM event logs in the Mini Cheetah message types. Depends on landkit_common,
+# landkit_plant (the leg order and names of the exported columns) and Debian's liblcm
+# (pkg-config `lcm`; its 1.3 package ships no CMake config).
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
 find_program(LCM_GEN lcm-gen REQUIRED)
 
@@ -31,7 +32,7 @@ add_dependencies(landkit_logs landkit_lcm_types)
 # SYSTEM: the generated code is not ours to warn about.
 target_include_directories(landkit_logs SYSTEM PUBLIC ${LANDKIT_LCM_GEN_DIR})
 target_include_directories(landkit_logs PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(landkit_logs PUBLIC landkit_common PkgConfig::LCM)
+target_link_libraries(landkit_logs PUBLIC landkit_common PkgConfig::LCM PRIVATE landkit_plant)
 
 # Exported for the fuzzer build (tests/toolkit/logs): the scanner and decoder sources.
 set(LANDKIT_LOGS_FUZZ_SOURCES

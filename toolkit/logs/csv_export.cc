@@ -3,12 +3,12 @@
 #include <charconv>
 #include <span>
 
+#include "plant/robot_model.h"
 #include "toolkit/common/csv_writer.h"
 
 namespace landkit::logs {
 namespace {
 
-constexpr const char* kLeg[4] = {"fr", "fl", "hr", "hl"};
 constexpr const char* kJoint[3] = {"abad", "hip", "knee"};
 constexpr const char* kAxis[3] = {"x", "y", "z"};
 
@@ -74,11 +74,11 @@ const Field<state_estimator_lcmt> kEstimatorFields[] = {
 void AddColumns(std::vector<std::string>& c, const std::string& field, Layout layout) {
   switch (layout) {
     case Layout::kPerJoint:
-      for (const char* l : kLeg)
+      for (const char* l : plant::kLegNames)
         for (const char* j : kJoint) c.push_back(field + "_" + l + "_" + j);
       return;
     case Layout::kPerFoot:
-      for (const char* l : kLeg)
+      for (const char* l : plant::kLegNames)
         for (const char* a : kAxis) c.push_back(field + "_" + l + "_" + a);
       return;
     case Layout::kXyz:

@@ -15,6 +15,7 @@
 #include "solvers/planning/plan_checker.h"
 #include "tests/solvers/planning/nlp_test_model.h"
 #include "toolkit/common/error.h"
+#include "toolkit/common/text_file.h"
 
 namespace landkit::solvers {
 namespace {
@@ -103,8 +104,7 @@ TEST_F(LandingProblem, StrictYamlRejectsUnknownAndMissingKeys) {
   std::filesystem::create_directories(dir);
   std::filesystem::copy_file(LANDKIT_SOURCE_DIR "/data/nlp/box_hand_tuned.yaml", dir / "box_hand_tuned.yaml",
                              std::filesystem::copy_options::overwrite_existing);
-  std::ifstream in(LANDKIT_SOURCE_DIR "/data/nlp/default.yaml");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string text = common::ReadText(LANDKIT_SOURCE_DIR "/data/nlp/default.yaml");
   {
     std::ofstream out(dir / "unknown.yaml");
     out << text << "\nbogus_key: 1\n";

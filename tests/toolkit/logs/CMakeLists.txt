@@ -61,7 +61,7 @@ landkit_add_test(log_analysis_test
 # `landkit drop --lcm-log` and `landkit log ...` end to end through the binary.
 landkit_add_test(log_cli_test
   SOURCES log_cli_test.cc
-  LIBS landkit_logs landkit_fit nlohmann_json::nlohmann_json
+  LIBS landkit_logs landkit_fit landkit_plant nlohmann_json::nlohmann_json
   LABELS integration)
 target_compile_definitions(log_cli_test PRIVATE LANDKIT_BINARY="$<TARGET_FILE:landkit>")
 add_dependencies(log_cli_test landkit)

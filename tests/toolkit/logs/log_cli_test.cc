@@ -18,6 +18,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "plant/robot_model.h"
 #include "tests/analyses/cli_run.h"
 #include "tests/toolkit/logs/test_logs.h"
 #include "toolkit/common/error.h"
@@ -87,7 +88,7 @@ TEST_F(LogCli, AnalyzeFindsTheTrueTouchdownAndFallingCondition) {
     const std::vector<std::string> c = SplitCsvLine(line);
     if (c[1] == "touchdown" && c[2] == "world") t_true[std::stoul(c[3])] = std::stod(c[0]);
   }
-  const char* legs[4] = {"fr", "fl", "hr", "hl"};
+  const auto& legs = plant::kLegNames;
   double first = INFINITY;
   for (int leg = 0; leg < 4; ++leg) {
     ASSERT_TRUE(std::isfinite(t_true[leg])) << leg;
