@@ -11,17 +11,26 @@
 #include "analyses/commands.h"
 #include "analyses/solve_command.h"
 #include "plant/robot_loader.h"
+#include "plant/robot_model.h"
 #include "toolkit/common/csv_writer.h"
+#include "toolkit/common/solve_status.h"
 #include "toolkit/fit/box_fit.h"
 #include "toolkit/logs/csv_export.h"
 #include "toolkit/logs/mini_cheetah_log.h"
+#include "toolkit/logs/report_json.h"
 #include "toolkit/report/gnuplot.h"
 
 namespace landkit::analyses {
+
+// The analysis options as the manifest records them (member names as keys).
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(LogAnalysisOptions, qd_threshold, accel_threshold, arm_time,
+                                   force_threshold, saturation_fraction, settle_speed,
+                                   settle_rate, settle_hold, final_window, plan_contact_force)
+
 namespace {
 
 constexpr const char* kDefaultRobotDir = "data/robots/mini_cheetah";
-constexpr const char* kLeg[4] = {"fr", "fl", "hr", "hl"};
+using plant::kLegNames;  // fr, fl, hr, hl
 constexpr const char* kJoint[3] = {"abad", "hip", "knee"};
 constexpr const char* kAxis[3] = {"x", "y", "z"};
 
@@ -36,32 +45,6 @@ logs::MiniCheetahLog ReadLog(const std::string& command, const std::string& path
   return log;
 }
 
-nlohmann::json ReportToJson(const logs::MiniCheetahLog& log) {
-  const logs::LogReadReport& r = log.report;
-  nlohmann::json ch = nlohmann::json::object();
-  for (int c = 0; c < logs::kNumChannels; ++c) {
-    const logs::ChannelReport& cr = r.channels[static_cast<std::size_t>(c)];
-    ch[logs::ChannelName(static_cast<logs::Channel>(c))] = {
-        {"decoded", cr.decoded},
-        {"wrong_fingerprint", cr.wrong_fingerprint},
-        {"bad_size", cr.bad_size},
-        {"out_of_order", cr.out_of_order},
-        {"non_finite_values", cr.non_finite_values}};
-  }
-  return {{"bytes", r.scan.bytes},
-          {"events", r.scan.events},
-          {"garbage_regions", r.scan.garbage_regions},
-          {"garbage_bytes", r.scan.garbage_bytes},
-          {"bad_headers", r.scan.bad_headers},
-          {"unterminated", r.scan.unterminated},
-          {"truncated", r.scan.truncated},
-          {"event_number_gaps", r.scan.event_number_gaps},
-          {"defects", r.Defects()},
-          {"channels", ch},
-          {"other_channels", r.unknown_channels},
-          {"warning", r.Warning()}};
-}
-
 plant::RobotModel LoadModel(const LogCommandOptions& o) {
   const std::filesystem::path dir = o.robot_dir.empty() ? ResolveDefaultDataPath(kDefaultRobotDir)
                                                         : std::filesystem::path(o.robot_dir);
@@ -71,13 +54,13 @@ plant::RobotModel LoadModel(const LogCommandOptions& o) {
 void WriteLandingCsv(const std::filesystem::path& path, const LandingAnalysis& a) {
   std::vector<std::string> cols = {"t", "pz_est", "height_above_feet", "roll", "pitch", "yaw",
                                    "vx", "vy", "vz", "wx", "wy", "wz"};
-  for (const char* l : kLeg)
+  for (const char* l : kLegNames)
     for (const char* ax : kAxis) cols.push_back(std::string(l) + "_grf_" + ax);
   cols.push_back("grf_z_total");
-  for (const char* l : kLeg) cols.push_back(std::string(l) + "_touched");
-  for (const char* l : kLeg)
+  for (const char* l : kLegNames) cols.push_back(std::string(l) + "_touched");
+  for (const char* l : kLegNames)
     for (const char* j : kJoint) cols.push_back(std::string("tau_est_") + l + "_" + j);
-  for (const char* l : kLeg)
+  for (const char* l : kLegNames)
     for (const char* j : kJoint) cols.push_back(std::string("qd_error_") + l + "_" + j);
   common::CsvWriter w(path, cols, common::CsvKind::kTimeSeries);
   const LogSeries& s = a.series;
@@ -115,7 +98,7 @@ void WriteJointsCsv(const std::filesystem::path& path, const LandingAnalysis& a)
                              "peak_over_limit", "time_saturated"});
   for (int j = 0; j < plant::kNumJoints; ++j) {
     const JointTorqueStats& js = a.joints[static_cast<std::size_t>(j)];
-    w.WriteRow(std::vector<common::CsvCell>{std::int64_t{j}, std::string(kLeg[j / 3]),
+    w.WriteRow(std::vector<common::CsvCell>{std::int64_t{j}, std::string(kLegNames[j / 3]),
                                             std::string(kJoint[j % 3]), js.peak, js.limit,
                                             js.peak / js.limit, js.time_saturated});
   }
@@ -140,13 +123,13 @@ nlohmann::json AnalysisToJson(const LandingAnalysis& a) {
                  grf = nlohmann::json::object(), joints = nlohmann::json::object();
   for (int leg = 0; leg < plant::kNumLegs; ++leg) {
     const std::size_t l = static_cast<std::size_t>(leg);
-    td_e[kLeg[leg]] = Finite(a.touchdown_encoder[l]);
-    td_t[kLeg[leg]] = Finite(a.touchdown_torque[l]);
-    grf[kLeg[leg]] = a.peak_grf[l];
+    td_e[kLegNames[leg]] = Finite(a.touchdown_encoder[l]);
+    td_t[kLegNames[leg]] = Finite(a.touchdown_torque[l]);
+    grf[kLegNames[leg]] = a.peak_grf[l];
   }
   for (int j = 0; j < plant::kNumJoints; ++j) {
     const JointTorqueStats& js = a.joints[static_cast<std::size_t>(j)];
-    joints[std::string(kLeg[j / 3]) + "_" + kJoint[j % 3]] = {
+    joints[std::string(kLegNames[j / 3]) + "_" + kJoint[j % 3]] = {
         {"peak_nm", js.peak}, {"limit_nm", js.limit}, {"peak_over_limit", js.peak / js.limit},
         {"time_saturated_s", js.time_saturated}};
   }
@@ -155,7 +138,7 @@ nlohmann::json AnalysisToJson(const LandingAnalysis& a) {
       {"duration_s", a.duration},
       {"has_commands", a.has_commands},
       {"touchdown_s", Finite(a.touchdown)},
-      {"first_leg", a.first_leg >= 0 ? nlohmann::json(kLeg[a.first_leg]) : nlohmann::json()},
+      {"first_leg", a.first_leg >= 0 ? nlohmann::json(kLegNames[a.first_leg]) : nlohmann::json()},
       {"touchdown_encoder_s", td_e},
       {"touchdown_torque_s", td_t},
       {"falling_condition",
@@ -268,7 +251,7 @@ int RunLogExport(const LogCommandOptions& o, const CliSession& session) {
     rows[name] = n;
     line += " " + name + ".csv (" + std::to_string(n) + " rows)";
   }
-  ctx.manifest().results = {{"rows", rows}, {"read", ReportToJson(log)}};
+  ctx.manifest().results = {{"rows", rows}, {"read", logs::ReportToJson(log.report)}};
   ctx.WriteManifestFile({{"log", o.logs.front()}});
   std::cout << "log export: wrote" << line << " to " << ctx.out_dir().string() << "\n";
   return common::kExitOk;
@@ -289,7 +272,7 @@ int RunLogAnalyze(const LogCommandOptions& o, const CliSession& session) {
   WriteJointsCsv(ctx.OutputPath("joints.csv"), a);
   if (a.plan.available) WritePlanCsv(ctx.OutputPath("plan_tracking.csv"), a.plan);
   nlohmann::json summary = AnalysisToJson(a);
-  summary["read"] = ReportToJson(log);
+  summary["read"] = logs::ReportToJson(log.report);
   summary["log"] = o.logs.front();
   {
     std::ofstream out(ctx.OutputPath("summary.json"));
@@ -300,21 +283,15 @@ int RunLogAnalyze(const LogCommandOptions& o, const CliSession& session) {
   ctx.manifest().results = {{"touchdown_s", Finite(a.touchdown)},
                             {"settle_time_s", Finite(a.settle_time)},
                             {"defects", log.report.Defects()}};
-  ctx.WriteManifestFile({{"log", o.logs.front()},
-                         {"plan", o.plan_path},
-                         {"qd_threshold", o.analysis.qd_threshold},
-                         {"accel_threshold", o.analysis.accel_threshold},
-                         {"arm_time", o.analysis.arm_time},
-                         {"force_threshold", o.analysis.force_threshold},
-                         {"saturation_fraction", o.analysis.saturation_fraction},
-                         {"settle_speed", o.analysis.settle_speed},
-                         {"settle_rate", o.analysis.settle_rate},
-                         {"settle_hold", o.analysis.settle_hold}});
+  nlohmann::json config = o.analysis;
+  config["log"] = o.logs.front();
+  config["plan"] = o.plan_path;
+  ctx.WriteManifestFile(config);
 
   const FallingCondition& f = a.fall;
   std::cout << "log analyze: " << a.series.size() << " samples over " << Fmt("%.3f", a.duration) << " s\n";
   if (std::isfinite(a.touchdown)) {
-    std::cout << "  touchdown " << Fmt("%.4f", a.touchdown) << " s (first leg " << kLeg[a.first_leg]
+    std::cout << "  touchdown " << Fmt("%.4f", a.touchdown) << " s (first leg " << kLegNames[a.first_leg]
               << "); falling condition: height above the feet " << Fmt("%.3f", f.height_above_feet)
               << " m, v_W (" << Fmt("%.2f", f.v_W.x()) << ", " << Fmt("%.2f", f.v_W.y()) << ", "
               << Fmt("%.2f", f.v_W.z()) << ") m/s, rpy (" << Fmt("%.3f", f.rpy.x()) << ", "
@@ -330,7 +307,7 @@ int RunLogAnalyze(const LogCommandOptions& o, const CliSession& session) {
     const double r = a.joints[static_cast<std::size_t>(j)].peak / a.joints[static_cast<std::size_t>(j)].limit;
     if (r > worst) worst = r, worst_j = j;
   }
-  std::cout << "  peak torque/limit " << Fmt("%.2f", worst) << " (" << kLeg[worst_j / 3] << " "
+  std::cout << "  peak torque/limit " << Fmt("%.2f", worst) << " (" << kLegNames[worst_j / 3] << " "
             << kJoint[worst_j % 3] << "); settle time "
             << (std::isfinite(a.settle_time) ? Fmt("%.3f", a.settle_time) + " s" : std::string("none"))
             << "; final height above the feet " << Fmt("%.3f", a.final_height_above_feet) << " m\n";
@@ -367,7 +344,10 @@ int RunLogFootAngles(const LogCommandOptions& o, const CliSession& session) {
           r.v_B.x(), r.v_B.y(), r.v_B.z(), vax, vay, std::int64_t{r.leg}, r.p_rel.x(), r.p_rel.y(),
           r.p_rel.z(), std::atan(r.p_rel.x() / r.p_rel.z()), std::atan(r.p_rel.y() / r.p_rel.z()),
           std::int64_t{-1}, r.touchdown_t,
-          std::string(a.fall.estimate_frozen ? "estimate_frozen" : "converged")});
+          // A frozen estimate is no usable fall condition: a word fit-box skips.
+          std::string(a.fall.estimate_frozen
+                          ? "estimate_frozen"
+                          : common::SolveStatusName(common::SolveStatus::kConverged))});
       ++rows;
     }
   }

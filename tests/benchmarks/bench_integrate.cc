@@ -16,31 +16,11 @@
 
 #include "plant/rotation.h"
 #include "plant/srbm.h"
+#include "tests/toolkit/integrate/srbm_plan_inputs.h"
 #include "toolkit/integrate/integrator.h"
 
 namespace landkit::integrate {
 namespace {
-
-// MIT convex-MPC SRBM values (m = 9 kg, I = diag(0.07, 0.26, 0.242)); the loader's composite inertia is close enough
-// for a cost measurement.
-plant::SrbmParams Params() {
-  plant::SrbmParams p;
-  p.mass = 9.0;
-  p.inertia_B = Eigen::Vector3d(0.07, 0.26, 0.242).asDiagonal();
-  p.inertia_B_inv = p.inertia_B.inverse();
-  p.hip_in_body = {Eigen::Vector3d(0.19, -0.1, 0.0), Eigen::Vector3d(0.19, 0.1, 0.0),
-                   Eigen::Vector3d(-0.19, -0.1, 0.0), Eigen::Vector3d(-0.19, 0.1, 0.0)};
-  return p;
-}
-
-std::vector<double> Knots() {
-  std::vector<double> dt = {0.05};
-  for (int i = 0; i < 15; ++i) dt.push_back(0.02);
-  for (double d : {0.05, 0.05, 0.1, 0.2}) dt.push_back(d);
-  std::vector<double> t = {0.0};
-  for (double d : dt) t.push_back(t.back() + d);
-  return t;
-}
 
 struct Plan {
   Eigen::VectorXd x0;
@@ -48,7 +28,8 @@ struct Plan {
 };
 
 // Seeded plan-like inputs: a Table-1-like falling condition, the first interval in flight, then
-// feet at the hips' ground projections and forces around m g / 4 per leg.
+// feet at the hips' ground projections and forces around m g / 4 per leg (srbm_plan_inputs.h;
+// the SRBM there is MIT's convex-MPC one, close enough to the loader's for a cost measurement).
 std::vector<Plan> MakePlans(const plant::SrbmParams& prm, int count) {
   std::mt19937 rng(2022);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
@@ -58,16 +39,9 @@ std::vector<Plan> MakePlans(const plant::SrbmParams& prm, int count) {
     plan.x0.resize(12);
     plan.x0 << 0.0, 0.0, 0.45, 0.3 * unit(rng), 0.3 * unit(rng), 0.5 * unit(rng), unit(rng),
         unit(rng), unit(rng), 0.5 * unit(rng), 0.5 * unit(rng), -0.5 - 0.2 * (1.0 + unit(rng));
-    const Eigen::Matrix3d r = plant::RotationFromEulerZYX<double>(plan.x0.segment<3>(3));
     for (int k = 0; k < 20; ++k) {
       plant::SrbmLegVector<double> c, f;
-      for (int leg = 0; leg < plant::kNumLegs; ++leg) {
-        Eigen::Vector3d foot = plan.x0.head<3>() + r * prm.hip_in_body[leg];
-        foot.z() = 0.0;
-        const double fz = k == 0 ? 0.0 : prm.mass * prm.gravity / 4.0 * (1.0 + 0.05 * unit(rng));
-        c.segment<3>(3 * leg) = foot;
-        f.segment<3>(3 * leg) = Eigen::Vector3d(0.02 * fz * unit(rng), 0.02 * fz * unit(rng), fz);
-      }
+      testing::SeededSegmentInputs(prm, plan.x0, k == 0, 0.0, rng, &c, &f);
       plan.c.push_back(c);
       plan.f.push_back(f);
     }
@@ -77,8 +51,8 @@ std::vector<Plan> MakePlans(const plant::SrbmParams& prm, int count) {
 }
 
 void RunSundials(benchmark::State& state, Method method) {
-  const plant::SrbmParams prm = Params();
-  const std::vector<double> knots = Knots();
+  const plant::SrbmParams prm = testing::HandSrbmParams();
+  const std::vector<double> knots = testing::PlanKnots();
   const std::vector<Plan> plans = MakePlans(prm, 64);
   IntegratorOptions options;
   options.method = method;
@@ -114,8 +88,8 @@ BENCHMARK(BM_SrbmPlanArkodeErk)->Arg(6)->Arg(8)->Arg(10)->Unit(benchmark::kMicro
 
 // Fixed-step RK4 with the given number of steps per interval, for comparison (no SUNDIALS).
 void BM_SrbmPlanRk4(benchmark::State& state) {
-  const plant::SrbmParams prm = Params();
-  const std::vector<double> knots = Knots();
+  const plant::SrbmParams prm = testing::HandSrbmParams();
+  const std::vector<double> knots = testing::PlanKnots();
   const std::vector<Plan> plans = MakePlans(prm, 64);
   const int steps_per_interval = static_cast<int>(state.range(0));
   size_t i = 0;

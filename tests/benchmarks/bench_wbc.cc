@@ -28,10 +28,13 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <cmath>
 #include <cstdlib>
+#include <initializer_list>
 #include <limits>
 #include <memory>
 #include <random>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -54,6 +57,24 @@ using landkit::solvers::WholeBodyController;
 
 constexpr int kPoolSize = 64;
 
+// The inputs both benchmarks cycle through: kPoolSize seeded (state, command) pairs near a
+// standing pose for the stance `mask` (the same seed, so both see the same pool).
+struct WbcPool {
+  std::vector<MultibodyState> states;
+  std::vector<WbcCommand> commands;
+};
+
+WbcPool MakeWbcPool(const RobotModel& model, RobotData& data, const StanceMask& mask) {
+  std::mt19937_64 rng(2024);
+  WbcPool pool;
+  for (int i = 0; i < kPoolSize; ++i) {
+    pool.states.push_back(landkit::solvers::testing::RandomState(model, data, rng));
+    pool.commands.push_back(
+        landkit::solvers::testing::RandomCommand(model, data, pool.states.back(), mask, rng));
+  }
+  return pool;
+}
+
 double ThreadCpuUs() {
   timespec t{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
@@ -67,6 +88,19 @@ double Percentile(std::vector<double>& v, double p) {
   return v[i];
 }
 
+// Counters "<name>_p50_us", "<name>_p99_us", ... of `v` (µs) at the fractions `ps` (1 is
+// named "<name>_max_us").
+void PercentileCounters(benchmark::State& state, const std::string& name, std::vector<double> v,
+                        std::initializer_list<double> ps) {
+  for (double p : ps) {
+    std::string key = name;
+    key += p >= 1.0 ? "_max" : "_p";
+    if (p < 1.0) key += std::to_string(std::lround(100.0 * p));
+    key += "_us";
+    state.counters[key] = Percentile(v, p);
+  }
+}
+
 // state.range(0): number of stance feet (4: standing, 2: diagonal pair FR + HL, 0: flight).
 void BM_WbcCompute(benchmark::State& state) {
   const RobotModel model = landkit::solvers::testing::WbcTestModel();
@@ -76,14 +110,9 @@ void BM_WbcCompute(benchmark::State& state) {
   StanceMask mask{false, false, false, false};
   if (n_stance == 4) mask = {true, true, true, true};
   if (n_stance == 2) mask = {true, false, false, true};
-  std::mt19937_64 rng(2024);
-  std::vector<MultibodyState> states;
-  std::vector<WbcCommand> commands;
-  for (int i = 0; i < kPoolSize; ++i) {
-    states.push_back(landkit::solvers::testing::RandomState(model, data, rng));
-    commands.push_back(
-        landkit::solvers::testing::RandomCommand(model, data, states.back(), mask, rng));
-  }
+  const WbcPool pool = MakeWbcPool(model, data, mask);
+  const std::vector<MultibodyState>& states = pool.states;
+  const std::vector<WbcCommand>& commands = pool.commands;
   std::vector<double> total, kin, qp, cpu;
   std::vector<int> iters;
   cpu.reserve(1 << 20);
@@ -129,16 +158,11 @@ void BM_WbcCompute(benchmark::State& state) {
     state.counters["tail_cpu_mean_us"] = tail_n > 0 ? tail_cpu / tail_n : 0.0;
     state.counters["tail_qp_iters"] = tail_n > 0 ? tail_iters / tail_n : 0.0;
     state.counters["all_qp_iters"] = all_iters / total.size();
-    std::vector<double> c = cpu;
-    state.counters["cpu_p50_us"] = Percentile(c, 0.5);
-    state.counters["cpu_p99_us"] = Percentile(c, 0.99);
+    PercentileCounters(state, "cpu", cpu, {0.5, 0.99});
   }
-  state.counters["total_p50_us"] = Percentile(total, 0.5);
-  state.counters["total_p90_us"] = Percentile(total, 0.9);
-  state.counters["total_p99_us"] = Percentile(total, 0.99);
-  state.counters["kin_p50_us"] = Percentile(kin, 0.5);
-  state.counters["qp_p50_us"] = Percentile(qp, 0.5);
-  state.counters["qp_p99_us"] = Percentile(qp, 0.99);
+  PercentileCounters(state, "total", total, {0.5, 0.9, 0.99});
+  PercentileCounters(state, "kin", kin, {0.5});
+  PercentileCounters(state, "qp", qp, {0.5, 0.99});
   state.counters["qp_iters"] = calls > 0 ? static_cast<double>(iterations_sum) / calls : 0.0;
   state.counters["failures"] = static_cast<double>(failures);
 }
@@ -188,14 +212,9 @@ void BM_WbcTickBesideSolve(benchmark::State& state) {
   RobotData data(model);
   WholeBodyController wbc(model, WbcOptions{});
   const StanceMask mask{true, true, true, true};
-  std::mt19937_64 rng(2024);
-  std::vector<MultibodyState> states;
-  std::vector<WbcCommand> commands;
-  for (int i = 0; i < kPoolSize; ++i) {
-    states.push_back(landkit::solvers::testing::RandomState(model, data, rng));
-    commands.push_back(
-        landkit::solvers::testing::RandomCommand(model, data, states.back(), mask, rng));
-  }
+  const WbcPool pool = MakeWbcPool(model, data, mask);
+  const std::vector<MultibodyState>& states = pool.states;
+  const std::vector<WbcCommand>& commands = pool.commands;
   const LandingControllerConfig cfg =
       LoadLandingControllerConfig(LANDKIT_SOURCE_DIR "/data/controllers/landing.yaml");
   // The worker inherits the creating thread's affinity: CPU 1 for it, then CPU 0 for the ticks.
@@ -244,13 +263,9 @@ void BM_WbcTickBesideSolve(benchmark::State& state) {
     }
     std::vector<double> lost(wall.size());
     for (size_t i = 0; i < wall.size(); ++i) lost[i] = std::max(0.0, wall[i] - cpu[i]);
-    state.counters["wall_p50_us"] = Percentile(wall, 0.5);
-    state.counters["wall_p99_us"] = Percentile(wall, 0.99);
-    state.counters["wall_max_us"] = Percentile(wall, 1.0);
-    state.counters["cpu_p50_us"] = Percentile(cpu, 0.5);
-    state.counters["cpu_p99_us"] = Percentile(cpu, 0.99);
-    state.counters["lost_p50_us"] = Percentile(lost, 0.5);
-    state.counters["lost_p99_us"] = Percentile(lost, 0.99);
+    PercentileCounters(state, "wall", wall, {0.5, 0.99, 1.0});
+    PercentileCounters(state, "cpu", cpu, {0.5, 0.99});
+    PercentileCounters(state, "lost", lost, {0.5, 0.99});
     state.counters["solves"] = worker.SolvesCompleted() - solves0;
     state.counters["load1_before"] = load0;
     state.counters["load1_after"] = LoadAverage1();

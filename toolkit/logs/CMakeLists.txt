@@ -27,6 +27,7 @@ add_library(landkit_logs STATIC
   event_log_writer.cc
   mini_cheetah_log.cc
   csv_export.cc
+  report_json.cc
 )
 add_dependencies(landkit_logs landkit_lcm_types)
 # SYSTEM: the generated code is not ours to warn about.

@@ -7,8 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "plant/robot_loader.h"
-#include "plant/srbm_params.h"
+#include "tests/common/mini_cheetah.h"
 #include "toolkit/common/error.h"
 
 namespace landkit::solvers {
@@ -16,15 +15,6 @@ namespace {
 
 class LandingSolverTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    model_ = new plant::RobotModel(
-        plant::LoadRobotModel(LANDKIT_SOURCE_DIR "/data/robots/mini_cheetah"));
-    srbm_ = new plant::SrbmParams(plant::MakeSrbmParams(*model_));
-  }
-  static void TearDownTestSuite() {
-    delete srbm_;
-    delete model_;
-  }
   static FallCondition Level(double vz) {
     FallCondition c;
     c.v_W = Eigen::Vector3d(0, 0, vz);
@@ -46,11 +36,9 @@ class LandingSolverTest : public ::testing::Test {
     o.wall_time_budget = 60.0;
     return o;
   }
-  static plant::RobotModel* model_;
-  static plant::SrbmParams* srbm_;
+  const plant::RobotModel* model_ = &landkit::testing::MiniCheetahModel();
+  const plant::SrbmParams* srbm_ = &landkit::testing::MiniCheetahSrbm();
 };
-plant::RobotModel* LandingSolverTest::model_ = nullptr;
-plant::SrbmParams* LandingSolverTest::srbm_ = nullptr;
 
 TEST_F(LandingSolverTest, IpoptDerivativeCheckerIsCleanOnLandingNlp) {
   for (bool kinematics : {false, true}) {

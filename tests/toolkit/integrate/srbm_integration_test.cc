@@ -2,8 +2,7 @@
 // analysis integrates: CVODE (BDF, Adams) against ARKODE ERK and a fine fixed-step RK4 under
 // constant and piecewise-constant inputs, and conservation laws of torque-free flight.
 //
-// SRBM parameters are built by hand from MIT's convex-MPC values (m = 9 kg,
-// I = diag(0.07, 0.26, 0.242) kg m^2) so that this test depends only on the
+// SRBM parameters are built by hand (srbm_plan_inputs.h) so that this test depends only on the
 // header-only SRBM, not on the robot loader.
 #include <cmath>
 #include <random>
@@ -14,6 +13,7 @@
 
 #include "plant/rotation.h"
 #include "plant/srbm.h"
+#include "tests/toolkit/integrate/srbm_plan_inputs.h"
 #include "toolkit/integrate/integrator.h"
 
 namespace landkit::integrate {
@@ -23,17 +23,6 @@ using plant::SrbmLegVector;
 using plant::SrbmParams;
 using plant::SrbmState;
 
-SrbmParams HandParams() {
-  SrbmParams p;
-  p.mass = 9.0;
-  p.inertia_B = Eigen::Vector3d(0.07, 0.26, 0.242).asDiagonal();
-  p.inertia_B_inv = p.inertia_B.inverse();
-  p.gravity = 9.81;
-  p.hip_in_body = {Eigen::Vector3d(0.19, -0.1, 0.0), Eigen::Vector3d(0.19, 0.1, 0.0),
-                   Eigen::Vector3d(-0.19, -0.1, 0.0), Eigen::Vector3d(-0.19, 0.1, 0.0)};
-  return p;
-}
-
 SrbmState<double> FallingStart() {
   SrbmState<double> x;
   x << 0.0, 0.0, 0.45,   // p_W
@@ -41,16 +30,6 @@ SrbmState<double> FallingStart() {
       0.5, -0.8, 0.3,    // omega_B
       0.05, -0.05, -0.5; // pdot_W: a slow step-down
   return x;
-}
-
-// The author's knot spacing: dt = [0.05, 0.02 x 15, 0.05, 0.05, 0.1, 0.2] s (21 knots, 0.75 s).
-std::vector<double> PlanKnots() {
-  std::vector<double> dt = {0.05};
-  for (int i = 0; i < 15; ++i) dt.push_back(0.02);
-  for (double d : {0.05, 0.05, 0.1, 0.2}) dt.push_back(d);
-  std::vector<double> t = {0.0};
-  for (double d : dt) t.push_back(t.back() + d);
-  return t;
 }
 
 struct PlanInputs {
@@ -63,21 +42,11 @@ struct PlanInputs {
 // ~16 rad/s by 0.75 s (an inverted-pendulum instability): a nonlinear test, not a gentle one.
 PlanInputs MakeInputs(const SrbmParams& prm, int segments, unsigned seed) {
   std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
   const SrbmState<double> x0 = FallingStart();
-  const Eigen::Matrix3d r = plant::RotationFromEulerZYX<double>(x0.segment<3>(3));
   PlanInputs in;
   for (int k = 0; k < segments; ++k) {
     SrbmLegVector<double> c, f;
-    for (int leg = 0; leg < plant::kNumLegs; ++leg) {
-      Eigen::Vector3d foot = x0.head<3>() + r * prm.hip_in_body[leg];
-      foot.x() += 0.02 * unit(rng);
-      foot.y() += 0.02 * unit(rng);
-      foot.z() = 0.0;
-      const double fz = k == 0 ? 0.0 : prm.mass * prm.gravity / 4.0 * (1.0 + 0.05 * unit(rng));
-      c.segment<3>(3 * leg) = foot;
-      f.segment<3>(3 * leg) = Eigen::Vector3d(0.02 * fz * unit(rng), 0.02 * fz * unit(rng), fz);
-    }
+    testing::SeededSegmentInputs(prm, x0, k == 0, 0.02, rng, &c, &f);
     in.c.push_back(c);
     in.f.push_back(f);
   }
@@ -137,8 +106,8 @@ std::vector<Eigen::VectorXd> Rk4Reference(const SrbmParams& prm, const PlanInput
 }
 
 TEST(SrbmIntegration, PiecewiseConstantPlanCvodeArkodeAndRk4Agree) {
-  const SrbmParams prm = HandParams();
-  const std::vector<double> knots = PlanKnots();
+  const SrbmParams prm = testing::HandSrbmParams();
+  const std::vector<double> knots = testing::PlanKnots();
   ASSERT_EQ(knots.size(), 21u);
   ASSERT_NEAR(knots.back(), 0.75, 1e-15);
   const PlanInputs in = MakeInputs(prm, 20, 7);
@@ -167,7 +136,7 @@ TEST(SrbmIntegration, PiecewiseConstantPlanCvodeArkodeAndRk4Agree) {
 }
 
 TEST(SrbmIntegration, ConstantInputCvodeMatchesArkode) {
-  const SrbmParams prm = HandParams();
+  const SrbmParams prm = testing::HandSrbmParams();
   PlanInputs in = MakeInputs(prm, 2, 11);
   in.c.erase(in.c.begin());  // keep the stance segment only: one constant input
   in.f.erase(in.f.begin());
@@ -189,7 +158,7 @@ TEST(SrbmIntegration, ConstantInputCvodeMatchesArkode) {
 }
 
 TEST(SrbmIntegration, TorqueFreeTumbleConservesEnergyAndAngularMomentum) {
-  const SrbmParams prm = HandParams();
+  const SrbmParams prm = testing::HandSrbmParams();
   const SrbmLegVector<double> zero = SrbmLegVector<double>::Zero();
   const RhsFunction f = [&](double, const ConstVectorRef& x, VectorRef xdot) {
     xdot = plant::SrbmDynamics<double>(prm, SrbmState<double>(x), zero, zero);
@@ -226,7 +195,7 @@ TEST(SrbmIntegration, TorqueFreeTumbleConservesEnergyAndAngularMomentum) {
 TEST(SrbmIntegration, FootTouchdownEventAgreesAcrossMethods) {
   // Torque-free tumbling fall; each leg's foot is held at hip + (0, 0, -0.3) in the body frame.
   // The first foot to reach the ground ends the integration (touchdown), found by root finding.
-  const SrbmParams prm = HandParams();
+  const SrbmParams prm = testing::HandSrbmParams();
   const SrbmLegVector<double> zero = SrbmLegVector<double>::Zero();
   const RhsFunction f = [&](double, const ConstVectorRef& x, VectorRef xdot) {
     xdot = plant::SrbmDynamics<double>(prm, SrbmState<double>(x), zero, zero);

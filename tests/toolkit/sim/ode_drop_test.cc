@@ -9,7 +9,7 @@
 
 #include "plant/leg_kinematics.h"
 #include "plant/pd_controller.h"
-#include "plant/robot_loader.h"
+#include "tests/common/mini_cheetah.h"
 #include "tests/toolkit/sim/closed_loop.h"
 #include "toolkit/sim/ode_world.h"
 #include "toolkit/sim/outcome.h"
@@ -18,18 +18,13 @@ namespace landkit::sim {
 namespace {
 
 using Eigen::Vector3d;
-
-const plant::RobotModel& Model() {
-  static const plant::RobotModel model =
-      plant::LoadRobotModel(LANDKIT_SOURCE_DIR "/data/robots/mini_cheetah");
-  return model;
-}
+using landkit::testing::MiniCheetahModel;
 
 // Drop with the lowest foot sphere `height` above the ground, at rest, legs in the PD crouch.
 // The controller ticks at 500 Hz whatever the physics step.
 Outcome PdDrop(double height, const Vector3d& rpy, double duration,
                const OdeWorldOptions& options = OdeWorldOptions{}) {
-  const plant::RobotModel& m = Model();
+  const plant::RobotModel& m = MiniCheetahModel();
   OdeWorld world(m, options);
   InitialState s;
   for (int leg = 0; leg < kNumLegs; ++leg) s.q.segment<3>(3 * leg) << 0.0, -0.8, 1.6;
@@ -60,7 +55,7 @@ TEST(OdeDrop, PdCrouchLevelDropFromHalfMetreLands) {
   // Contacts are found only once a foot is inside the ground, so the touchdown step can
   // penetrate up to v_td * h (3.1 mm here) before the soft contact pushes the foot out.
   EXPECT_LT(o.metrics.max_penetration, std::sqrt(2.0 * 9.81 * 0.5) * 1e-3 + 1e-3);
-  EXPECT_GT(o.metrics.peak_total_grf_z, Model().TotalMass() * 9.81);
+  EXPECT_GT(o.metrics.peak_total_grf_z, MiniCheetahModel().TotalMass() * 9.81);
 }
 
 // The outcome of a 1 m level drop does not hinge on the step size or the contact softness

@@ -10,8 +10,8 @@
 #include "plant/leg_kinematics.h"
 #include "plant/multibody.h"
 #include "plant/pd_controller.h"
-#include "plant/robot_loader.h"
 #include "plant/rotation.h"
+#include "tests/common/mini_cheetah.h"
 #include "tests/toolkit/sim/closed_loop.h"
 #include "toolkit/common/error.h"
 
@@ -19,12 +19,7 @@ namespace landkit::sim {
 namespace {
 
 using Eigen::Vector3d;
-
-const plant::RobotModel& Model() {
-  static const plant::RobotModel model =
-      plant::LoadRobotModel(LANDKIT_SOURCE_DIR "/data/robots/mini_cheetah");
-  return model;
-}
+using landkit::testing::MiniCheetahModel;
 
 JointVector Crouch() {
   JointVector q;
@@ -46,7 +41,7 @@ double StandingHeight(const plant::RobotModel& m, const JointVector& q) {
 // semi-implicit Euler (v += g h, then x += v h), whose position lags the closed form by exactly
 // g h t / 2 (first-order stepping): z_n = z0 + vz t - g t^2 / 2 - g h t / 2.
 TEST(OdeWorld, FreeFlightMatchesBallisticToFirstOrderInStep) {
-  const plant::RobotModel& m = Model();
+  const plant::RobotModel& m = MiniCheetahModel();
   double previous_error = 0.0;
   for (const double h : {1e-3, 5e-4}) {
     OdeWorldOptions o;
@@ -86,7 +81,7 @@ TEST(OdeWorld, FreeFlightEnergyDriftSmall) {
   OdeWorldOptions o;
   o.joint_friction = false;
   o.rotor_inertia = false;
-  OdeWorld world(Model(), o);
+  OdeWorld world(MiniCheetahModel(), o);
   InitialState s;
   s.p_W = Vector3d(0, 0, 3.0);
   s.omega_B = Vector3d(1.0, -2.0, 0.5);
@@ -105,7 +100,7 @@ TEST(OdeWorld, FreeFlightEnergyDriftSmall) {
 // reports equal the plant's FootPositionInBody at random joint angles and base poses: the
 // URDF sign convention is the one the rest of landkit uses.
 TEST(OdeWorld, JointSignConventionMatchesPlantKinematics) {
-  const plant::RobotModel& m = Model();
+  const plant::RobotModel& m = MiniCheetahModel();
   OdeWorld world(m);
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(0.0, 1.0), sym(-1.0, 1.0);
@@ -155,7 +150,7 @@ TEST(OdeWorld, JointSignConventionMatchesPlantKinematics) {
 // equal ForwardDynamics at random poses and torques. This checks the link frames, COM offsets,
 // inertias, hinge axes and the rotor rows (lambda = -I_refl qdd) all at once.
 TEST(OdeWorld, FirstStepAccelerationMatchesPlantForwardDynamics) {
-  const plant::RobotModel& m = Model();
+  const plant::RobotModel& m = MiniCheetahModel();
   OdeWorldOptions o;
   o.joint_friction = false;
   o.actuator_limits = false;
@@ -199,7 +194,7 @@ TEST(OdeWorld, FirstStepAccelerationMatchesPlantForwardDynamics) {
 
 // A positive joint torque accelerates its joint positively (zero gravity, everything at rest).
 TEST(OdeWorld, PositiveTorqueAcceleratesJointPositively) {
-  plant::RobotModel m = Model();
+  plant::RobotModel m = MiniCheetahModel();
   m.gravity = 0.0;
   OdeWorld world(m);
   for (int j = 0; j < kNumJoints; ++j) {
@@ -217,7 +212,7 @@ TEST(OdeWorld, PositiveTorqueAcceleratesJointPositively) {
 // Reflected rotor inertia: a knee driven by a constant torque (zero gravity) spins up more
 // slowly with the rotor rows than without, by about the ratio of inertias seen by the joint.
 TEST(OdeWorld, RotorRowsSlowJointAcceleration) {
-  plant::RobotModel m = Model();
+  plant::RobotModel m = MiniCheetahModel();
   m.gravity = 0.0;
   double rate[2];
   for (int with_rotor = 0; with_rotor < 2; ++with_rotor) {
@@ -240,7 +235,7 @@ TEST(OdeWorld, RotorRowsSlowJointAcceleration) {
 // The URDF limits act as joint stops: a knee driven hard toward either limit (zero gravity)
 // ends at the limit, not beyond it.
 TEST(OdeWorld, JointStopsHoldTheUrdfLimits) {
-  plant::RobotModel m = Model();
+  plant::RobotModel m = MiniCheetahModel();
   m.gravity = 0.0;
   OdeWorld world(m);
   const plant::JointTypeParams& knee = m.Joint(2);
@@ -262,7 +257,7 @@ TEST(OdeWorld, JointStopsHoldTheUrdfLimits) {
 // exactly with the implicit rows and lets it creep at the regularised rate otherwise
 // (0.1 N m balances the explicit law at 0.05 rad/s, minus the 0.01 N m s/rad damping).
 TEST(OdeWorld, DryFrictionModes) {
-  plant::RobotModel m = Model();
+  plant::RobotModel m = MiniCheetahModel();
   m.gravity = 0.0;
   for (const bool implicit : {true, false}) {
     OdeWorldOptions o;
@@ -291,7 +286,7 @@ TEST(OdeWorld, DryFrictionModes) {
 
 // Standing under joint PD at the nominal crouch for 3 s: the body height stays steady, no drift.
 TEST(OdeWorld, StandsUnderPdCrouch) {
-  const plant::RobotModel& m = Model();
+  const plant::RobotModel& m = MiniCheetahModel();
   OdeWorld world(m);
   InitialState s;
   s.q = Crouch();
@@ -332,7 +327,7 @@ TEST(OdeWorld, SensorNoiseIsSeededAndBiased) {
   o.sensors.seed = 11;
   o.sensors.q_std = 0.01;
   o.sensors.omega_bias = Vector3d(0.1, 0.0, 0.0);
-  OdeWorld a(Model(), o), b(Model(), o);
+  OdeWorld a(MiniCheetahModel(), o), b(MiniCheetahModel(), o);
   InitialState s;
   s.q = Crouch();
   a.Reset(s);
@@ -341,7 +336,7 @@ TEST(OdeWorld, SensorNoiseIsSeededAndBiased) {
   EXPECT_EQ(ia.q, ib.q);
   EXPECT_GT((ia.q - s.q).cwiseAbs().maxCoeff(), 1e-4);
   EXPECT_NEAR(ia.body.omega_B.x(), 0.1, 1e-12);
-  OdeWorld exact(Model());
+  OdeWorld exact(MiniCheetahModel());
   exact.Reset(s);
   EXPECT_LT((exact.Sense().q - s.q).cwiseAbs().maxCoeff(), 1e-12);  // exact up to round-off
 }
@@ -349,11 +344,11 @@ TEST(OdeWorld, SensorNoiseIsSeededAndBiased) {
 TEST(OdeWorld, RejectsBadOptionsAndStates) {
   OdeWorldOptions o;
   o.time_step = 0.0;
-  EXPECT_THROW(OdeWorld(Model(), o), common::ConfigError);
+  EXPECT_THROW(OdeWorld(MiniCheetahModel(), o), common::ConfigError);
   o = OdeWorldOptions{};
   o.contact_cfm = -1.0;
-  EXPECT_THROW(OdeWorld(Model(), o), common::ConfigError);
-  OdeWorld world(Model());
+  EXPECT_THROW(OdeWorld(MiniCheetahModel(), o), common::ConfigError);
+  OdeWorld world(MiniCheetahModel());
   InitialState s;
   s.v_W.x() = std::nan("");
   EXPECT_THROW(world.Reset(s), common::ConfigError);

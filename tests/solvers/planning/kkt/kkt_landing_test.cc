@@ -10,12 +10,11 @@
 
 #include <Eigen/Dense>
 
-#include "plant/robot_loader.h"
-#include "plant/srbm_params.h"
 #include "solvers/planning/kkt/mumps_fallback.h"
 #include "solvers/planning/kkt/structured_kkt.h"
 #include "solvers/planning/kkt/structured_solver.h"
 #include "solvers/planning/landing_solver.h"
+#include "tests/common/mini_cheetah.h"
 #include "tests/solvers/planning/kkt/kkt_test_util.h"
 
 namespace landkit::solvers {
@@ -23,15 +22,6 @@ namespace {
 
 class KktLandingTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    model_ = new plant::RobotModel(
-        plant::LoadRobotModel(LANDKIT_SOURCE_DIR "/data/robots/mini_cheetah"));
-    srbm_ = new plant::SrbmParams(plant::MakeSrbmParams(*model_));
-  }
-  static void TearDownTestSuite() {
-    delete srbm_;
-    delete model_;
-  }
   static IpoptOptions Options(const char* linear_solver) {
     IpoptOptions o = LandingIpoptDefaults();
     o.wall_time_budget = 60.0;  // correctness, not speed
@@ -66,11 +56,9 @@ class KktLandingTest : public ::testing::Test {
       EXPECT_EQ(nb[s][0].second, -1.0);
     }
   }
-  static plant::RobotModel* model_;
-  static plant::SrbmParams* srbm_;
+  const plant::RobotModel* model_ = &landkit::testing::MiniCheetahModel();
+  const plant::SrbmParams* srbm_ = &landkit::testing::MiniCheetahSrbm();
 };
-plant::RobotModel* KktLandingTest::model_ = nullptr;
-plant::SrbmParams* KktLandingTest::srbm_ = nullptr;
 
 // A 6-knot grid of the same NLP: its augmented systems are small enough for a dense
 // eigenvalue reference.
