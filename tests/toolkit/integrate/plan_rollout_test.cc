@@ -9,32 +9,17 @@
 
 #include <gtest/gtest.h>
 
-#include "plant/robot_loader.h"
 #include "plant/rotation.h"
-#include "plant/srbm_params.h"
 #include "tests/common/enum_spelling_check.h"
+#include "tests/common/mini_cheetah.h"
+#include "tests/toolkit/integrate/srbm_plan_inputs.h"
 
 namespace landkit::integrate {
 namespace {
 
-const plant::RobotModel& Model() {
-  static const plant::RobotModel model =
-      plant::LoadRobotModel(LANDKIT_SOURCE_DIR "/data/robots/mini_cheetah");
-  return model;
-}
-
-const plant::SrbmParams& Srbm() {
-  static const plant::SrbmParams srbm = plant::MakeSrbmParams(Model());
-  return srbm;
-}
-
-std::vector<double> AuthorTimes() {
-  const std::vector<double> dt = {0.05, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.02,
-                                  0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.05, 0.05, 0.1,  0.2};
-  std::vector<double> t = {0.0};
-  for (double d : dt) t.push_back(t.back() + d);
-  return t;
-}
+using landkit::testing::MiniCheetahModel;
+using landkit::testing::MiniCheetahSrbm;
+using testing::PlanKnots;  // the author's knot times (srbm_plan_inputs.h)
 
 IntegratorOptions Tight(Method method = Method::kCvodeAdams) {
   IntegratorOptions o;
@@ -48,7 +33,7 @@ IntegratorOptions Tight(Method method = Method::kCvodeAdams) {
 // attitude is constant).
 PlanArrays BallisticPlan(double g) {
   PlanArrays p;
-  p.t = AuthorTimes();
+  p.t = PlanKnots();
   const int n = p.NumKnots();
   p.x.resize(12, n);
   p.c = Matrix12X::Constant(12, n - 1, 0.3);
@@ -71,15 +56,15 @@ PlanArrays RandomInputs(std::uint64_t seed, double force_spread, double force_sc
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   PlanArrays p;
-  p.t = AuthorTimes();
+  p.t = PlanKnots();
   const int n = p.NumKnots();
   p.x = Matrix12X::Zero(12, n);
   p.c.resize(12, n - 1);
   p.f.resize(12, n - 1);
-  const double fz = Srbm().mass * Srbm().gravity / 4.0;
+  const double fz = MiniCheetahSrbm().mass * MiniCheetahSrbm().gravity / 4.0;
   for (int k = 0; k + 1 < n; ++k) {
     for (int leg = 0; leg < 4; ++leg) {
-      const Eigen::Vector3d hip = Srbm().hip_in_body[leg];
+      const Eigen::Vector3d hip = MiniCheetahSrbm().hip_in_body[leg];
       p.c.col(k).segment<3>(3 * leg) =
           Eigen::Vector3d(hip.x(), hip.y(), 0.0) + 0.05 * Eigen::Vector3d(u(rng), u(rng), 0.0);
       p.f.col(k).segment<3>(3 * leg) =
@@ -100,11 +85,11 @@ TEST(PlanRolloutTest, EveryEnumValueHasOneSpelling) {
 }
 
 TEST(PlanRolloutTest, BallisticPlanMatchesClosedForm) {
-  const PlanArrays plan = BallisticPlan(Srbm().gravity);
+  const PlanArrays plan = BallisticPlan(MiniCheetahSrbm().gravity);
   Integrator integrator(12, Tight());
   for (const InputHold hold : {InputHold::kZeroOrder, InputHold::kLinear}) {
     for (const RolloutMode mode : {RolloutMode::kOpenLoop, RolloutMode::kPerInterval}) {
-      const SrbmRolloutResult r = RolloutSrbm(Srbm(), plan, hold, mode, integrator);
+      const SrbmRolloutResult r = RolloutSrbm(MiniCheetahSrbm(), plan, hold, mode, integrator);
       ASSERT_TRUE(r.ok()) << r.message;
       for (int k = 0; k < plan.NumKnots(); ++k) {
         EXPECT_LT(r.error[k].position, 1e-9) << InputHoldName(hold) << " " << k;
@@ -123,9 +108,9 @@ TEST(PlanRolloutTest, ExactEulerPlanHasZeroEulerErrorButNonzeroContinuousError) 
     const Vector12 xk = plan.x.col(k);
     const Vector12 c = plan.c.col(k), f = plan.f.col(k);
     plan.x.col(k + 1) =
-        xk + (plan.t[k + 1] - plan.t[k]) * plant::SrbmDynamics<double>(Srbm(), xk, c, f);
+        xk + (plan.t[k + 1] - plan.t[k]) * plant::SrbmDynamics<double>(MiniCheetahSrbm(), xk, c, f);
   }
-  const Matrix12X euler = DiscretizeSrbm(Srbm(), plan, FixedStepMethod::kForwardEuler, 1);
+  const Matrix12X euler = DiscretizeSrbm(MiniCheetahSrbm(), plan, FixedStepMethod::kForwardEuler, 1);
   double worst = 0.0;
   for (int k = 0; k < plan.NumKnots(); ++k) {
     worst = std::max(worst, (euler.col(k) - plan.x.col(k)).norm());
@@ -135,7 +120,7 @@ TEST(PlanRolloutTest, ExactEulerPlanHasZeroEulerErrorButNonzeroContinuousError) 
   // The continuous SRBM does not follow it: the analysis measures a real, nonzero error.
   Integrator integrator(12, Tight());
   const SrbmRolloutResult r =
-      RolloutSrbm(Srbm(), plan, InputHold::kZeroOrder, RolloutMode::kPerInterval, integrator);
+      RolloutSrbm(MiniCheetahSrbm(), plan, InputHold::kZeroOrder, RolloutMode::kPerInterval, integrator);
   ASSERT_TRUE(r.ok()) << r.message;
   double max_orient = 0.0, max_pos = 0.0;
   for (const KnotError& e : r.error) {
@@ -152,13 +137,13 @@ TEST(PlanRolloutTest, EulerOrderIsOneAndRk4OrderIsFour) {
   PlanArrays plan = RandomInputs(11, 10.0, 0.1);
   plan.x.col(0).segment<3>(6) = Eigen::Vector3d(0.3, -0.2, 0.1);
   PlanArrays with_knots = plan;
-  with_knots.x = DiscretizeSrbm(Srbm(), plan, FixedStepMethod::kForwardEuler, 1);
+  with_knots.x = DiscretizeSrbm(MiniCheetahSrbm(), plan, FixedStepMethod::kForwardEuler, 1);
   Integrator integrator(12, Tight());
-  const SrbmRolloutResult ref = RolloutSrbm(Srbm(), with_knots, InputHold::kZeroOrder,
+  const SrbmRolloutResult ref = RolloutSrbm(MiniCheetahSrbm(), with_knots, InputHold::kZeroOrder,
                                             RolloutMode::kOpenLoop, integrator);
   ASSERT_TRUE(ref.ok()) << ref.message;
   const ConvergenceResult euler = ConvergenceStudy(
-      Srbm(), with_knots, FixedStepMethod::kForwardEuler, {1, 2, 4, 8}, ref.x);
+      MiniCheetahSrbm(), with_knots, FixedStepMethod::kForwardEuler, {1, 2, 4, 8}, ref.x);
   for (const ConvergencePoint& pt : euler.points)
     std::printf("euler m=%d max_error=%.6g\n", pt.substeps, pt.max_error);
   std::printf("euler order %.4f\n", euler.order);
@@ -169,7 +154,7 @@ TEST(PlanRolloutTest, EulerOrderIsOneAndRk4OrderIsFour) {
   // RK4 from m = 8: coarser RK4 steps of this plan are not yet in the asymptotic regime
   // (measured slopes 3.56 over m = 1..8 and 3.27 over m = 2..16; pairwise 2.6, 3.4, 3.8).
   const ConvergenceResult rk4 =
-      ConvergenceStudy(Srbm(), with_knots, FixedStepMethod::kRk4, {8, 16, 32}, ref.x);
+      ConvergenceStudy(MiniCheetahSrbm(), with_knots, FixedStepMethod::kRk4, {8, 16, 32}, ref.x);
   for (const ConvergencePoint& pt : rk4.points)
     std::printf("rk4 m=%d max_error=%.6g\n", pt.substeps, pt.max_error);
   std::printf("rk4 order %.4f\n", rk4.order);
@@ -182,12 +167,12 @@ TEST(PlanRolloutTest, LinearHoldOfConstantInputsEqualsZeroOrderHold) {
     plan.c.col(k) = plan.c.col(0);
     plan.f.col(k) = plan.f.col(0);
   }
-  plan.x = DiscretizeSrbm(Srbm(), plan, FixedStepMethod::kForwardEuler, 1);
+  plan.x = DiscretizeSrbm(MiniCheetahSrbm(), plan, FixedStepMethod::kForwardEuler, 1);
   Integrator integrator(12, Tight());
   const SrbmRolloutResult a =
-      RolloutSrbm(Srbm(), plan, InputHold::kZeroOrder, RolloutMode::kOpenLoop, integrator);
+      RolloutSrbm(MiniCheetahSrbm(), plan, InputHold::kZeroOrder, RolloutMode::kOpenLoop, integrator);
   const SrbmRolloutResult b =
-      RolloutSrbm(Srbm(), plan, InputHold::kLinear, RolloutMode::kOpenLoop, integrator);
+      RolloutSrbm(MiniCheetahSrbm(), plan, InputHold::kLinear, RolloutMode::kOpenLoop, integrator);
   ASSERT_TRUE(a.ok() && b.ok());
   EXPECT_LT((a.x - b.x).cwiseAbs().maxCoeff(), 1e-8);
 }
@@ -227,15 +212,15 @@ TEST(PlanRolloutTest, JointSplineInterpolatesAndDifferentiates) {
 // trunk origin follows the closed-form ballistic path and each foot reaches z = 0 at the root
 // of z_f0 + v_z t - g t^2 / 2.
 TEST(PlanRolloutTest, FullPlantBallisticFlightAndTouchdownRoot) {
-  const double g = Model().gravity;
+  const double g = MiniCheetahModel().gravity;
   PlanArrays plan = BallisticPlan(g);
   plan.x.row(3).setZero();
   plan.x.row(4).setZero();
   plan.x.row(5).setZero();
   plan.q.resize(12, plan.NumKnots() - 1);
-  for (int k = 0; k < plan.q.cols(); ++k) plan.q.col(k) = Model().nominal_q;
+  for (int k = 0; k < plan.q.cols(); ++k) plan.q.col(k) = MiniCheetahModel().nominal_q;
   Integrator integrator(kFullPlantStateSize, Tight(Method::kCvodeBdf));
-  const FullPlantRolloutResult r = RolloutFullPlant(Model(), plan, integrator);
+  const FullPlantRolloutResult r = RolloutFullPlant(MiniCheetahModel(), plan, integrator);
   ASSERT_TRUE(r.ok()) << r.message;
   for (int k = 0; k < plan.NumKnots(); ++k) {
     EXPECT_LT(r.error[k].position, 1e-8) << k;
@@ -243,10 +228,10 @@ TEST(PlanRolloutTest, FullPlantBallisticFlightAndTouchdownRoot) {
     EXPECT_LT(r.error[k].orientation, 1e-8) << k;
     EXPECT_LT(r.error[k].omega, 1e-8) << k;
   }
-  plant::RobotData data(Model());
+  plant::RobotData data(MiniCheetahModel());
   plant::MultibodyState st;
-  st.q = Model().nominal_q;
-  plant::ForwardKinematics(Model(), data, st);
+  st.q = MiniCheetahModel().nominal_q;
+  plant::ForwardKinematics(MiniCheetahModel(), data, st);
   const double z0 = plan.x(2, 0), vz = plan.x(11, 0);
   int falling = 0;
   for (const FootEvent& e : r.events) {
@@ -268,7 +253,7 @@ void AddJointMotion(PlanArrays* plan) {
   for (int k = 0; k < plan->q.cols(); ++k) {
     const double t = plan->t[k];
     for (int j = 0; j < 12; ++j)
-      plan->q(j, k) = Model().nominal_q(j) + 0.4 * std::sin(6.0 * t + 0.7 * j);
+      plan->q(j, k) = MiniCheetahModel().nominal_q(j) + 0.4 * std::sin(6.0 * t + 0.7 * j);
   }
 }
 
@@ -292,11 +277,11 @@ void ExpectSameTrajectory(const Matrix12X& a, const Matrix12X& b, double tol, co
 // origin): the same states, hence the same errors against the plan, open loop and per
 // interval, to the integration tolerance.
 TEST(PlanRolloutTest, FullPlantWithMasslessLegsEqualsTheSrbmOfTheTrunk) {
-  plant::RobotModel massless = Model();
+  plant::RobotModel massless = MiniCheetahModel();
   for (int i = 1; i < plant::kNumLinks; ++i) massless.links[i].inertia = plant::LinkInertia{};
   const plant::LinkInertia& trunk = massless.links[0].inertia;
   ASSERT_LT(trunk.com.norm(), 1e-12);
-  plant::SrbmParams srbm = Srbm();
+  plant::SrbmParams srbm = MiniCheetahSrbm();
   srbm.mass = trunk.mass;
   srbm.inertia_B = trunk.inertia_com;
   srbm.inertia_B_inv = trunk.inertia_com.inverse();
@@ -330,13 +315,13 @@ TEST(PlanRolloutTest, FullPlantWithMasslessLegsEqualsTheSrbmOfTheTrunk) {
 // same plan moved to the COM. Starts spinning about all three axes (torque-free part checks
 // the body-frame omega and quaternion conventions against the SRBM's ZYX angles).
 TEST(PlanRolloutTest, FullPlantWithLockedLegsEqualsTheSrbmOfTheCompositeBody) {
-  plant::JointVector q_lock = Model().nominal_q;
+  plant::JointVector q_lock = MiniCheetahModel().nominal_q;
   q_lock.segment<3>(0) += Eigen::Vector3d(0.2, 0.5, -0.6);  // asymmetric: COM off in x, y, z
-  plant::RobotData data(Model());
-  const plant::CompositeInertiaResult ci = plant::CompositeInertia(Model(), data, q_lock);
+  plant::RobotData data(MiniCheetahModel());
+  const plant::CompositeInertiaResult ci = plant::CompositeInertia(MiniCheetahModel(), data, q_lock);
   const Eigen::Vector3d d = ci.com_B;
   ASSERT_GT(d.norm(), 5e-3);
-  plant::SrbmParams srbm = Srbm();
+  plant::SrbmParams srbm = MiniCheetahSrbm();
   srbm.mass = ci.mass;
   srbm.inertia_B = ci.inertia_com_B;
   srbm.inertia_B_inv = ci.inertia_com_B.inverse();
@@ -364,7 +349,7 @@ TEST(PlanRolloutTest, FullPlantWithLockedLegsEqualsTheSrbmOfTheCompositeBody) {
     o.force_point = ForcePoint::kPlanFootholds;
     o.lock_joints = true;
     o.locked_q = q_lock;
-    const FullPlantRolloutResult f = RolloutFullPlant(Model(), plan, full_int, o);
+    const FullPlantRolloutResult f = RolloutFullPlant(MiniCheetahModel(), plan, full_int, o);
     ASSERT_TRUE(s.ok() && f.ok()) << s.message << f.message;
     Matrix12X f_com = f.x;
     for (int k = 0; k < plan.NumKnots(); ++k) f_com.col(k) = to_com(f.x.col(k));
