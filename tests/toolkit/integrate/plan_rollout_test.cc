@@ -110,7 +110,8 @@ TEST(PlanRolloutTest, ExactEulerPlanHasZeroEulerErrorButNonzeroContinuousError) 
     plan.x.col(k + 1) =
         xk + (plan.t[k + 1] - plan.t[k]) * plant::SrbmDynamics<double>(MiniCheetahSrbm(), xk, c, f);
   }
-  const Matrix12X euler = DiscretizeSrbm(MiniCheetahSrbm(), plan, FixedStepMethod::kForwardEuler, 1);
+  const Matrix12X euler =
+      DiscretizeSrbm(MiniCheetahSrbm(), plan, FixedStepMethod::kForwardEuler, 1);
   double worst = 0.0;
   for (int k = 0; k < plan.NumKnots(); ++k) {
     worst = std::max(worst, (euler.col(k) - plan.x.col(k)).norm());
@@ -120,7 +121,8 @@ TEST(PlanRolloutTest, ExactEulerPlanHasZeroEulerErrorButNonzeroContinuousError) 
   // The continuous SRBM does not follow it: the analysis measures a real, nonzero error.
   Integrator integrator(12, Tight());
   const SrbmRolloutResult r =
-      RolloutSrbm(MiniCheetahSrbm(), plan, InputHold::kZeroOrder, RolloutMode::kPerInterval, integrator);
+      RolloutSrbm(MiniCheetahSrbm(), plan, InputHold::kZeroOrder, RolloutMode::kPerInterval,
+                  integrator);
   ASSERT_TRUE(r.ok()) << r.message;
   double max_orient = 0.0, max_pos = 0.0;
   for (const KnotError& e : r.error) {
@@ -170,7 +172,8 @@ TEST(PlanRolloutTest, LinearHoldOfConstantInputsEqualsZeroOrderHold) {
   plan.x = DiscretizeSrbm(MiniCheetahSrbm(), plan, FixedStepMethod::kForwardEuler, 1);
   Integrator integrator(12, Tight());
   const SrbmRolloutResult a =
-      RolloutSrbm(MiniCheetahSrbm(), plan, InputHold::kZeroOrder, RolloutMode::kOpenLoop, integrator);
+      RolloutSrbm(MiniCheetahSrbm(), plan, InputHold::kZeroOrder, RolloutMode::kOpenLoop,
+                  integrator);
   const SrbmRolloutResult b =
       RolloutSrbm(MiniCheetahSrbm(), plan, InputHold::kLinear, RolloutMode::kOpenLoop, integrator);
   ASSERT_TRUE(a.ok() && b.ok());
@@ -318,7 +321,8 @@ TEST(PlanRolloutTest, FullPlantWithLockedLegsEqualsTheSrbmOfTheCompositeBody) {
   plant::JointVector q_lock = MiniCheetahModel().nominal_q;
   q_lock.segment<3>(0) += Eigen::Vector3d(0.2, 0.5, -0.6);  // asymmetric: COM off in x, y, z
   plant::RobotData data(MiniCheetahModel());
-  const plant::CompositeInertiaResult ci = plant::CompositeInertia(MiniCheetahModel(), data, q_lock);
+  const plant::CompositeInertiaResult ci =
+      plant::CompositeInertia(MiniCheetahModel(), data, q_lock);
   const Eigen::Vector3d d = ci.com_B;
   ASSERT_GT(d.norm(), 5e-3);
   plant::SrbmParams srbm = MiniCheetahSrbm();
