@@ -23,9 +23,10 @@ constexpr double kPi = 3.14159265358979323846;
 
 double WrapAngle(double a) { return std::remainder(a, 2.0 * kPi); }
 
+// A usable body estimate: every entry finite and R_WB a rotation up to drift (wbc.h).
 bool BodyFinite(const plant::BodyState& b) {
-  return b.p_W.allFinite() && b.R_WB.allFinite() && b.rpy.allFinite() && b.omega_B.allFinite() &&
-         b.v_W.allFinite();
+  return b.p_W.allFinite() && b.rpy.allFinite() && b.omega_B.allFinite() && b.v_W.allFinite() &&
+         OrientationUsable(b.R_WB);
 }
 
 void RequireFinite(const char* key, double v) {
@@ -48,10 +49,11 @@ void RequireFiniteArray(const char* key, const JointTypeArray& a) {
   for (double v : a) RequireFinite(key, v);
 }
 
-// The floating-base state of the estimate and encoders (wbc.h), with a unit quaternion.
+// The floating-base state of the estimate and encoders (wbc.h), with a unit quaternion. Called
+// only with a usable body estimate (BodyFinite); otherwise the orientation is the identity.
 plant::MultibodyState MultibodyStateOf(const plant::ControllerInput& in) noexcept {
-  plant::MultibodyState ms = MultibodyStateFromInput(in);
-  ms.quat_WB.normalize();
+  plant::MultibodyState ms;
+  MultibodyStateFromInput(in, &ms);
   return ms;
 }
 
@@ -548,7 +550,7 @@ void LandingController::DetectTouchdown(const plant::ControllerInput& in) noexce
     StartStance(in);
   } else {
     SetPhase(in.t, LandingPhase::kFallback,
-             has_plan_ ? "touchdown with a non-finite body estimate"
+             has_plan_ ? "touchdown with an invalid body estimate"
                        : "touchdown without a feasible plan");
   }
 }
@@ -884,7 +886,7 @@ plant::ControllerOutput LandingController::Tick(const plant::ControllerInput& in
     ControllerEvent e;
     e.type = ControllerEventType::kInvalidEstimate;
     e.t = t;
-    e.message = "non-finite body estimate: fallback PD";
+    e.message = "invalid body estimate (non-finite or not a rotation): fallback PD";
     Push(e);
   }
   invalid_streak_ = !body_ok;
@@ -919,7 +921,7 @@ plant::ControllerOutput LandingController::Tick(const plant::ControllerInput& in
       if (!body_ok) {
         FallbackCommand(&cmd);
         out.status = plant::ControllerStatus::kFallback;
-        out.message = "stance: non-finite body estimate, fallback PD";
+        out.message = "stance: invalid body estimate, fallback PD";
       } else if (StanceCommand(in, &cmd)) {
         out.message = phase_ == LandingPhase::kFinal ? "final: stand" : "stance: tracking plan";
       } else {
@@ -931,7 +933,7 @@ plant::ControllerOutput LandingController::Tick(const plant::ControllerInput& in
       if (!body_ok) {
         FallbackCommand(&cmd);
         out.status = plant::ControllerStatus::kFallback;
-        out.message = "final: non-finite body estimate, fallback PD";
+        out.message = "final: invalid body estimate, fallback PD";
       } else if (FinalCommand(in, &cmd)) {
         out.message = "final: stand";
       } else {

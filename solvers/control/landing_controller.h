@@ -75,8 +75,9 @@
 // allocate. Tick() does not allocate, throw or wait for a plan: the plan channel is polled.
 // Faults: non-finite encoder readings, or a non-finite command from any phase, give status
 // kFault with a damping hold (τ_ff = 0, Kp = 0, Kd = fallback_kd toward q̇ = 0: the legs are
-// braked, not released) and a kFault event. A non-finite body estimate means no plan request
-// and, in stance / final, the fallback PD command (status kFallback) for that tick (the
+// braked, not released) and a kFault event. An invalid body estimate (an entry not finite, or
+// R_WB not a rotation up to drift: solvers::OrientationUsable, e.g. a zero matrix) means no
+// plan request and, in stance / final, the fallback PD command (status kFallback) for that tick (the
 // airborne PD does not use the estimate). The returned command is always finite: τ_ff within
 // the model's joint torque limits, q_des within the URDF joint limits, gains finite and >= 0.
 //
@@ -247,7 +248,7 @@ enum class ControllerEventType {
   kPlanAbandoned, // request_id abandoned: request_timeout passed, or touchdown came first
   kTouchdown,     // leg (one event per leg, the first one also switches the phase)
   kWbcFailure,    // the WBC returned an invalid output this tick (message: why); a fault
-  kInvalidEstimate,  // non-finite body estimate or encoders (once per streak)
+  kInvalidEstimate,  // invalid body estimate or non-finite encoders (once per streak)
   kFault,         // a non-finite command was replaced by the damping hold
 };
 inline constexpr common::EnumSpelling<ControllerEventType> kControllerEventTypeNames[] = {

@@ -75,15 +75,34 @@ plant::JointCommand WbcOutput::ToJointCommand() const {
   return cmd;
 }
 
-plant::MultibodyState MultibodyStateFromInput(const plant::ControllerInput& in) {
-  plant::MultibodyState s;
-  s.p_W = in.body.p_W;
-  s.quat_WB = Eigen::Quaterniond(in.body.R_WB);
-  s.q = in.q;
-  s.v.head<3>() = in.body.R_WB.transpose() * in.body.v_W;
-  s.v.segment<3>(3) = in.body.omega_B;
-  s.v.tail<kNumJoints>() = in.qd;
-  return s;
+namespace {
+// The measured orientation as a unit quaternion; false (q = identity) if it is not usable.
+bool UnitQuaternionOf(const Eigen::Matrix3d& R, Eigen::Quaterniond* q) noexcept {
+  *q = Eigen::Quaterniond::Identity();
+  if (!R.allFinite()) return false;
+  Eigen::Quaterniond m(R);
+  const double n = m.norm();
+  if (!std::isfinite(n) || !(n > 1e-9) || !m.coeffs().allFinite()) return false;
+  m.coeffs() /= n;
+  if ((m.toRotationMatrix() - R).cwiseAbs().maxCoeff() > kOrientationTolerance) return false;
+  *q = m;
+  return true;
+}
+}  // namespace
+
+bool OrientationUsable(const Eigen::Matrix3d& R_WB) noexcept {
+  Eigen::Quaterniond q;
+  return UnitQuaternionOf(R_WB, &q);
+}
+
+bool MultibodyStateFromInput(const plant::ControllerInput& in, plant::MultibodyState* s) noexcept {
+  const bool ok = UnitQuaternionOf(in.body.R_WB, &s->quat_WB);
+  s->p_W = in.body.p_W;
+  s->q = in.q;
+  s->v.head<3>() = s->quat_WB.toRotationMatrix().transpose() * in.body.v_W;
+  s->v.segment<3>(3) = in.body.omega_B;
+  s->v.tail<kNumJoints>() = in.qd;
+  return ok;
 }
 
 bool DistributeWrench(const Eigen::Vector3d& point_W,

@@ -167,9 +167,19 @@ struct WbcOutput {
   plant::JointCommand ToJointCommand() const;
 };
 
-// The WBC's state from a controller sample (controller_interface.h): p_W, R_WB (as a unit
-// quaternion), q, and v = [R_WBᵀ v_W, ω_B, q̇]. No allocation.
-plant::MultibodyState MultibodyStateFromInput(const plant::ControllerInput& in);
+// Whether a measured orientation is usable: every entry finite, the quaternion of R_WB
+// non-zero, and R_WB within kOrientationTolerance (largest entry difference) of the rotation
+// of that quaternion once normalized. An estimator's matrix that has drifted off SO(3) by
+// rounding passes; a zero, NaN or otherwise non-rotation matrix does not. No allocation.
+inline constexpr double kOrientationTolerance = 0.05;
+bool OrientationUsable(const Eigen::Matrix3d& R_WB) noexcept;
+
+// The WBC's state from a controller sample (controller_interface.h): p_W, the measured R_WB as
+// a unit quaternion (normalized here), q, and v = [R̂ᵀ v_W, ω_B, q̇] with R̂ the rotation of that
+// unit quaternion. Returns false when the orientation is not usable (OrientationUsable); *s
+// then has the identity orientation and the caller must treat the body estimate as invalid
+// (the landing controller's invalid-estimate path). No allocation.
+bool MultibodyStateFromInput(const plant::ControllerInput& in, plant::MultibodyState* s) noexcept;
 
 // Static wrench distribution (a balance controller's force step, used for the stand phase):
 // ground reaction forces f_i on the stance feet (W, N) with

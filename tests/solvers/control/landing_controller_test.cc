@@ -437,6 +437,33 @@ TEST(LandingController, ScriptedSourceFailureAlsoFallsBack) {
   EXPECT_EQ(c.Phase(), LandingPhase::kFallback);
 }
 
+// A body estimate whose orientation is not a rotation (a zero matrix, all entries finite) is an
+// invalid estimate like a non-finite one: one invalid_estimate event for the streak, no plan
+// request, no fault status; the first usable sample requests a plan.
+TEST(LandingController, ZeroOrientationIsAnInvalidEstimate) {
+  const plant::RobotModel model = ControllerTestModel();
+  auto cp = Fixed(model, FastOptions(), std::make_unique<GuessSource>(model));
+  LandingController& c = *cp;
+  c.Reset(FallingInput(0.0));
+  for (int i = 0; i < 20; ++i) {
+    plant::ControllerInput in = FallingInput(0.002 * i);
+    in.body.R_WB.setZero();
+    const plant::ControllerOutput out = c.Tick(in);
+    EXPECT_NE(out.status, plant::ControllerStatus::kFault) << i;
+    ASSERT_TRUE(out.command.q_des.allFinite() && out.command.tau_ff.allFinite()) << i;
+  }
+  int invalid = 0, requests = 0;
+  for (const ControllerEvent& e : Events(c)) {
+    invalid += e.type == ControllerEventType::kInvalidEstimate;
+    requests += e.type == ControllerEventType::kPlanRequest;
+  }
+  EXPECT_EQ(invalid, 1);
+  EXPECT_EQ(requests, 0);
+  c.Tick(FallingInput(0.04));
+  for (const ControllerEvent& e : Events(c)) requests += e.type == ControllerEventType::kPlanRequest;
+  EXPECT_EQ(requests, 1);
+}
+
 TEST(LandingController, TouchdownDetectedOnJointVelocitySpike) {
   const plant::RobotModel model = ControllerTestModel();
   auto cp = Fixed(model, FastOptions(), std::make_unique<GuessSource>(model));

@@ -40,6 +40,16 @@ FallCondition Later() {
   return c;
 }
 
+// One solve of `src` for condition c (warm from *warm if given), never cancelled.
+PlanSourceResult SolveOnce(IpoptPlanSource& src, const FallCondition& c,
+                           const LandingPlan* warm = nullptr) {
+  const std::atomic<bool> no_cancel{false};
+  PlanSourceResult r;
+  r.plan = MakePlanBuffer(src.NumKnots());
+  src.Solve(c, warm, no_cancel, &r);
+  return r;
+}
+
 PlanResponse RequestAndWait(PlanWorker& w, double t, const FallCondition& c) {
   w.Request(t, c);
   EXPECT_TRUE(w.WaitForCompletion(std::numeric_limits<double>::infinity()));
@@ -65,10 +75,7 @@ TEST(IpoptPlanSource, ReplanThroughTheWorkerStartsFromThePreviousPlanWithItsMult
 
   // The same condition solved cold, for comparison: the warm re-plan needs fewer iterations.
   IpoptPlanSource cold(f.model, f.cfg.planner);
-  PlanSourceResult c;
-  c.plan = MakePlanBuffer(cold.NumKnots());
-  const std::atomic<bool> no_cancel{false};
-  cold.Solve(Later(), nullptr, no_cancel, &c);
+  const PlanSourceResult c = SolveOnce(cold, Later());
   ASSERT_TRUE(c.ok) << c.message;
   EXPECT_EQ(c.start, PlanStart::kCold);
   std::printf("re-plan: warm %d iterations, cold two-stage %d\n", replan.result.iterations,
@@ -79,41 +86,29 @@ TEST(IpoptPlanSource, ReplanThroughTheWorkerStartsFromThePreviousPlanWithItsMult
 TEST(IpoptPlanSource, ForeignWarmPlanStartsWithoutMultipliers) {
   Fixture f;
   IpoptPlanSource src(f.model, f.cfg.planner);
-  const std::atomic<bool> no_cancel{false};
-  PlanSourceResult a;
-  a.plan = MakePlanBuffer(src.NumKnots());
-  src.Solve(First(), nullptr, no_cancel, &a);
+  const PlanSourceResult a = SolveOnce(src, First());
   ASSERT_TRUE(a.ok) << a.message;
   // A plan this source did not return (changed in one force): no multipliers are known for it.
   LandingPlan foreign = a.plan;
   foreign.f(2, 3) += 1.0;
-  PlanSourceResult b;
-  b.plan = MakePlanBuffer(src.NumKnots());
-  src.Solve(Later(), &foreign, no_cancel, &b);
+  const PlanSourceResult b = SolveOnce(src, Later(), &foreign);
   EXPECT_TRUE(b.warm_started);
   EXPECT_TRUE(b.start == PlanStart::kWarmPrimal || b.start == PlanStart::kColdFallback)
       << PlanStartName(b.start);
   // Its own answer (bit-identical): with multipliers.
-  PlanSourceResult c;
-  c.plan = MakePlanBuffer(src.NumKnots());
-  src.Solve(Later(), &a.plan, no_cancel, &c);
+  const PlanSourceResult c = SolveOnce(src, Later(), &a.plan);
   EXPECT_EQ(c.start, PlanStart::kWarm) << PlanStartName(c.start);
 }
 
 TEST(IpoptPlanSource, FailedWarmSolveFollowedByAColdOneIsLabelled) {
   Fixture f;
   IpoptPlanSource src(f.model, f.cfg.planner);
-  const std::atomic<bool> no_cancel{false};
-  PlanSourceResult a;
-  a.plan = MakePlanBuffer(src.NumKnots());
-  src.Solve(First(), nullptr, no_cancel, &a);
+  const PlanSourceResult a = SolveOnce(src, First());
   ASSERT_TRUE(a.ok) << a.message;
   // A warm plan that cannot be evaluated: the warm solve fails, the cold retry answers.
   LandingPlan broken = a.plan;
   broken.x.rightCols(3).setConstant(std::numeric_limits<double>::quiet_NaN());
-  PlanSourceResult b;
-  b.plan = MakePlanBuffer(src.NumKnots());
-  src.Solve(Later(), &broken, no_cancel, &b);
+  const PlanSourceResult b = SolveOnce(src, Later(), &broken);
   EXPECT_TRUE(b.warm_started);
   EXPECT_EQ(b.start, PlanStart::kColdFallback) << PlanStartName(b.start) << ": " << b.message;
   EXPECT_TRUE(b.ok) << b.message;
@@ -124,9 +119,7 @@ TEST(IpoptPlanSource, FailedWarmSolveFollowedByAColdOneIsLabelled) {
   IpoptPlanSourceOptions no_retry = f.cfg.planner;
   no_retry.cold_retry_after_warm_failure = false;
   IpoptPlanSource src2(f.model, no_retry);
-  PlanSourceResult d;
-  d.plan = MakePlanBuffer(src2.NumKnots());
-  src2.Solve(Later(), &broken, no_cancel, &d);
+  const PlanSourceResult d = SolveOnce(src2, Later(), &broken);
   EXPECT_FALSE(d.ok);
   EXPECT_EQ(d.start, PlanStart::kWarmPrimal);
 }

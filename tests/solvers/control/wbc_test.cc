@@ -7,6 +7,7 @@
 #include <limits>
 #include <random>
 #include <string>
+#include <vector>
 #include <algorithm>
 
 #include "plant/multibody.h"
@@ -366,13 +367,53 @@ TEST(WbcTest, StateFromControllerInput) {
     in.q(j) = 0.1 * j;
     in.qd(j) = -0.2 * j;
   }
-  const plant::MultibodyState s = MultibodyStateFromInput(in);
+  plant::MultibodyState s;
+  ASSERT_TRUE(MultibodyStateFromInput(in, &s));
+  EXPECT_NEAR(s.quat_WB.norm(), 1.0, 1e-15);
   EXPECT_LT((plant::RotationWB(s) - in.body.R_WB).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_LT((plant::RotationWB(s) * s.v.head<3>() - in.body.v_W).norm(), 1e-12);
   EXPECT_EQ(s.v.segment<3>(3), in.body.omega_B);
   EXPECT_EQ(s.v.tail<12>(), in.qd);
   EXPECT_EQ(s.q, in.q);
   EXPECT_EQ(s.p_W, in.body.p_W);
+}
+
+// A measured orientation that drifted off SO(3) (scaled by 3 %, plus a small shear) gives a
+// unit quaternion, and the body-frame velocity uses that quaternion's rotation; non-finite,
+// zero and non-rotation matrices are rejected with the identity orientation.
+TEST(WbcTest, StateFromInputNormalizesAndRejectsTheOrientation) {
+  plant::ControllerInput in;
+  const Eigen::Matrix3d R = plant::RotationFromEulerZYX<double>(Eigen::Vector3d(0.4, 0.3, -0.7));
+  in.body.R_WB = 1.03 * R;
+  in.body.R_WB(0, 1) += 0.004;
+  in.body.v_W = Eigen::Vector3d(0.5, -1.0, -3.0);
+  plant::MultibodyState s;
+  ASSERT_TRUE(MultibodyStateFromInput(in, &s));
+  EXPECT_TRUE(OrientationUsable(in.body.R_WB));
+  EXPECT_NEAR(s.quat_WB.norm(), 1.0, 1e-14);
+  const Eigen::Matrix3d Rq = plant::RotationWB(s);
+  EXPECT_LT((Rq.transpose() * Rq - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-14);
+  EXPECT_LT((Rq - R).cwiseAbs().maxCoeff(), 0.02);  // near the rotation, not the raw matrix
+  EXPECT_LT((Rq * s.v.head<3>() - in.body.v_W).norm(), 1e-12);
+  EXPECT_GT(Eigen::Quaterniond(in.body.R_WB).norm(), 1.01);  // the raw conversion is not unit
+
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<Eigen::Matrix3d> bad(5, R);
+  bad[0](1, 2) = nan;
+  bad[1](2, 0) = inf;
+  bad[2].setZero();
+  bad[3] = 2.0 * R;                          // far from a rotation
+  bad[4] = Eigen::Vector3d(1, 1, -1).asDiagonal();  // a reflection
+  for (std::size_t k = 0; k < bad.size(); ++k) {
+    in.body.R_WB = bad[k];
+    plant::MultibodyState b;
+    b.quat_WB = Eigen::Quaterniond(0.5, 0.5, 0.5, 0.5);
+    EXPECT_FALSE(MultibodyStateFromInput(in, &b)) << "matrix " << k;
+    EXPECT_FALSE(OrientationUsable(in.body.R_WB)) << "matrix " << k;
+    EXPECT_TRUE(b.quat_WB.coeffs().isApprox(Eigen::Quaterniond::Identity().coeffs())) << k;
+    EXPECT_TRUE(b.v.allFinite()) << k;
+  }
 }
 
 TEST(WbcTest, InvalidOptionsThrow) {
