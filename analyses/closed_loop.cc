@@ -120,6 +120,44 @@ void LandingControllerProbe::DrainEvents(std::vector<LoopEvent>* out) {
   }
 }
 
+double MaxQDesStepAtPlanSwitch(const ClosedLoopResult& r) {
+  std::vector<double> switch_times;
+  bool first = true;
+  for (const LoopEvent& e : r.events) {
+    if (e.type != "plan_released") continue;
+    if (!first && e.plan_used == 1) switch_times.push_back(e.t);
+    first = false;
+  }
+  const int airborne = 0;  // LandingControllerProbe: phase index of the airborne phase
+  // A step's row is stamped at the end of the step: the tick at the release time t_s is the
+  // first ticked row stamped after t_s.
+  double max_step = 0.0;
+  int prev = -1;
+  std::size_t next_switch = 0;
+  for (std::size_t i = 0; i < r.steps.size() && i < r.record.samples.size(); ++i) {
+    if (!r.steps[i].ticked) continue;
+    const double t = r.record.samples[i].t;
+    bool at_switch = false;
+    while (next_switch < switch_times.size() && switch_times[next_switch] < t - 1e-9) {
+      at_switch = true;
+      ++next_switch;
+    }
+    if (at_switch && prev >= 0 && r.steps[i].phase == airborne)
+      max_step = std::max(max_step, (r.steps[i].q_des - r.steps[prev].q_des).cwiseAbs().maxCoeff());
+    prev = static_cast<int>(i);
+  }
+  return max_step;
+}
+
+double FirstGroundContactTime(const ClosedLoopResult& r) {
+  for (const sim::RunSample& s : r.record.samples) {
+    bool any = s.trunk_contact;
+    for (int leg = 0; leg < plant::kNumLegs; ++leg) any = any || s.foot_contact[leg] || s.knee_contact[leg];
+    if (any) return s.t;
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
 TouchdownDetectionStats AnalyzeTouchdownDetection(const std::vector<LoopEvent>& events) {
   TouchdownDetectionStats st;
   const double nan = std::numeric_limits<double>::quiet_NaN();

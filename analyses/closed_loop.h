@@ -181,6 +181,15 @@ struct TouchdownDetectionStats {
 };
 TouchdownDetectionStats AnalyzeTouchdownDetection(const std::vector<LoopEvent>& events);
 
+// Largest |Δq_des| of one joint between an airborne tick that switched to a re-plan (the first
+// tick after a used plan release other than the first) and the tick before it: the command's
+// step at a plan switch, not the goal's change. 0 without a switch.
+double MaxQDesStepAtPlanSwitch(const ClosedLoopResult& r);
+
+// Time of the first world contact of any robot part with the ground (a foot, a knee or the
+// trunk) in a run's record; NaN if none. Before it the robot is in flight.
+double FirstGroundContactTime(const ClosedLoopResult& r);
+
 // Runs `controller` in `world` (already Reset to the initial state) for options.duration.
 // Recording stops early if the world diverges (record.diverged). Classifies the run.
 ClosedLoopResult RunClosedLoop(const plant::RobotModel& model, sim::World& world,

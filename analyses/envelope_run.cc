@@ -65,7 +65,9 @@ const std::vector<std::string>& EnvelopeColumns() {
     for (const char* l : kLegs) c.push_back(std::string("td_true_") + l + "_s");
     for (const char* l : kLegs) c.push_back(std::string("td_detected_") + l + "_s");
     c.insert(c.end(), {"plans_requested", "plans_released", "plans_feasible", "plans_used",
-                       "ticks_fallback", "solver_statuses", "solve_wall_median_s",
+                       "ticks_fallback", "solver_statuses", "first_ground_contact_s",
+                       "td_false_in_flight", "max_goal_change_at_switch_rad",
+                       "max_q_des_step_at_switch_rad", "solve_wall_median_s",
                        "solve_wall_max_s", "drop_cpu_s"});
     return c;
   }();
@@ -166,6 +168,22 @@ EnvelopeRow RunEnvelopeDrop(const plant::RobotModel& model, const SweepSpec& spe
   for (double t : td_detected) num(t);
   for (int v : {requested, released, feasible, used, r.ticks_fallback}) cell(std::to_string(v));
   cell(status_text);
+  // Touchdown detections in flight: before the first ground contact of any part (a detection
+  // at the step of that contact saw it); the plan-switch figures of the landing controller.
+  const double t_ground = FirstGroundContactTime(r);
+  int false_in_flight = 0;
+  for (double t : td_detected)
+    false_in_flight += std::isfinite(t) && (!std::isfinite(t_ground) || t < t_ground - 1e-9);
+  num(t_ground);
+  cell(std::to_string(false_in_flight));
+  if (controller_type == DropControllerType::kPd) {
+    num(nan);
+    num(nan);
+  } else {
+    num(AnalyzeTouchdownDetection(r.events).max_plan_switch_jump);
+    num(MaxQDesStepAtPlanSwitch(r));
+  }
+
   num(Median(solve_walls));
   num(solve_walls.empty() ? nan : *std::max_element(solve_walls.begin(), solve_walls.end()));
   num(ProcessCpuSeconds() - cpu0);

@@ -15,6 +15,12 @@
 //   td_detected_{fr,fl,hr,hl}_s               the landing controller's detection (nan: none/pd)
 //   plans_requested, plans_released, plans_feasible, plans_used, ticks_fallback
 //   solver_statuses                           "status:count" of released plans, ";"-separated
+//   first_ground_contact_s                    first contact of any part (foot, knee, trunk)
+//   td_false_in_flight                        legs the controller detected before that contact
+//   max_goal_change_at_switch_rad             landing: largest joint-goal change of a used
+//                                             plan release (LoopEvent::joint_jump); pd: nan
+//   max_q_des_step_at_switch_rad              landing: largest commanded q_des step at the tick
+//                                             of a re-plan switch (MaxQDesStepAtPlanSwitch)
 //   solve_wall_median_s, solve_wall_max_s     of the released plans (nan: none)
 //   drop_cpu_s                                process CPU time of the whole drop (all threads)
 // The last three columns measure the machine, not the drop: they differ between two runs of the

@@ -1,0 +1,12 @@
+# Dense 1-D sweep inside the paper's claim on vx (-1.5 .. 1.5, 31 points, 1 m release at rest
+# unless the axis is the height): the per-axis success rate up to the claimed limit, in the
+# plan latency mode that releases each plan after its own solve's CPU time.
+description: "axis: vx within +-1.5 m/s"
+base: ../scenarios/drop_default.yaml
+mode: grid
+latency_mode: solve_cpu
+axes:
+  - {name: vx, min: -1.5, max: 1.5, count: 31}
+duration: 2.0
+claims:
+  - {name: "vx within +-1.5 m/s", axis: vx, min: -1.5, max: 1.5, required_success: 0.99}
