@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -137,6 +138,21 @@ TEST_F(EnvelopeCli, OneLandingStackDropEndToEnd) {
   EXPECT_TRUE(std::isfinite(std::stod(cell("td_detected_fr_s"))));
   EXPECT_NE(cell("outcome"), "no_plan");
   EXPECT_NE(cell("outcome"), "diverged");
+  // The detection and plan-switch columns: the first ground contact is a foot's (0.5 m level
+  // release), no leg was detected before it, and the command moves at most by the airborne
+  // rate limit at a switch (8 rad/s x 2 ms = 0.016 rad).
+  const double t_ground = std::stod(cell("first_ground_contact_s"));
+  double t_foot = 1e9;
+  for (const char* l : {"fr", "fl", "hr", "hl"}) {
+    const double t = std::stod(cell(std::string("td_true_") + l + "_s"));
+    if (std::isfinite(t)) t_foot = std::min(t_foot, t);
+  }
+  EXPECT_DOUBLE_EQ(t_ground, t_foot);
+  EXPECT_EQ(cell("td_false_in_flight"), "0");
+  EXPECT_GE(std::stod(cell("max_goal_change_at_switch_rad")), 0.0);
+  const double step = std::stod(cell("max_q_des_step_at_switch_rad"));
+  EXPECT_GE(step, 0.0);
+  EXPECT_LE(step, 0.0161);
   // The manifest records the controller's options as the drops used them.
   const nlohmann::json m = nlohmann::json::parse(ReadAll(out / "manifest.json"));
   const nlohmann::json& landing = m["config"]["controllers_in_effect"]["landing"];
