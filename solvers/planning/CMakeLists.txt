@@ -12,3 +12,5 @@ target_link_libraries(landkit_planning PUBLIC landkit_plant landkit_common PRIVA
 # Structured KKT solver (libpardiso.so, loaded by Ipopt for linear_solver "structured").
 add_subdirectory(kkt)
 target_link_libraries(landkit_planning PUBLIC landkit_kkt)
+# landkit's own interior-point method (IpoptOptions::nlp_solver "ipm").
+add_subdirectory(ipm)

@@ -447,6 +447,9 @@ void IpoptOptions::Validate() const {
   if (linear_solver != "mumps" && linear_solver != "structured") {
     fail("linear_solver", "expected \"mumps\" or \"structured\", got \"" + linear_solver + "\"");
   }
+  if (nlp_solver != "ipopt" && nlp_solver != "ipm") {
+    fail("nlp_solver", "expected \"ipopt\" or \"ipm\", got \"" + nlp_solver + "\"");
+  }
 }
 
 double MaxBoundViolation(const std::vector<double>& v, const std::vector<double>& lo,

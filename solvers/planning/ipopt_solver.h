@@ -55,6 +55,11 @@ struct IpoptOptions {
   // back to MUMPS where that does not fit, e.g. an NLP without one) or "mumps" (Ipopt's own
   // MUMPS, the reference it is benchmarked against, reports/kkt_benchmark.md).
   std::string linear_solver = "structured";
+  // Which interior-point implementation solves the NLP: "ipopt" (the default and the
+  // reference: Ipopt 3.11 through this adapter) or "ipm" (landkit's own primal-dual method,
+  // solvers/planning/ipm/, which reads the same options; linear_solver, print_level,
+  // derivative_test and extra are Ipopt-only). LandingSolver dispatches on it.
+  std::string nlp_solver = "ipopt";
   int print_level = 0;             // Ipopt console output, 0..12
   // Ipopt's gradient-based NLP scaling is always used (no user scaling hints).
   double nlp_scaling_max_gradient = 100.0;  // gradient-based scaling threshold

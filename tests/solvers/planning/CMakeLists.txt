@@ -2,3 +2,6 @@
 include(nlp.cmake)
 include(ipopt.cmake)
 include(kkt.cmake)
+# tests: landkit's interior-point solver (small NLPs with known optima; the landing NLP)
+landkit_add_test(ipm_solver_test SOURCES ipm/interior_point_solver_test.cc
+  LIBS landkit_solvers LABELS unit)
