@@ -155,6 +155,8 @@ void ApplyVariantSetting(const std::string& key, const std::string& value,
     ipopt.tol = number();
   } else if (key == "linear_solver") {
     ipopt.linear_solver = value;  // mumps | structured (checked by ipopt.Validate() below)
+  } else if (key == "nlp_solver") {
+    ipopt.nlp_solver = value;  // ipopt | ipm (checked by ipopt.Validate() below)
   } else if (key.rfind("ipopt.", 0) == 0 && key.size() > 6) {
     ipopt.extra[key.substr(6)] = value;  // checked against Ipopt's registry at solve time
   } else {
@@ -706,7 +708,7 @@ void RegisterBenchSolveCommand(CLI::App& app, CliSession& session) {
                   "weight_omega_running, weight_force_rate, objective, weight_foot, foot_slope_front, "
                   "foot_slope_hind, weight_force_effort, weight_joint, weight_load_share, force_effort_fz_share, initial_feet, heading_frame, "
                   "guess_joint_angles, mu_strategy, mu_init, tol, "
-                  "linear_solver, ipopt.<raw Ipopt option>");
+                  "linear_solver, nlp_solver (ipopt | ipm), ipopt.<raw Ipopt option>");
   sub->callback([opt, &session]() { session.exit_code = RunBenchSolveCommand(*opt, session); });
 }
 

@@ -29,7 +29,9 @@
 // weight_force_effort, weight_joint, weight_load_share, force_effort_fz_share, initial_feet, heading_frame, guess_joint_angles; the Ipopt
 // fields mu_strategy (adaptive | monotone), mu_init, tol, linear_solver (mumps | structured:
 // e.g. --variant mumps:linear_solver=mumps
-// --variant structured:linear_solver=structured compares the two on the same conditions);
+// --variant structured:linear_solver=structured compares the two on the same conditions),
+// nlp_solver (ipopt | ipm: --variant ipopt --variant ipm:nlp_solver=ipm compares Ipopt with
+// landkit's own interior-point method, solvers/planning/ipm/);
 // and any raw Ipopt option as ipopt.NAME=VALUE (e.g. ipopt.mumps_pivot_order=2).
 // Without --variant there is one variant, "default" (the config and the Ipopt defaults). The
 // conditions are the outer loop, so load changes on the shared machine hit all variants alike.

@@ -168,6 +168,7 @@ nlohmann::json IpoptOptionsToJson(const solvers::IpoptOptions& o) {
           {"mu_strategy", o.mu_adaptive ? "adaptive" : "monotone"},
           {"mu_init", o.mu_init},
           {"linear_solver", o.linear_solver},
+          {"nlp_solver", o.nlp_solver},
           {"nlp_scaling", "gradient-based"},
           {"nlp_scaling_max_gradient", o.nlp_scaling_max_gradient},
           {"print_level", o.print_level},
@@ -420,6 +421,7 @@ int RunSolveCommand(const SolveCommandOptions& opt, const CliSession& session) {
   ipopt.wall_time_budget = opt.budget;
   ipopt.print_level = opt.print_level;
   ipopt.linear_solver = opt.linear_solver;
+  ipopt.nlp_solver = opt.nlp_solver;
   ipopt.Validate();
 
   std::filesystem::path robot_dir =
@@ -585,6 +587,10 @@ void RegisterSolveCommand(CLI::App& app, CliSession& session) {
   sub->add_option("--print-level", opt->print_level, "Ipopt console output 0..12");
   sub->add_option("--linear-solver", opt->linear_solver,
                   "structured (stage-wise KKT factorization, the default) | mumps (the reference)")
+      ->capture_default_str();
+  sub->add_option("--nlp-solver", opt->nlp_solver,
+                  "ipopt (Ipopt 3.11, the default and reference) | ipm (landkit's own "
+                  "interior-point method, solvers/planning/ipm/)")
       ->capture_default_str();
   sub->add_option("--robot", opt->robot_dir, "robot directory (URDF + robot.yaml)");
   sub->callback([opt, &session]() { session.exit_code = RunSolveCommand(*opt, session); });

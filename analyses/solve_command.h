@@ -39,6 +39,7 @@ struct SolveCommandOptions {
   double budget = 2.0;         // s, whole solve
   int print_level = 0;         // Ipopt console output
   std::string linear_solver = "structured";  // --linear-solver: structured | mumps
+  std::string nlp_solver = "ipopt";          // --nlp-solver: ipopt | ipm
   // Condition flags; NaN = not given (scenario value or 0; v_z default -3).
   double roll, pitch, yaw, wx, wy, wz, vx, vy, vz;
   SolveCommandOptions();

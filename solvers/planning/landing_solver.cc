@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 
 #include "solvers/planning/initial_guess.h"
+#include "solvers/planning/ipm/interior_point_solver.h"
 #include "toolkit/common/error.h"
 
 namespace landkit::solvers {
@@ -83,7 +84,24 @@ LandingSolver::LandingSolver(const plant::RobotModel& model, const plant::SrbmPa
   nlp_options_.Validate();
   ipopt_options_.Validate();
   full_ = std::make_unique<LandingNlp>(model_, srbm_, nlp_options_);
-  full_solver_ = std::make_unique<IpoptSolver>(ipopt_options_);
+  if (ipopt_options_.nlp_solver == "ipm") {
+    full_ipm_ = std::make_unique<ipm::InteriorPointSolver>(ipopt_options_);
+  } else {
+    full_solver_ = std::make_unique<IpoptSolver>(ipopt_options_);
+  }
+}
+
+SolveResult LandingSolver::RunFull(const IpoptOptions& options, const WarmStart* warm) {
+  if (full_ipm_) {
+    full_ipm_->set_options(options);
+    return full_ipm_->Solve(*full_, warm);
+  }
+  full_solver_->set_options(options);
+  return full_solver_->Solve(*full_, warm);
+}
+
+SolveResult LandingSolver::RunStage1(LandingNlp& nlp) {
+  return stage1_ipm_ ? stage1_ipm_->Solve(nlp) : stage1_solver_->Solve(nlp);
 }
 
 LandingSolver::~LandingSolver() = default;
@@ -97,16 +115,23 @@ LandingNlp& LandingSolver::Stage1() {
       o.no_slip_eps = o.stage1_complementarity_eps;
     }
     stage1_ = std::make_unique<LandingNlp>(model_, srbm_, o);
-    stage1_solver_ = std::make_unique<IpoptSolver>(ipopt_options_);
-    stage1_solver_->set_cancel_flag(cancel_);
+    if (ipopt_options_.nlp_solver == "ipm") {
+      stage1_ipm_ = std::make_unique<ipm::InteriorPointSolver>(ipopt_options_);
+      stage1_ipm_->set_cancel_flag(cancel_);
+    } else {
+      stage1_solver_ = std::make_unique<IpoptSolver>(ipopt_options_);
+      stage1_solver_->set_cancel_flag(cancel_);
+    }
   }
   return *stage1_;
 }
 
 void LandingSolver::SetCancelFlag(const std::atomic<bool>* flag) {
   cancel_ = flag;
-  full_solver_->set_cancel_flag(flag);
+  if (full_solver_) full_solver_->set_cancel_flag(flag);
   if (stage1_solver_) stage1_solver_->set_cancel_flag(flag);
+  if (full_ipm_) full_ipm_->set_cancel_flag(flag);
+  if (stage1_ipm_) stage1_ipm_->set_cancel_flag(flag);
 }
 
 LandingSolveResult LandingSolver::Solve(const FallCondition& world_condition, StartKind start,
@@ -159,7 +184,7 @@ LandingSolveResult LandingSolver::Solve(const FallCondition& world_condition, St
   } else if (start == StartKind::kTwoStage && nlp_options_.kinematics) {
     LandingNlp& s1 = Stage1();
     s1.SetCondition(condition);
-    SolveResult r1 = stage1_solver_->Solve(s1);
+    SolveResult r1 = RunStage1(s1);
     const bool lift = Finished(r1.status);
     if (lift) {
       LandingPlan p1 = s1.Unpack(r1.x);
@@ -178,8 +203,7 @@ LandingSolveResult LandingSolver::Solve(const FallCondition& world_condition, St
                           ? (out.stages.empty() ? 0.0 : out.stages.front().cpu_time)
                           : Seconds(t0, Clock::now());
   o.wall_time_budget = std::max(0.0, ipopt_options_.wall_time_budget - used);
-  full_solver_->set_options(o);
-  SolveResult r = full_solver_->Solve(*full_, ws_ptr);
+  SolveResult r = RunFull(o, ws_ptr);
   out.status = r.status;
   out.message = std::string(SolveStatusName(r.status)) + " (" + r.message + ")" + note;
   out.plan = full_->Unpack(r.x);

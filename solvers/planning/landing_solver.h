@@ -32,6 +32,9 @@
 #include "toolkit/common/enum_names.h"
 
 namespace landkit::solvers {
+namespace ipm {
+class InteriorPointSolver;
+}
 
 enum class StartKind { kCold, kTwoStage, kWarm };
 inline constexpr common::EnumSpelling<StartKind> kStartKindNames[] = {
@@ -103,7 +106,7 @@ class LandingSolver {
   LandingSolveResult Solve(const FallCondition& condition, StartKind start,
                            const LandingWarmStart* warm = nullptr);
 
-  // Cancel flag handed to both Ipopt solvers (IpoptSolver::set_cancel_flag); nullptr: none.
+  // Cancel flag handed to both NLP solvers (IpoptSolver::set_cancel_flag); nullptr: none.
   void SetCancelFlag(const std::atomic<bool>* flag);
 
   const LandingNlp& FullNlp() const { return *full_; }
@@ -119,6 +122,10 @@ class LandingSolver {
   PlanCheckOptions check_options_;
   std::unique_ptr<LandingNlp> full_, stage1_;
   std::unique_ptr<IpoptSolver> full_solver_, stage1_solver_;
+  // landkit's interior-point method, used instead when ipopt_options.nlp_solver == "ipm".
+  std::unique_ptr<ipm::InteriorPointSolver> full_ipm_, stage1_ipm_;
+  SolveResult RunFull(const IpoptOptions& options, const WarmStart* warm);
+  SolveResult RunStage1(LandingNlp& nlp);
   const std::atomic<bool>* cancel_ = nullptr;
 };
 

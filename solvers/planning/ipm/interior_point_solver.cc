@@ -230,6 +230,7 @@ struct InteriorPointSolver::Impl {
   double time_linear = 0.0;
   IpmStats* stats = nullptr;
   bool verbose = false;
+  bool force_mumps = false;  // LANDKIT_IPM_FORCE_MUMPS: every factorization through MUMPS
 
   enum class Fact { kOk, kSingular, kError };
   // Factors a_base + delta_w on the w diagonal - delta_c on the y diagonal.
@@ -246,7 +247,7 @@ struct InteriorPointSolver::Impl {
     ++stats->factorizations;
     Fact out = Fact::kOk;
     use_mumps = true;
-    if (p.structured) {
+    if (p.structured && !force_mumps) {
       const kkt::StructuredKkt::FactorStatus fs = p.kkt.Factor(a.data());
       if (fs == kkt::StructuredKkt::FactorStatus::kOk) {
         use_mumps = false;
@@ -298,6 +299,7 @@ InteriorPointSolver::InteriorPointSolver(IpoptOptions options) : options_(std::m
   impl_ = std::make_unique<Impl>();
   impl_->stats = &stats_;
   impl_->verbose = std::getenv("LANDKIT_IPM_VERBOSE") != nullptr;
+  impl_->force_mumps = std::getenv("LANDKIT_IPM_FORCE_MUMPS") != nullptr;
 }
 
 InteriorPointSolver::~InteriorPointSolver() = default;
@@ -371,6 +373,7 @@ SolveResult InteriorPointSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
   double sf = 1.0;
 
   for (int i = 0; i < n; ++i) xfull[i] = p.fixed[i] ? xl[i] : 0.0;
+  xtfull = xfull;  // trial points share the fixed values (the two buffers are swapped)
   {
     std::vector<double> x0(n);
     if (warm != nullptr && !warm->x.empty()) {
@@ -466,11 +469,9 @@ SolveResult InteriorPointSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
       hi[nf + k] = D[row] * (gu[row] + relax(gu[row]));
     }
   }
-  for (int k = 0; k < ns; ++k) w[nf + k] = D[p.slack_row[k]] * g[p.slack_row[k]];
-  // Push into the interior.
-  {
-    const double push = warm_mult ? warm->bound_push : kBoundPush;
-    for (int i = 0; i < nw; ++i) {
+  // Push into the interior: x first, then the slacks at d(x) of the pushed x (as Ipopt).
+  auto push_into = [&](int begin, int end, double push) {
+    for (int i = begin; i < end; ++i) {
       const double width = hi[i] - lo[i];
       if (hasl[i]) {
         double pl = push * std::max(1.0, std::abs(lo[i]));
@@ -484,9 +485,13 @@ SolveResult InteriorPointSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
       }
       if (hasl[i] && hasu[i] && !(w[i] > lo[i] && w[i] < hi[i])) w[i] = 0.5 * (lo[i] + hi[i]);
     }
-  }
+  };
+  const double push = warm_mult ? warm->bound_push : kBoundPush;
+  push_into(0, nf, push);
   to_full(w.data(), xfull);
   if (ok0) ok0 = eval_fg(xfull, &f, g) && eval_derivs(xfull);
+  for (int k = 0; k < ns; ++k) w[nf + k] = D[p.slack_row[k]] * g[p.slack_row[k]];
+  push_into(nf, nw, push);
 
   // Scaled quantities at the current point.
   auto residual = [&](const std::vector<double>& gv, const double* wv, std::vector<double>& c) {
@@ -576,6 +581,10 @@ SolveResult InteriorPointSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
       if (good) {
         for (int j = 0; j < m; ++j) ymax = std::max(ymax, std::abs(im.sol[p.row_aug[j]]));
       }
+      if (im.verbose) {
+        std::fprintf(stderr, "ipm: least-squares multipliers %s, max |y| = %.3e, neg %d of %d\n",
+                     good ? "solved" : "failed", ymax, im.num_neg, m);
+      }
       if (good && ymax <= kConstrMultInitMax) {
         for (int j = 0; j < m; ++j) y[j] = im.sol[p.row_aug[j]];
       }
@@ -595,7 +604,7 @@ SolveResult InteriorPointSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
   // Errors at the current point.
   struct Errors {
     double dual, primal, compl_mu, compl0, sd, sc;
-    double dual_u, viol_u, compl_u, true_viol;
+    double dual_u, viol_u, compl_u, true_viol, dual_x;
   };
   auto errors = [&](double mu_e) {
     Errors e{};
@@ -606,6 +615,7 @@ SolveResult InteriorPointSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
     for (int i = 0; i < nw; ++i) {
       const double gl_i = gx[i] + aty[i] - zl[i] + zu[i];
       e.dual = std::max(e.dual, std::abs(gl_i));
+      if (i < nf) e.dual_x = std::max(e.dual_x, std::abs(gl_i));
       if (hasl[i]) {
         const double c = (w[i] - lo[i]) * zl[i];
         e.compl_mu = std::max(e.compl_mu, std::abs(c - mu_e));
@@ -638,7 +648,7 @@ SolveResult InteriorPointSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
   auto barrier_error = [](const Errors& e) {
     return std::max({e.dual / e.sd, e.primal, e.compl_mu / e.sc});
   };
-  const bool verbose = std::getenv("LANDKIT_IPM_VERBOSE") != nullptr;
+  const bool verbose = im.verbose;
   double last_dw = 0.0, last_alpha = 0.0;
   int last_ls = 0;
   if (verbose) {
@@ -658,8 +668,8 @@ SolveResult InteriorPointSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
     if (verbose) {
       std::fprintf(stderr,
                    "ipm %4d f=% .6e inf_pr=%.2e inf_du=%.2e compl=%.2e err=%.2e mu=%.1e "
-                   "dw=%.1e a=%.2e ls=%d\n",
-                   iter, f, e.primal, e.dual, e.compl0, err0, mu, last_dw, last_alpha, last_ls);
+                   "dw=%.1e a=%.2e ls=%d du_x=%.2e\n",
+                   iter, f, e.primal, e.dual, e.compl0, err0, mu, last_dw, last_alpha, last_ls, e.dual_x);
     }
     if (err0 <= opt.tol && e.dual_u <= kDualInfTol && e.viol_u <= opt.constr_viol_tol &&
         e.compl_u <= kComplInfTol) {
@@ -749,13 +759,19 @@ SolveResult InteriorPointSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
     bool fact_ok = false;
     for (int attempt = 0; attempt < 60; ++attempt) {
       const Impl::Fact fr = im.Factor(delta_w, delta_c);
+      if (verbose) {
+        std::fprintf(stderr, "ipm   factor dw=%.2e dc=%.2e status=%d neg=%d/%d path=%s\n", delta_w,
+                     delta_c, static_cast<int>(fr), im.num_neg, m, im.use_mumps ? "mumps" : "structured");
+      }
       if (fr == Impl::Fact::kError) break;
       if (fr == Impl::Fact::kOk && im.num_neg == m) {
         fact_ok = true;
         break;
       }
       ++st.inertia_corrections;
-      if (fr == Impl::Fact::kSingular && delta_c == 0.0) {
+      // Singular, or too few negative eigenvalues (rank-deficient constraint Jacobian, which
+      // no delta_w can fix): regularize the constraint block first.
+      if ((fr == Impl::Fact::kSingular || im.num_neg < m) && delta_c == 0.0) {
         delta_c = kDeltaC * std::pow(mu, kKappaC);
         continue;
       }
@@ -781,6 +797,24 @@ SolveResult InteriorPointSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
     for (int i = 0; i < nw; ++i) {
       if (hasl[i] && dw[i] < 0.0) amax = std::min(amax, -tau * (w[i] - lo[i]) / dw[i]);
       if (hasu[i] && dw[i] > 0.0) amax = std::min(amax, tau * (hi[i] - w[i]) / dw[i]);
+    }
+    if (verbose) {
+      double dmax = 0.0;
+      double dxmax = 0.0, ymax = 0.0;
+      int arg = -1;
+      for (int i = 0; i < nw; ++i) dmax = std::max(dmax, std::abs(dw[i]));
+      for (int i = 0; i < nf; ++i) dxmax = std::max(dxmax, std::abs(dw[i]));
+      for (int j = 0; j < m; ++j) ymax = std::max(ymax, std::abs(dy[j]));
+      double am = 1.0;
+      for (int i = 0; i < nw; ++i) {
+        double a1 = 1.0;
+        if (hasl[i] && dw[i] < 0.0) a1 = -tau * (w[i] - lo[i]) / dw[i];
+        if (hasu[i] && dw[i] > 0.0) a1 = std::min(a1, tau * (hi[i] - w[i]) / dw[i]);
+        if (a1 < am) { am = a1; arg = i; }
+      }
+      if (arg >= 0) std::fprintf(stderr, "ipm   blocking %d (%s) w=%.4e lo=%.4e hi=%.4e dw=%.4e\n", arg, arg < nf ? "x" : "s", w[arg], lo[arg], hi[arg], dw[arg]);
+      std::fprintf(stderr, "ipm   step |dw|=%.3e |dx|=%.3e |dy|=%.3e amax=%.3e neg=%d m=%d mumps=%d\n", dmax, dxmax, ymax, amax,
+                   im.num_neg, m, im.use_mumps ? 1 : 0);
     }
     const double theta = theta_of(C);
     const double phi = phi_of(sf * f, w.data());
@@ -912,6 +946,7 @@ SolveResult InteriorPointSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
     }
     const double az = std::min(MaxStep(zl.data(), dzl.data(), hasl.data(), nw, tau),
                                MaxStep(zu.data(), dzu.data(), hasu.data(), nw, tau));
+    if (verbose) std::fprintf(stderr, "ipm   alpha_z=%.3e\n", az);
     std::copy(wt.begin(), wt.end(), w.begin());
     for (int j = 0; j < m; ++j) y[j] += alpha_y * diry[j];
     for (int i = 0; i < nw; ++i) {

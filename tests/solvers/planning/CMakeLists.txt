@@ -5,3 +5,5 @@ include(kkt.cmake)
 # tests: landkit's interior-point solver (small NLPs with known optima; the landing NLP)
 landkit_add_test(ipm_solver_test SOURCES ipm/interior_point_solver_test.cc
   LIBS landkit_solvers LABELS unit)
+landkit_add_test(ipm_landing_test SOURCES ipm/ipm_landing_test.cc
+  LIBS landkit_solvers landkit_plant LABELS integration)
