@@ -358,6 +358,7 @@ SolveResult InteriorPointSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
     }
   }
   Pattern& p = *im.pat;
+  im.last_delta_w = 0.0;  // every solve starts its inertia correction afresh (as Ipopt)
   const int nf = p.nf, ns = p.ns, nw = p.nw, dim = p.dim;
 
   // ---- Buffers (per solve). ----
