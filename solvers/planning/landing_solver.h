@@ -15,6 +15,9 @@
 // plan rotated back: the same fall at another yaw is the same problem.
 // With options.kinematics = false there is no stage 2: two-stage is the same as cold.
 //
+// IpoptOptions::nlp_solver picks the NLP solver of both stages: "ipopt" (the default) or
+// "ipm" (landkit's own interior-point method, solvers/planning/ipm/; same options, results
+// and multiplier conventions).
 // The wall-clock budget of IpoptOptions is the budget of the whole call: stage 2 gets what
 // stage 1 left. Solves are serialized process-wide (MUMPS, ipopt_solver.h).
 #pragma once
