@@ -137,6 +137,8 @@ void ApplyVariantSetting(const std::string& key, const std::string& value,
     nlp.initial_feet = solvers::ParseInitialFeet(value);
   } else if (key == "heading_frame") {
     nlp.heading_frame = boolean();
+  } else if (key == "free_initial_feet") {
+    nlp.free_initial_feet = boolean();
   } else if (key == "guess_joint_angles") {
     if (value == "crouch") {
       nlp.guess_joint_angles = solvers::GuessJointAngles::kCrouch;
@@ -704,7 +706,7 @@ void RegisterBenchSolveCommand(CLI::App& app, CliSession& session) {
                   "transcription, knee_constraint, knee_min_height, scale_forces, "
                   "complementarity_eps, no_slip_eps, stage1_complementarity_eps, "
                   "weight_omega_running, weight_force_rate, objective, weight_foot, foot_slope_front, "
-                  "foot_slope_hind, weight_force_effort, weight_joint, weight_load_share, force_effort_fz_share, initial_feet, heading_frame, "
+                  "foot_slope_hind, weight_force_effort, weight_joint, weight_load_share, force_effort_fz_share, initial_feet, heading_frame, free_initial_feet, "
                   "guess_joint_angles, mu_strategy, mu_init, tol, "
                   "linear_solver, ipopt.<raw Ipopt option>");
   sub->callback([opt, &session]() { session.exit_code = RunBenchSolveCommand(*opt, session); });

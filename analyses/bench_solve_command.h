@@ -26,7 +26,7 @@
 // transcription, knee_constraint, knee_min_height, scale_forces, complementarity_eps,
 // no_slip_eps, stage1_complementarity_eps, weight_omega_running, weight_force_rate, objective
 // (terminal | regularized), weight_foot, foot_slope_front, foot_slope_hind,
-// weight_force_effort, weight_joint, weight_load_share, force_effort_fz_share, initial_feet, heading_frame, guess_joint_angles; the Ipopt
+// weight_force_effort, weight_joint, weight_load_share, force_effort_fz_share, initial_feet, heading_frame, free_initial_feet, guess_joint_angles; the Ipopt
 // fields mu_strategy (adaptive | monotone), mu_init, tol, linear_solver (mumps | structured:
 // e.g. --variant mumps:linear_solver=mumps
 // --variant structured:linear_solver=structured compares the two on the same conditions);

@@ -143,6 +143,7 @@ nlohmann::json NlpOptionsToJson(const solvers::LandingNlpOptions& o) {
           {"foot_slope_hind", o.foot_slope_hind},
           {"initial_feet", solvers::InitialFeetName(o.initial_feet)},
           {"heading_frame", o.heading_frame},
+          {"free_initial_feet", o.free_initial_feet},
           {"stage1_complementarity_eps", o.stage1_complementarity_eps},
           {"knee_constraint", o.knee_constraint},
           {"knee_min_height", o.knee_min_height},

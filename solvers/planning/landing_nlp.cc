@@ -48,6 +48,8 @@ std::pair<double, double> EvaluateBound(const Bound& b, const BoxParams& box,
       return {initial.x0(b.index), initial.x0(b.index)};
     case BoundRule::kInitialFoot:
       return {initial.c0(b.index), initial.c0(b.index)};
+    case BoundRule::kInitialFootLow:
+      return {LowestInitialFoot(initial), kInf};
   }
   throw common::InternalError("EvaluateBound", "unknown bound rule");
 }

@@ -10,8 +10,9 @@
 //             force_scale = m g / 4 (measured to remove Ipopt restorations); 1 if
 //             options.scale_forces is false. LandingPlan always holds physical forces (N).
 //   q_k  (12) joint angles (only if options.kinematics), rad
-// x_0 and c_0 are fixed through equal bounds (x_0 from the FallCondition, c_0 l_td below the
-// SRBM hips, straight down or along the body axis: options.initial_feet).
+// x_0 is fixed through equal bounds (from the FallCondition). c_0 is either fixed the same way
+// (l_td below the SRBM hips, straight down or along the body axis: options.initial_feet) or,
+// with options.free_initial_feet, free within the legs' reach (full problem only).
 //
 // Constraint rows (families, in this order of family index):
 //   dynamics         12 / interval, = 0: the selected Transcription of the SRBM (plant/srbm.h)
@@ -265,6 +266,18 @@ struct LandingNlpOptions {
   // -yaw) and rotates the plan back, so that the same fall at another yaw is the same problem
   // and gives the same plan, rotated. The friction pyramid is then aligned with the heading.
   bool heading_frame = true;
+  // Knot-0 feet free (full problem, kinematics on): c_0 is a decision variable bounded only by
+  // knot 0's FK rows and joint limits (the legs' reach) and c_0,z >= the lowest nominal knot-0
+  // foot (so no foot starts lower than one first step above the ground); the nominal c_0 of
+  // initial_feet is still the start and fixes the initial height. With c_0 fixed at a nominal
+  // the knot-0 FK rows can be unsatisfiable: a world-vertical leg below a hip of a body pitched
+  // or rolled by ~1 rad needs joint angles past their limits (the checker then reports
+  // foot_fk at knot 0 and Ipopt ends infeasible). Measured on 200 Table 1 + 200 beyond
+  // conditions with the regularized objective (reports/solve_benchmark.md): ok 99.0 % vs
+  // 97.0 % and 88.5 % vs 72.5 %, no infeasible end left. The legs are in the air at knot 0, so
+  // where they hang then matters only through the reach. Stage 1 (no kinematics) keeps c_0
+  // fixed.
+  bool free_initial_feet = false;
   // Relax-then-tighten across the two-stage start: complementarity and no-slip eps of stage 1
   // (stage 2 uses the values above). 0 = stage 1 uses the same eps as the full problem.
   // Default 1e-2: measured on the Table 1 sample (reports/solve_benchmark.md) fewer iterations
@@ -306,6 +319,8 @@ struct InitialState {
 // touchdown after the first interval and never needs the true height above the ground.
 InitialState MakeInitialState(const plant::SrbmParams& srbm, const LandingNlpOptions& options,
                               const FallCondition& condition);
+// Height of the lowest nominal knot-0 foot, min over legs of c0_z (= |v_z dt_0|), m.
+double LowestInitialFoot(const InitialState& initial);
 // The foot-placement nominal of the regularized objective (see LandingNlpOptions::weight_foot):
 // world x, y of each leg's target foothold (knot 0 has the COM at x = y = 0).
 std::array<Eigen::Vector2d, 4> NominalFootholds(const plant::SrbmParams& srbm,

@@ -176,8 +176,16 @@ void BuildStateBounds(const BuildContext& ctx, Tables& t) {
   // initial: x_0 and c_0, re-fixed by every SetCondition.
   for (int i = 0; i < 12; ++i)
     t.BoundVariable(L.State(0) + i, kFamInitial, Bound::Rule(BoundRule::kInitialState, i));
-  for (int i = 0; i < 12; ++i)
-    t.BoundVariable(L.Foot(0) + i, kFamInitial, Bound::Rule(BoundRule::kInitialFoot, i));
+  // With free_initial_feet (full problem only) the knot-0 feet are free within the legs' reach
+  // (knot 0's FK rows and joint limits), their heights never below the lowest nominal foot.
+  if (o.free_initial_feet && o.kinematics) {
+    for (int l = 0; l < 4; ++l)
+      t.BoundVariable(L.Foot(0, l) + 2, kFamContactBounds,
+                      Bound::Rule(BoundRule::kInitialFootLow));
+  } else {
+    for (int i = 0; i < 12; ++i)
+      t.BoundVariable(L.Foot(0) + i, kFamInitial, Bound::Rule(BoundRule::kInitialFoot, i));
+  }
   // state_bounds at the free knots before the last.
   const int kl = L.NumKnots() - 1;
   for (int k = 1; k < kl; ++k) {

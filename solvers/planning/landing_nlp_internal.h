@@ -47,6 +47,7 @@ enum class BoundRule : std::uint8_t {
   kBoxYNegative,   // leg with SideSign < 0: [-(y_outboard + b_y), y_inboard]
   kInitialState,   // [x0_i, x0_i], i = index
   kInitialFoot,    // [c0_i, c0_i], i = index
+  kInitialFootLow, // [lowest knot-0 nominal foot height, inf) (free_initial_feet)
 };
 
 struct Bound {

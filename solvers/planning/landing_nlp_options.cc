@@ -187,6 +187,7 @@ LandingNlpOptions LoadLandingNlpOptions(const std::string& yaml_path) {
   o.weight_load_share = r.Double("weight_load_share");
   o.force_effort_fz_share = r.Double("force_effort_fz_share");
   o.heading_frame = r.Bool("heading_frame");
+  o.free_initial_feet = r.Bool("free_initial_feet");
   o.guess_joint_angles = ReadEnum(r, "guess_joint_angles", kGuessJointAnglesNames);
   o.crouch_q = r.Vector3("crouch_q");
   const std::string box = r.String("box");
@@ -220,6 +221,12 @@ InitialState MakeInitialState(const plant::SrbmParams& srbm, const LandingNlpOpt
   for (int l = 0; l < 4; ++l) s.c0.segment<3>(3 * l) = p + r * srbm.hip_in_body[l] + down;
   s.box_widening = options.box.Widening(r.transpose() * condition.v_W);
   return s;
+}
+
+double LowestInitialFoot(const InitialState& initial) {
+  double lowest = initial.c0(2);
+  for (int l = 1; l < 4; ++l) lowest = std::min(lowest, initial.c0(3 * l + 2));
+  return lowest;
 }
 
 std::array<Eigen::Vector2d, 4> NominalFootholds(const plant::SrbmParams& srbm,

@@ -76,7 +76,12 @@ PlanCheck CheckPlan(const plant::RobotModel& model, const plant::SrbmParams& srb
   {
     Tracker t = T(kFamInitial);
     for (int i = 0; i < 12; ++i) t.Add(std::abs(plan.x(i, 0) - init.x0(i)), 0);
-    for (int i = 0; i < 12; ++i) t.Add(std::abs(plan.c(i, 0) - init.c0(i)), 0, i / 3);
+    if (options.free_initial_feet && options.kinematics) {  // c_0 free, not below the lowest
+      const double lowest = LowestInitialFoot(init);
+      for (int l = 0; l < 4; ++l) t.Add(std::max(0.0, lowest - plan.c(3 * l + 2, 0)), 0, l);
+    } else {
+      for (int i = 0; i < 12; ++i) t.Add(std::abs(plan.c(i, 0) - init.c0(i)), 0, i / 3);
+    }
   }
   // Dynamics defects of the selected transcription.
   {

@@ -107,6 +107,32 @@ TEST_F(LandingSolverTest, NoseDownDropLandsOnFrontLegsFirst) {
   ExpectTerminalInBounds(o, r.plan);
 }
 
+// A strongly nose-up, sideways fall: with the knot-0 feet fixed straight below the hips the
+// knot-0 FK rows need joint angles past their limits (Ipopt ends infeasible); free knot-0
+// feet make it a regular problem.
+TEST_F(LandingSolverTest, FreeInitialFeetSolveAStronglyPitchedFall) {
+  LandingNlpOptions o;
+  o.objective = Objective::kRegularized;
+  o.free_initial_feet = true;
+  FallCondition c;
+  c.rpy = Eigen::Vector3d(0.04, -1.25, 0.0);
+  c.omega_B = Eigen::Vector3d(0.49, -0.20, 0.0);
+  c.v_W = Eigen::Vector3d(1.01, -1.09, -3.0);
+  const LandingSolveResult r =
+      SolveLanding(*model_, *srbm_, o, c, StartKind::kTwoStage, TestIpopt());
+  ASSERT_EQ(r.status, SolveStatus::kConverged) << r.message;
+  EXPECT_TRUE(r.check.ok) << r.check.message;
+  const InitialState init = MakeInitialState(*srbm_, o, c);
+  const double lowest = LowestInitialFoot(init);
+  double moved = 0.0;
+  for (int l = 0; l < 4; ++l) {
+    EXPECT_GE(r.plan.c(3 * l + 2, 0), lowest - 1e-6) << "leg " << l;
+    moved = std::max(moved, (r.plan.c.block<3, 1>(3 * l, 0) - init.c0.segment<3>(3 * l)).norm());
+  }
+  EXPECT_GT(moved, 0.02);  // the nominal knot-0 feet were out of reach
+  ExpectTerminalInBounds(o, r.plan);
+}
+
 TEST_F(LandingSolverTest, ConvergedSolutionsPassThePlanChecker) {
   LandingNlpOptions o;
   LandingSolver solver(*model_, *srbm_, o, TestIpopt());
