@@ -67,3 +67,5 @@ planner:
   # set it near request_timeout (0.3 s).
   wall_time_budget: 10.0        # s
   max_iter: 300
+  nlp_solver: ipopt             # ipopt (Ipopt 3.11, the reference) | ipm (landkit's own
+                                # interior-point solver: reports/ipm_benchmark.md)

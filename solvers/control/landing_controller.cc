@@ -197,6 +197,7 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
     cfg.planner.ipopt = LandingIpoptDefaults();
     cfg.planner.ipopt.wall_time_budget = p.PositiveDouble("wall_time_budget");
     cfg.planner.ipopt.max_iter = p.IntInRange("max_iter", 1, 100000);
+    cfg.planner.ipopt.nlp_solver = p.String("nlp_solver");  // checked by Validate() below
   }
   r.Finish();
   try {
