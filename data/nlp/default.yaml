@@ -47,7 +47,8 @@ initial_feet: world_vertical        # world_vertical (l_td straight down: rolls 
                                     # | body_frame (l_td along the body -z below the hips: rolls of
                                     # 60 deg converge; measured 8/10 vs 10/10 ok on Table 1)
 heading_frame: true                 # solve with the initial yaw removed (yaw-invariant problem)
-free_initial_feet: false            # knot-0 feet free within reach (true) or fixed at initial_feet
+free_initial_feet: true             # knot-0 feet free within the legs' reach (false: fixed at the
+                                    # initial_feet nominal; ~1 rad rolls/pitches then infeasible)
 stage1_complementarity_eps: 1.0e-2  # N m, two-stage: stage 1 eps (relax-then-tighten; 0 = off;
                                     # measured: 55 vs 69 iterations, more plans clean)
 guess_joint_angles: crouch          # crouch | ik (crouch measured better single-stage)

@@ -10,9 +10,10 @@
 //             force_scale = m g / 4 (measured to remove Ipopt restorations); 1 if
 //             options.scale_forces is false. LandingPlan always holds physical forces (N).
 //   q_k  (12) joint angles (only if options.kinematics), rad
-// x_0 is fixed through equal bounds (from the FallCondition). c_0 is either fixed the same way
-// (l_td below the SRBM hips, straight down or along the body axis: options.initial_feet) or,
-// with options.free_initial_feet, free within the legs' reach (full problem only).
+// x_0 is fixed through equal bounds (from the FallCondition). c_0 is free within the legs'
+// reach (options.free_initial_feet, the default; full problem only) or fixed the same way at
+// its nominal, l_td below the SRBM hips, straight down or along the body axis
+// (options.initial_feet); the nominal also fixes the initial height.
 //
 // Constraint rows (families, in this order of family index):
 //   dynamics         12 / interval, = 0: the selected Transcription of the SRBM (plant/srbm.h)
@@ -30,9 +31,10 @@
 //                    her validity check rejects knees below -2.5 cm after the fact)
 // (box and leg length are skipped at k = 0, where all their variables are fixed.) The last
 // three families exist only with kinematics. Variable-bound families (not rows) are reported
-// through VariableFamily(), each variable in at most one: initial (x_0, c_0 fixed),
-// state_bounds (z >= z_min, |pitch| <= pitch_max at k = 1..N-2), terminal (z, roll, pitch,
-// omega at k = N-1, intersected with the state bounds), contact_bounds (c_z >= 0, f_z >= 0),
+// through VariableFamily(), each variable in at most one: initial (x_0 fixed; c_0 too unless
+// free_initial_feet), state_bounds (z >= z_min, |pitch| <= pitch_max at k = 1..N-2), terminal (z, roll, pitch,
+// omega at k = N-1, intersected with the state bounds), contact_bounds (c_z >= 0 at k >= 1, a
+// free c_0,z >= the lowest nominal knot-0 foot, f_z >= 0),
 // joint_limits.
 //
 // Rows and bounds have one source: each family creates its rows together with their bound
@@ -268,16 +270,16 @@ struct LandingNlpOptions {
   bool heading_frame = true;
   // Knot-0 feet free (full problem, kinematics on): c_0 is a decision variable bounded only by
   // knot 0's FK rows and joint limits (the legs' reach) and c_0,z >= the lowest nominal knot-0
-  // foot (so no foot starts lower than one first step above the ground); the nominal c_0 of
-  // initial_feet is still the start and fixes the initial height. With c_0 fixed at a nominal
-  // the knot-0 FK rows can be unsatisfiable: a world-vertical leg below a hip of a body pitched
-  // or rolled by ~1 rad needs joint angles past their limits (the checker then reports
-  // foot_fk at knot 0 and Ipopt ends infeasible). Measured on 200 Table 1 + 200 beyond
-  // conditions with the regularized objective (reports/solve_benchmark.md): ok 99.0 % vs
-  // 97.0 % and 88.5 % vs 72.5 %, no infeasible end left. The legs are in the air at knot 0, so
-  // where they hang then matters only through the reach. Stage 1 (no kinematics) keeps c_0
-  // fixed.
-  bool free_initial_feet = false;
+  // foot (no foot starts lower than one first step above the ground); the nominal c_0 of
+  // initial_feet is still the start and fixes the initial height. Stage 1 (no kinematics)
+  // keeps c_0 fixed. The legs are in the air at knot 0, so where they hang then matters only
+  // through the reach. With c_0 fixed (false, the first implementation) the knot-0 FK rows can
+  // be unsatisfiable: a world-vertical leg below a hip of a body pitched or rolled by ~1 rad
+  // needs joint angles past their limits, and Ipopt ends infeasible (checker: foot_fk at knot
+  // 0). Measured (reports/solve_benchmark.md, 200 Table 1 + 200 beyond conditions, terminal
+  // cost): ok 96.0 % vs 96.0 % and 85.0 % vs 67.0 %, 42 vs 55 iterations median, 0.150 vs
+  // 0.198 s CPU; roll 1.047 rad and v_z -7 m/s converge clean in 22 and 24 iterations.
+  bool free_initial_feet = true;
   // Relax-then-tighten across the two-stage start: complementarity and no-slip eps of stage 1
   // (stage 2 uses the values above). 0 = stage 1 uses the same eps as the full problem.
   // Default 1e-2: measured on the Table 1 sample (reports/solve_benchmark.md) fewer iterations

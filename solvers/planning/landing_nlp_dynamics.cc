@@ -6,7 +6,8 @@
 //   are elements of three kernels: the Euler-angle rate T(Theta) omega, the moment of each
 //   leg's force I^-1 R^T ((c - p) x f) and the gyroscopic term I^-1 (omega x I omega).
 //   Trapezoidal rules split an element into two half-weighted ones at both knots.
-// Variable-bound families: initial (x_0 and c_0 fixed to the condition's InitialState),
+// Variable-bound families: initial (x_0, and c_0 unless free_initial_feet, fixed to the
+// condition's InitialState),
 // state_bounds (z >= z_min, |pitch| <= pitch_max at knots 1..N-2) and terminal (z, roll,
 // pitch, omega at knot N-1, intersected with the state bounds).
 #include <algorithm>

@@ -66,6 +66,7 @@ std::vector<OptionSet> OptionSets() {
   });
   add("no_knee", [](LandingNlpOptions& o) { o.knee_constraint = false; });
   add("body_frame", [](LandingNlpOptions& o) { o.initial_feet = InitialFeet::kBodyFrame; });
+  add("fixed_initial_feet", [](LandingNlpOptions& o) { o.free_initial_feet = false; });
   add("no_heading_frame", [](LandingNlpOptions& o) { o.heading_frame = false; });
   add("unscaled_forces", [](LandingNlpOptions& o) { o.scale_forces = false; });
   add("fixed_box", [](LandingNlpOptions& o) {

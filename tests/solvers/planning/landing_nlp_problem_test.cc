@@ -98,6 +98,8 @@ TEST_F(LandingProblem, DefaultYamlMatchesTheBuiltInDefaults) {
   EXPECT_DOUBLE_EQ(o.weight_load_share, options_.weight_load_share);
   EXPECT_DOUBLE_EQ(o.force_effort_fz_share, options_.force_effort_fz_share);
   EXPECT_EQ(o.initial_feet, options_.initial_feet);
+  EXPECT_EQ(o.free_initial_feet, options_.free_initial_feet);
+  EXPECT_EQ(o.heading_frame, options_.heading_frame);
   EXPECT_EQ(o.heading_frame, options_.heading_frame);
 }
 
@@ -294,11 +296,16 @@ TEST_F(LandingProblem, SetConditionChangesOnlyTheConditionDependentBounds) {
   for (int v = 0; v < sz.n; ++v) {
     if (ba[0][v] != bb[0][v] || ba[1][v] != bb[1][v]) {
       ++changed_vars;
-      EXPECT_EQ(nlp.VariableFamily(v), kFamInitial) << "variable " << v;
+      // x_0 (initial); a free c_0's height bound (contact_bounds) follows the initial height.
+      const int foot0 = nlp.Layout().Foot(0);
+      const bool free_foot0_z = options_.free_initial_feet && v >= foot0 && v < foot0 + 12 &&
+                                (v - foot0) % 3 == 2 &&
+                                nlp.VariableFamily(v) == kFamContactBounds;
+      EXPECT_TRUE(nlp.VariableFamily(v) == kFamInitial || free_foot0_z) << "variable " << v;
     }
   }
   // Every box x and y row of the 19 intervals k >= 1 and 4 legs, and the non-zero entries of
-  // x_0 and c_0 that differ between the conditions.
+  // x_0 (and c_0) that differ between the conditions.
   EXPECT_EQ(changed_rows, 2 * 4 * (nlp.Layout().NumIntervals() - 1));
   EXPECT_GE(changed_vars, 12);
 }
