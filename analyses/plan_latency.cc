@@ -10,20 +10,15 @@
 namespace landkit::analyses {
 
 const char* PlanLatencyModeName(PlanLatencyMode mode) {
-  switch (mode) {
-    case PlanLatencyMode::kFixed: return "fixed";
-    case PlanLatencyMode::kSolveCpu: return "solve_cpu";
-    case PlanLatencyMode::kMeasured: return "measured";
-  }
-  return "unknown";
+  return common::EnumName(kPlanLatencyModeNames, mode);
 }
 
 PlanLatencyMode ParsePlanLatencyMode(const std::string& name, const std::string& source) {
-  if (name == "fixed") return PlanLatencyMode::kFixed;
-  if (name == "solve_cpu") return PlanLatencyMode::kSolveCpu;
-  if (name == "measured") return PlanLatencyMode::kMeasured;
+  if (const auto mode = common::FindEnum(kPlanLatencyModeNames, name, source + ": latency_mode"))
+    return *mode;
   throw common::ConfigError(source, "latency_mode",
-                            "expected fixed, solve_cpu or measured, got '" + name + "'");
+                            "'" + name + "' is not one of " +
+                                common::EnumNameList(kPlanLatencyModeNames));
 }
 
 void PlanLatencyOptions::Validate(const std::string& source) const {

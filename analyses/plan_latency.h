@@ -30,10 +30,16 @@
 #include "plant/robot_model.h"
 #include "solvers/control/landing_controller.h"
 #include "solvers/control/plan_worker.h"
+#include "toolkit/common/enum_names.h"
 
 namespace landkit::analyses {
 
 enum class PlanLatencyMode { kFixed, kSolveCpu, kMeasured };
+inline constexpr common::EnumSpelling<PlanLatencyMode> kPlanLatencyModeNames[] = {
+    {PlanLatencyMode::kFixed, "fixed"},
+    {PlanLatencyMode::kSolveCpu, "solve_cpu"},
+    {PlanLatencyMode::kMeasured, "measured"},
+};
 const char* PlanLatencyModeName(PlanLatencyMode mode);  // "fixed", "solve_cpu", "measured"
 // Throws common::ConfigError(source, "latency_mode", ...) for anything else.
 PlanLatencyMode ParsePlanLatencyMode(const std::string& name, const std::string& source);

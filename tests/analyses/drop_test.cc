@@ -30,6 +30,7 @@
 #include "plant/leg_kinematics.h"
 #include "plant/pd_controller.h"
 #include "plant/robot_loader.h"
+#include "tests/common/enum_spelling_check.h"
 #include "plant/robot_model.h"
 #include "plant/rotation.h"
 #include "tests/analyses/cli_run.h"
@@ -222,6 +223,9 @@ TEST(PlanLatency, ModesParseAndValidate) {
   EXPECT_EQ(ParsePlanLatencyMode("fixed", "x"), PlanLatencyMode::kFixed);
   EXPECT_EQ(ParsePlanLatencyMode("measured", "x"), PlanLatencyMode::kMeasured);
   EXPECT_THROW(ParsePlanLatencyMode("deterministic", "x"), common::ConfigError);
+  landkit::testing::ExpectCompleteSpellings(
+      kPlanLatencyModeNames,
+      {PlanLatencyMode::kFixed, PlanLatencyMode::kSolveCpu, PlanLatencyMode::kMeasured});
   PlanLatencyOptions o;
   o.latency = -0.1;
   EXPECT_THROW(o.Validate(), common::ConfigError);
