@@ -66,7 +66,7 @@ IpoptOptions LandingIpoptDefaults() {
   o.acceptable_tol = 1e-3;
   o.acceptable_iter = 15;
   o.constr_viol_tol = 1e-4;
-  o.mu_adaptive = true;
+  o.mu_adaptive = false;  // monotone: measured more reliable with free knot-0 feet (header)
   o.wall_time_budget = 2.0;
   o.max_iter = 3000;
   return o;

@@ -50,8 +50,10 @@ const char* StartKindName(StartKind start);  // "cold", "two_stage", "warm"
 StartKind ParseStartKind(const std::string& name);
 
 // The Ipopt options of the measured recipe (reports/solve_benchmark.md): tol 1e-4, constr_viol_tol 1e-4
-// (below the plan checker's 1e-3), mu_strategy adaptive, Ipopt's gradient-based scaling
-// (force scaling is inside the NLP), 2 s wall-clock budget.
+// (below the plan checker's 1e-3), mu_strategy monotone (mu_init 0.1), Ipopt's gradient-based
+// scaling (force scaling is inside the NLP), 2 s wall-clock budget. Monotone rather than
+// adaptive mu: with free knot-0 feet, 200 Table 1 + 200 beyond conditions were ok on 100 % /
+// 94.5 % against 96.0 % / 85.0 % (66 vs 42 iterations median, 0.168 vs 0.154 s CPU).
 IpoptOptions LandingIpoptDefaults();
 
 // A warm start. The plan is in physical units and in the world frame (as LandingSolveResult
