@@ -69,3 +69,8 @@ planner:
   max_iter: 300
   nlp_solver: ipopt             # ipopt (Ipopt 3.11, the reference) | ipm (landkit's own
                                 # interior-point solver: reports/ipm_benchmark.md)
+  mu_strategy: adaptive         # Ipopt's mu rule for the cold first plan (warm re-plans always
+                                # use monotone mu). Not the offline default (monotone: more
+                                # plans ok, solve_benchmark.md): in closed loop (100 Table 1
+                                # drops, solve_cpu) monotone left 56 drops without a plan
+                                # before touchdown against 9 (reports/closed_loop.md)

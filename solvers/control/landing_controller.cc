@@ -198,6 +198,13 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
     cfg.planner.ipopt.wall_time_budget = p.PositiveDouble("wall_time_budget");
     cfg.planner.ipopt.max_iter = p.IntInRange("max_iter", 1, 100000);
     cfg.planner.ipopt.nlp_solver = p.String("nlp_solver");  // checked by Validate() below
+    {
+      const std::string mu = p.String("mu_strategy");
+      if (mu != "adaptive" && mu != "monotone")
+        throw common::ConfigError(yaml_path, "planner.mu_strategy",
+                                  "'" + mu + "' is not one of adaptive, monotone");
+      cfg.planner.ipopt.mu_adaptive = mu == "adaptive";
+    }
   }
   r.Finish();
   try {
