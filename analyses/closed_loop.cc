@@ -120,7 +120,7 @@ void LandingControllerProbe::DrainEvents(std::vector<LoopEvent>* out) {
   }
 }
 
-double MaxQDesStepAtPlanSwitch(const ClosedLoopResult& r) {
+QDesSteps CommandedQDesSteps(const ClosedLoopResult& r) {
   std::vector<double> switch_times;
   bool first = true;
   for (const LoopEvent& e : r.events) {
@@ -131,7 +131,7 @@ double MaxQDesStepAtPlanSwitch(const ClosedLoopResult& r) {
   const int airborne = 0;  // LandingControllerProbe: phase index of the airborne phase
   // A step's row is stamped at the end of the step: the tick at the release time t_s is the
   // first ticked row stamped after t_s.
-  double max_step = 0.0;
+  QDesSteps out;
   int prev = -1;
   std::size_t next_switch = 0;
   for (std::size_t i = 0; i < r.steps.size() && i < r.record.samples.size(); ++i) {
@@ -142,12 +142,17 @@ double MaxQDesStepAtPlanSwitch(const ClosedLoopResult& r) {
       at_switch = true;
       ++next_switch;
     }
-    if (at_switch && prev >= 0 && r.steps[i].phase == airborne)
-      max_step = std::max(max_step, (r.steps[i].q_des - r.steps[prev].q_des).cwiseAbs().maxCoeff());
+    if (prev >= 0 && r.steps[i].phase == airborne) {
+      const double step = (r.steps[i].q_des - r.steps[prev].q_des).cwiseAbs().maxCoeff();
+      out.airborne = std::max(out.airborne, step);
+      if (at_switch) out.at_switch = std::max(out.at_switch, step);
+    }
     prev = static_cast<int>(i);
   }
-  return max_step;
+  return out;
 }
+
+double MaxQDesStepAtPlanSwitch(const ClosedLoopResult& r) { return CommandedQDesSteps(r).at_switch; }
 
 double FirstGroundContactTime(const ClosedLoopResult& r) {
   for (const sim::RunSample& s : r.record.samples) {

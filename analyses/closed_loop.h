@@ -185,6 +185,13 @@ TouchdownDetectionStats AnalyzeTouchdownDetection(const std::vector<LoopEvent>& 
 // tick after a used plan release other than the first) and the tick before it: the command's
 // step at a plan switch, not the goal's change. 0 without a switch.
 double MaxQDesStepAtPlanSwitch(const ClosedLoopResult& r);
+// Largest |q_des| step of one joint between consecutive ticked airborne rows: at a plan switch
+// (the first tick after a re-plan is used) and over every airborne tick, rad.
+struct QDesSteps {
+  double at_switch = 0.0;
+  double airborne = 0.0;
+};
+QDesSteps CommandedQDesSteps(const ClosedLoopResult& r);
 
 // Time of the first world contact of any robot part with the ground (a foot, a knee or the
 // trunk) in a run's record; NaN if none. Before it the robot is in flight.

@@ -109,7 +109,6 @@ PlanStats AnalyzePlans(const ClosedLoopResult& r) {
   PlanStats st;
   std::vector<double> it, cpu;
   bool first = true;
-  std::vector<double> switch_times;
   for (const LoopEvent& e : r.events) {
     if (e.type != "plan_released") continue;
     if (!e.start.empty()) ++st.starts[e.start];
@@ -121,32 +120,14 @@ PlanStats AnalyzePlans(const ClosedLoopResult& r) {
       ++st.replans;
       it.push_back(e.iterations);
       if (std::isfinite(e.solve_cpu_time)) cpu.push_back(e.solve_cpu_time);
-      if (e.plan_used == 1) switch_times.push_back(e.t);
     }
   }
   st.replan_iterations_median = MedianOf(it);
   st.replan_cpu_median = MedianOf(cpu);
   if (!cpu.empty()) st.replan_cpu_max = *std::max_element(cpu.begin(), cpu.end());
-  const int airborne = 0;  // LandingControllerProbe: phase index of kAirborne
-  // A step's row is stamped at the end of the step: the tick at time t_s (the release) is the
-  // first ticked row stamped after t_s.
-  int prev = -1;
-  std::size_t next_switch = 0;
-  for (std::size_t i = 0; i < r.steps.size(); ++i) {
-    if (!r.steps[i].ticked) continue;
-    const double t = r.record.samples[i].t;
-    bool at_switch = false;
-    while (next_switch < switch_times.size() && switch_times[next_switch] < t - 1e-9) {
-      at_switch = true;
-      ++next_switch;
-    }
-    if (prev >= 0 && r.steps[i].phase == airborne) {
-      const double step = (r.steps[i].q_des - r.steps[prev].q_des).cwiseAbs().maxCoeff();
-      st.max_q_des_step_airborne = std::max(st.max_q_des_step_airborne, step);
-      if (at_switch) st.max_q_des_step_at_switch = std::max(st.max_q_des_step_at_switch, step);
-    }
-    prev = static_cast<int>(i);
-  }
+  const QDesSteps steps = CommandedQDesSteps(r);
+  st.max_q_des_step_at_switch = steps.at_switch;
+  st.max_q_des_step_airborne = steps.airborne;
   return st;
 }
 
