@@ -195,15 +195,6 @@ BenchVariant ParseVariant(const std::string& spec, const solvers::LandingNlpOpti
 
 namespace {
 
-solvers::LandingWarmStart WarmFromResult(const solvers::LandingSolveResult& r) {
-  solvers::LandingWarmStart w;
-  w.plan = r.plan;
-  w.lambda = r.lambda;
-  w.z_l = r.z_l;
-  w.z_u = r.z_u;
-  return w;
-}
-
 // c moved by 1 % of each component's range, random sign per component; v_z kept <= 0.
 solvers::FallCondition NeighbourCondition(const solvers::FallCondition& c,
                                           const ConditionRanges& r, std::mt19937_64& rng) {
@@ -471,7 +462,7 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
             const solvers::LandingSolveResult r = cfg.solver->Solve(c, solvers::StartKind::kWarm, &w);
             record(name, c, r, ThreadCpuSeconds() - cpu0, false);
           };
-          solvers::LandingWarmStart exact = WarmFromResult(*first_ok);
+          solvers::LandingWarmStart exact = solvers::WarmStartFromSolution(*first_ok);
           warm_row("warm-exact", c0, exact);
           warm_row("warm-neighbour", NeighbourCondition(c0, ranges_of[sample_name], warm_rng),
                    exact);

@@ -281,6 +281,15 @@ LandingWarmStart MakeReplanWarmStart(const plant::SrbmParams& srbm,
   return w;
 }
 
+LandingWarmStart WarmStartFromSolution(const LandingSolveResult& result) {
+  LandingWarmStart w;
+  w.plan = result.plan;
+  w.lambda = result.lambda;
+  w.z_l = result.z_l;
+  w.z_u = result.z_u;
+  return w;
+}
+
 LandingSolveResult SolveLanding(const plant::RobotModel& model, const plant::SrbmParams& srbm,
                                 const LandingNlpOptions& nlp_options,
                                 const FallCondition& condition, StartKind start,

@@ -134,6 +134,10 @@ class LandingSolver {
   const std::atomic<bool>* cancel_ = nullptr;
 };
 
+// A primal-dual warm start from a solve's own result: its plan and its multipliers (empty if the
+// result has none), with the default pushes and mu. Allocates.
+LandingWarmStart WarmStartFromSolution(const LandingSolveResult& result);
+
 // The warm start of a re-plan: the controller solved `previous` for a condition, the body flew
 // on for `elapsed` seconds and now has the condition `next`. The returned warm start is the
 // previous plan shifted in time by `shift` (usually 0 or elapsed; see below) and re-anchored to

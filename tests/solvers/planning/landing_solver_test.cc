@@ -188,11 +188,7 @@ TEST_F(LandingSolverTest, PrimalDualWarmStartFromItsOwnSolutionNeedsAFewIteratio
   c.rpy = Eigen::Vector3d(0.0, 0.3, 0.0);
   const LandingSolveResult base = solver.Solve(c, StartKind::kTwoStage);
   ASSERT_TRUE(base.Ok()) << base.message << " / " << base.check.message;
-  LandingWarmStart warm;
-  warm.plan = base.plan;
-  warm.lambda = base.lambda;
-  warm.z_l = base.z_l;
-  warm.z_u = base.z_u;
+  const LandingWarmStart warm = WarmStartFromSolution(base);
   const LandingSolveResult again = solver.Solve(c, StartKind::kWarm, &warm);
   ASSERT_TRUE(again.Ok()) << again.message;
   EXPECT_LE(again.iterations, 3);
