@@ -8,6 +8,7 @@
 
 #include "solvers/planning/initial_guess.h"
 #include "solvers/planning/ipm/interior_point_solver.h"
+#include "solvers/planning/warmstart/plan_vector.h"
 #include "toolkit/common/error.h"
 
 namespace landkit::solvers {
@@ -141,12 +142,10 @@ LandingSolveResult LandingSolver::Solve(const FallCondition& world_condition, St
   LandingSolveResult out;
   out.start = start;
   // Heading frame: remove the initial yaw (rotate the horizontal velocity with it).
-  FallCondition condition = world_condition;
-  const double yaw0 = nlp_options_.heading_frame ? world_condition.rpy.z() : 0.0;
-  if (yaw0 != 0.0) {
-    condition.rpy.z() = 0.0;
-    condition.v_W = Eigen::AngleAxisd(-yaw0, Eigen::Vector3d::UnitZ()) * world_condition.v_W;
-  }
+  double yaw0 = 0.0;
+  const FallCondition condition = nlp_options_.heading_frame
+                                      ? HeadingFrameCondition(world_condition, &yaw0)
+                                      : world_condition;
   out.heading_yaw = yaw0;
   full_->SetCondition(condition);  // resets the initial point to the physical guess
   WarmStart ws;
