@@ -246,6 +246,11 @@ void LandingNlp::SetInitialPoint(std::span<const double> x) {
     if (impl_->var_family[i] == kFamInitial) x_init_[i] = x_l_[i];
 }
 
+void LandingNlp::ClipInitialPointToBounds() {
+  for (std::size_t i = 0; i < x_init_.size(); ++i)
+    x_init_[i] = std::clamp(x_init_[i], x_l_[i], x_u_[i]);
+}
+
 std::vector<double> LandingNlp::PhysicalGuess() const {
   return Pack(MakePhysicalGuess(model_, srbm_, options_, condition_));
 }

@@ -366,6 +366,8 @@ class LandingNlp : public SparseNlp {
   // What InitialPoint() returns next. Size Sizes().n; fixed entries are overwritten with their
   // fixed values.
   void SetInitialPoint(std::span<const double> x);
+  // Clips every entry of the initial point into its variable bounds [x_l, x_u].
+  void ClipInitialPointToBounds();
   std::vector<double> PhysicalGuess() const;  // cold start for the current condition
 
   LandingPlan Unpack(std::span<const double> x) const;

@@ -164,6 +164,7 @@ LandingSolveResult LandingSolver::Solve(const FallCondition& world_condition, St
                                     std::to_string(nlp_options_.NumKnots()));
     }
     full_->SetInitialPoint(full_->Pack(yaw0 != 0.0 ? RotatePlanYaw(warm->plan, -yaw0) : warm->plan));
+    if (warm->clip_to_bounds) full_->ClipInitialPointToBounds();
     if (!warm->lambda.empty()) {
       if (static_cast<int>(warm->lambda.size()) != full_->Sizes().m ||
           static_cast<int>(warm->z_l.size()) != n || static_cast<int>(warm->z_u.size()) != n) {

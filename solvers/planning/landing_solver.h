@@ -70,6 +70,10 @@ struct LandingWarmStart {
   double mult_bound_push = 1e-6;  // warm_start_mult_bound_push
   double mu_init = 1e-5;          // initial barrier parameter of the warm solve
   bool monotone_mu = true;        // monotone mu for the warm solve (see ipopt_solver.h)
+  // Clip the plan's entries into the NLP's variable bounds before solving (a learned
+  // prediction lies slightly outside bounds that are active at the optimum). A solve's own
+  // plan is inside them already.
+  bool clip_to_bounds = false;
 };
 
 struct LandingSolveResult {

@@ -87,24 +87,30 @@ bool SameValue(const nlohmann::json& a, const nlohmann::json& b) {
   return a == b;
 }
 
-// First differing field of `got` against `want` (dotted path), "" if none.
-// Extra fields of `got` count only below the top level (the top level of a dataset's or a
-// network's meta also carries how it was made).
+// First differing field of `got` against `want` (dotted path), "" if none: a field both have
+// with different values first (the informative case: a changed option also adds or removes
+// the fields that only count with it), then a missing one, then one `got` has in addition.
+// Extra fields count only below the top level (the top level of a dataset's or a network's
+// meta also carries how it was made).
 std::string FirstDifference(const nlohmann::json& want, const nlohmann::json& got,
                             const std::string& prefix) {
+  auto path = [&](const std::string& key) { return prefix.empty() ? key : prefix + "." + key; };
   for (auto it = want.begin(); it != want.end(); ++it) {
-    const std::string path = prefix.empty() ? it.key() : prefix + "." + it.key();
-    if (!got.contains(it.key())) return path;
-    if (it.value().is_object() && got[it.key()].is_object()) {
-      const std::string d = FirstDifference(it.value(), got[it.key()], path);
+    if (!got.contains(it.key())) continue;
+    const nlohmann::json& g = got[it.key()];
+    if (it.value().is_object() && g.is_object()) {
+      const std::string d = FirstDifference(it.value(), g, path(it.key()));
       if (!d.empty()) return d;
-    } else if (!SameValue(it.value(), got[it.key()])) {
-      return path;
+    } else if (!SameValue(it.value(), g)) {
+      return path(it.key());
     }
+  }
+  for (auto it = want.begin(); it != want.end(); ++it) {
+    if (!got.contains(it.key())) return path(it.key());
   }
   if (!prefix.empty() && got.is_object()) {  // a field these options do not know
     for (auto it = got.begin(); it != got.end(); ++it) {
-      if (!want.contains(it.key())) return prefix.empty() ? it.key() : prefix + "." + it.key();
+      if (!want.contains(it.key())) return path(it.key());
     }
   }
   return "";
