@@ -53,6 +53,7 @@ add_subdirectory(toolkit/fit)
 add_subdirectory(plant)
 add_subdirectory(toolkit/sim)
 add_subdirectory(toolkit/logs)
+add_subdirectory(toolkit/learn)
 add_subdirectory(solvers)
 add_subdirectory(analyses)
 
