@@ -41,6 +41,7 @@
 #include <vector>
 
 #include "analyses/cli_common.h"
+#include "analyses/condition_sample.h"  // ConditionRanges, SampleConditions (the samples it solves)
 #include "solvers/planning/ipopt_solver.h"
 #include "solvers/planning/landing_nlp.h"
 
@@ -84,19 +85,6 @@ void ApplyVariantSetting(const std::string& key, const std::string& value,
 // Parses "NAME[:key=value,...]" over the given bases. Throws common::ConfigError.
 BenchVariant ParseVariant(const std::string& spec, const solvers::LandingNlpOptions& nlp_base,
                           const solvers::IpoptOptions& ipopt_base);
-
-// Condition ranges of one sample (uniform, independent per component).
-struct ConditionRanges {
-  Eigen::Vector3d rpy_max;      // |roll|, |pitch|, |yaw| <= these, rad
-  double omega_max = 1.0;       // |omega_i| <=, rad/s
-  double v_xy_max = 1.5;        // |v_x|, |v_y| <=, m/s
-  double v_z_min = -6.0, v_z_max = -2.0;
-};
-ConditionRanges Table1Ranges();
-ConditionRanges BeyondRanges();
-// n conditions drawn with a std::mt19937_64 seeded by `seed` (deterministic).
-std::vector<solvers::FallCondition> SampleConditions(const ConditionRanges& ranges, int n,
-                                                     std::uint64_t seed);
 
 int RunBenchSolveCommand(const BenchSolveOptions& options, const CliSession& session);
 

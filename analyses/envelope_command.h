@@ -8,7 +8,7 @@
 //
 // Spec format and condition numbering: envelope_spec.h. Row format: envelope_run.h.
 //
-// Parallelism. --jobs N (default: the number of cores) starts N worker processes, each a
+// Parallelism (worker_processes.h). --jobs N (default: the number of cores) starts N worker processes, each a
 // fork/exec of this same binary (/proc/self/exe) as `landkit envelope --worker ...` with
 // OMP_NUM_THREADS=1 put in its environment before exec — the only way to give MUMPS's OpenMP one
 // thread, since libgomp reads the variable when it loads. Why processes and not threads: MUMPS

@@ -36,3 +36,11 @@ if(LANDKIT_MPI)
   target_compile_definitions(envelope_test PRIVATE LANDKIT_TEST_MPI=1)
 endif()
 add_dependencies(envelope_test landkit)
+# `landkit dataset` end to end: a 4-condition run on 2 worker processes (real solves), resume
+# and the refusals; reads the dataset with toolkit/learn.
+landkit_add_test(dataset_test
+  SOURCES dataset_test.cc
+  LIBS landkit_learn landkit_planning landkit_common nlohmann_json::nlohmann_json
+  LABELS integration)
+target_compile_definitions(dataset_test PRIVATE LANDKIT_BINARY="$<TARGET_FILE:landkit>")
+add_dependencies(dataset_test landkit)
