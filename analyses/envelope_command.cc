@@ -183,8 +183,6 @@ ParsedRow ParseRow(const std::string& line, const std::string& source) {
   return r;
 }
 
-void WriteText(const fs::path& path, const std::string& text) { WriteTextAtomically(path, text); }
-
 // ---------------------------------------------------------------- statistics and outputs
 
 struct Rate {
@@ -526,7 +524,7 @@ void WriteSummaryAndManifest(common::RunContext& ctx, const SweepSpec& spec, con
   summary["latency_mode"] = id.latency_mode.empty() ? "controller file's" : id.latency_mode;
   summary["shard"] = std::to_string(id.shard) + "/" + std::to_string(id.shards);
   for (auto it = extra_results.begin(); it != extra_results.end(); ++it) summary[it.key()] = it.value();
-  WriteText(ctx.OutputPath("summary.json"), summary.dump(2) + "\n");
+  WriteTextAtomically(ctx.OutputPath("summary.json"), summary.dump(2) + "\n");
   for (const std::string& o : outputs) ctx.manifest().outputs.push_back(o);
   ctx.manifest().results = extra_results;
   ctx.manifest().results["rows"] = lines.size();
@@ -627,8 +625,8 @@ int RunEnvelope(const EnvelopeOptions& opt, const CliSession& session) {
   ctx.EnsureOutDir();
   ctx.manifest().outputs.push_back("results.csv");
   ctx.manifest().outputs.push_back("sweep.json");
-  WriteText(sweep_json, id.ToJson().dump(2) + "\n");
-  WriteText(results, JoinLines(kept));  // also drops a partial last line
+  WriteTextAtomically(sweep_json, id.ToJson().dump(2) + "\n");
+  WriteTextAtomically(results, JoinLines(kept));  // also drops a partial last line
   FILE* out = std::fopen(results.c_str(), "a");
   if (out == nullptr) throw Err(results.string(), "cannot open for appending");
 
@@ -671,7 +669,7 @@ int RunEnvelope(const EnvelopeOptions& opt, const CliSession& session) {
   const bool complete = static_cast<int>(lines.size()) == expected;
   if (complete) {
     lines = SortedLines(lines, controllers);
-    WriteText(results, JoinLines(lines));
+    WriteTextAtomically(results, JoinLines(lines));
   }
   const int ran = static_cast<int>(lines.size() - kept.size());
   nlohmann::json extra = {{"drops_run", ran},
@@ -749,8 +747,8 @@ int RunMerge(const MergeOptions& opt, const CliSession& session) {
   SweepIdentity id = first;
   id.shard = 0;
   id.shards = 1;
-  WriteText(ctx.OutputPath("results.csv"), JoinLines(lines));
-  WriteText(ctx.OutputPath("sweep.json"), id.ToJson().dump(2) + "\n");
+  WriteTextAtomically(ctx.OutputPath("results.csv"), JoinLines(lines));
+  WriteTextAtomically(ctx.OutputPath("sweep.json"), id.ToJson().dump(2) + "\n");
   // The merged sweep.json says shards 1 (a whole sweep); the inputs' shard count is recorded here.
   WriteSummaryAndManifest(ctx, spec, id, lines, static_cast<int>(lines.size()), opt.plots,
                           {{"merged_from", opt.inputs}, {"input_shards", first.shards}});

@@ -107,6 +107,13 @@ void CheckConsistent(const std::string& path, const WarmStartDataset& d) {
     throw InternalError(where, "non-finite value");
   if ((d.input_std.array() <= 0.0).any() || (d.output_std.array() <= 0.0).any())
     throw InternalError(where, "a standard deviation is not positive");
+  for (const auto& [meta_key, count] :
+       {std::pair<const char*, Eigen::Index>{"num_inputs", d.inputs.cols()}, {"num_outputs", d.outputs.cols()}}) {
+    const auto it = d.meta.find(meta_key);
+    if (it != d.meta.end() && !(it->is_number_integer() && it->get<std::int64_t>() == count))
+      throw InternalError(where, std::string("meta.") + meta_key + " is " + it->dump() + ", the data has " +
+                                     std::to_string(count) + " columns");
+  }
 }
 
 }  // namespace
@@ -191,6 +198,14 @@ WarmStartDataset ReadWarmStartDataset(const std::string& path) {
   const std::int64_t n_out = HeaderCount(path, header, "n_out");
   if (!header.contains("meta") || !header["meta"].is_object())
     throw ConfigError(path, "header.meta", "missing or not an object");
+  // A plan-vector meta states the sizes too: they must agree with the blocks.
+  for (const auto& [meta_key, count] :
+       {std::pair<const char*, std::int64_t>{"num_inputs", n_in}, {"num_outputs", n_out}}) {
+    const auto it = header["meta"].find(meta_key);
+    if (it != header["meta"].end() && !(it->is_number_integer() && it->get<std::int64_t>() == count))
+      throw ConfigError(path, std::string("header.meta.") + meta_key,
+                        it->dump() + " differs from the blocks' " + std::to_string(count));
+  }
 
   const std::uint64_t values = static_cast<std::uint64_t>(n + n * n_in + n * n_out + 2 * n_in + 2 * n_out);
   const std::uint64_t expected = kPrefixBytes + header_len + 8 * values;

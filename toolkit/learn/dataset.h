@@ -18,7 +18,9 @@
 // The file ends exactly there: its length is 20 + L + 8 (n + n n_in + n n_out + 2 n_in +
 // 2 n_out). ReadWarmStartDataset throws common::ConfigError naming the file for a bad magic or
 // version, a malformed header, a length that does not match (truncated or extra bytes), a
-// non-finite value or a standard deviation that is not positive.
+// non-finite value or a standard deviation that is not positive. When meta has "num_inputs" /
+// "num_outputs" (a plan-vector meta does), they must equal n_in / n_out (the writer checks
+// the same).
 #pragma once
 
 #include <cstdint>

@@ -177,6 +177,15 @@ TEST(WarmStartDataset, BadMagicVersionOrHeaderAreRefused) {
   WriteBytes(bad, b);
   EXPECT_NE(ReadError(bad).find("truncated"), std::string::npos);
 
+  // A meta whose num_outputs disagrees with the blocks: "num_outputs":2 -> 3.
+  b = bytes;
+  const std::size_t no = b.find("\"num_outputs\":2");
+  ASSERT_NE(no, std::string::npos);
+  b[no + 14] = '3';
+  WriteBytes(bad, b);
+  EXPECT_NE(ReadError(bad).find(bad.string() + ": header.meta.num_outputs: 3 differs"), std::string::npos)
+      << ReadError(bad);
+
   // A header length past the end of the file.
   b = bytes;
   b[12 + 5] = 1;
@@ -229,6 +238,9 @@ TEST(WarmStartDataset, WriterRefusesInconsistentData) {
   EXPECT_THROW(WriteWarmStartDataset(path, d), common::InternalError);
   d = RandomDataset(3, 2, 6);
   d.output_std.resize(1);
+  EXPECT_THROW(WriteWarmStartDataset(path, d), common::InternalError);
+  d = RandomDataset(3, 2, 6);
+  d.meta["num_outputs"] = 5;
   EXPECT_THROW(WriteWarmStartDataset(path, d), common::InternalError);
   d = RandomDataset(3, 2, 6);
   d.meta = nlohmann::json::array();
