@@ -7,7 +7,7 @@
 //                       [--plot-plan I] [--budget S] [--robot DIR] [--out DIR]
 //
 // Plans: solved on the fly (two-stage start) for a seeded Table 1 sample (SampleConditions of
-// bench_solve_command.h), once per transcription on the same conditions; or read from every
+// condition_sample.h), once per transcription on the same conditions; or read from every
 // knots.csv under --plans (the outputs of `landkit solve`). Only converged or acceptable solves
 // are analysed (the others are listed in plans.csv with their status).
 // Per plan (toolkit/integrate/plan_rollout.h):
