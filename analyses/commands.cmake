@@ -23,3 +23,10 @@ endif()
 # log: Mini Cheetah LCM logs (export, analyze, foot-angles) and drop --lcm-log
 target_sources(landkit_analyses PRIVATE log_command.cc log_analysis.cc lcm_drop_log.cc)
 target_link_libraries(landkit_analyses PUBLIC landkit_logs)
+# train-warmstart: the warm-start network; LibTorch only in the plugin it loads on demand
+# (toolkit/learn/train_plugin.h), built with the binary.
+target_sources(landkit_analyses PRIVATE train_warmstart_command.cc)
+target_link_libraries(landkit_analyses PUBLIC landkit_learn_train)
+target_compile_definitions(landkit_analyses PRIVATE
+  LANDKIT_TORCH_PLUGIN="$<TARGET_FILE:landkit_torch_train>")
+add_dependencies(landkit_analyses landkit_torch_train)

@@ -22,5 +22,6 @@ void RegisterFootSweepCommand(CLI::App& app, CliSession& session);
 void RegisterBoxValidateCommand(CLI::App& app, CliSession& session);
 void RegisterEnvelopeCommand(CLI::App& app, CliSession& session);
 void RegisterLogCommand(CLI::App& app, CliSession& session);
+void RegisterTrainWarmStartCommand(CLI::App& app, CliSession& session);
 
 }  // namespace landkit::analyses

@@ -52,6 +52,7 @@ int main(int argc, char** argv) {
   landkit::analyses::RegisterBoxValidateCommand(app, session);
   landkit::analyses::RegisterEnvelopeCommand(app, session);
   landkit::analyses::RegisterLogCommand(app, session);
+  landkit::analyses::RegisterTrainWarmStartCommand(app, session);
 
   try {
     // CLI11 would print the top-level help for `landkit foo --help` and report "A subcommand

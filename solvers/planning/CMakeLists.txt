@@ -13,6 +13,7 @@ add_library(landkit_planning STATIC
   ipopt_solver.cc
   landing_solver.cc
   warmstart/plan_vector.cc
+  warmstart/mlp.cc
 )
 target_link_libraries(landkit_planning PUBLIC landkit_plant landkit_common PRIVATE PkgConfig::IPOPT)
 # Structured KKT solver (libpardiso.so, loaded by Ipopt for linear_solver "structured").

@@ -20,3 +20,4 @@ landkit_add_benchmark(bench_integrate SOURCES bench_integrate.cc LIBS landkit_in
 landkit_add_benchmark(bench_wbc SOURCES bench_wbc.cc LIBS landkit_solvers)
 landkit_add_benchmark(bench_drop SOURCES bench_drop.cc LIBS landkit_analyses)
 landkit_add_benchmark(bench_kkt SOURCES bench_kkt.cc LIBS landkit_solvers landkit_plant)
+landkit_add_benchmark(bench_mlp SOURCES bench_mlp.cc LIBS landkit_planning landkit_learn_torch)

@@ -5,3 +5,4 @@ add_library(landkit_learn STATIC
   dataset.cc
 )
 target_link_libraries(landkit_learn PUBLIC landkit_common)
+include(torch.cmake)  # the network side: LibTorch training, weights-file writer

@@ -2,6 +2,7 @@
 include(nlp.cmake)
 include(ipopt.cmake)
 include(kkt.cmake)
+include(warmstart.cmake)
 # tests: landkit's interior-point solver (small NLPs with known optima; the landing NLP)
 landkit_add_test(ipm_solver_test SOURCES ipm/interior_point_solver_test.cc
   LIBS landkit_solvers LABELS unit)

@@ -3,3 +3,9 @@ landkit_add_test(learn_dataset_test
   SOURCES dataset_test.cc
   LIBS landkit_learn landkit_common
   LABELS unit)
+# The network side (LibTorch): config, split, training, export against solvers::Mlp. Links
+# LibTorch directly (not the plugin).
+landkit_add_test(learn_train_test
+  SOURCES train_warmstart_test.cc
+  LIBS landkit_learn_torch landkit_planning
+  LABELS unit)
