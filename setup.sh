@@ -18,6 +18,7 @@ PACKAGES=(
   liblcm-dev liblcm-bin libglib2.0-dev clang libclang-rt-14-dev
   openmpi-bin libopenmpi-dev
   liblapack-dev libmumps-seq-dev
+  libtorch-dev
 )
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"

@@ -5,6 +5,7 @@ set datafile separator ','
 set datafile columnheaders
 set grid
 set logscale y
+set format y '%g'
 set key top right
 set xlabel 'epoch'
 set ylabel 'MSE (normalized outputs)'
