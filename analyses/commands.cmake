@@ -27,3 +27,10 @@ target_link_libraries(landkit_analyses PUBLIC landkit_logs)
 # envelope's worker processes
 target_sources(landkit_analyses PRIVATE dataset_command.cc)
 target_link_libraries(landkit_analyses PUBLIC landkit_learn)
+# train-warmstart: the warm-start network; LibTorch only in the plugin it loads on demand
+# (toolkit/learn/train_plugin.h), built with the binary.
+target_sources(landkit_analyses PRIVATE train_warmstart_command.cc)
+target_link_libraries(landkit_analyses PUBLIC landkit_learn_train)
+target_compile_definitions(landkit_analyses PRIVATE
+  LANDKIT_TORCH_PLUGIN="$<TARGET_FILE:landkit_torch_train>")
+add_dependencies(landkit_analyses landkit_torch_train)
