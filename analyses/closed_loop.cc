@@ -68,8 +68,6 @@ void LandingControllerProbe::DrainEvents(std::vector<LoopEvent>* out) {
         e.type = "phase_change";
         e.from = solvers::LandingPhaseName(c.from);
         e.to = solvers::LandingPhaseName(c.to);
-        if (c.from == solvers::LandingPhase::kAirborne && c.to == solvers::LandingPhase::kFallback)
-          no_plan_ = true;
         break;
       case T::kPlanRequest: {
         e.type = "plan_request";
@@ -114,6 +112,10 @@ void LandingControllerProbe::DrainEvents(std::vector<LoopEvent>* out) {
         break;
       case T::kFault:
         e.type = "fault";
+        break;
+      case T::kNoPlanLanding:
+        e.type = "no_plan_landing";
+        no_plan_ = true;
         break;
     }
     out->push_back(std::move(e));

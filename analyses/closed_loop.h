@@ -101,8 +101,9 @@ class SinglePhaseProbe final : public ControllerProbe {
 // The probe of solvers::LandingController: phases airborne / stance / final / fallback; desired
 // forces are the WBC command's f_plan_W on the stance legs (zero on swing legs) in stance and
 // final; the controller's events (plan requests and releases, detected touchdowns, phase
-// changes, WBC failures) become LoopEvents. No plan at touchdown = the controller went from
-// airborne straight to fallback (a feasible plan is the only way into stance).
+// changes, WBC failures, the no_plan_landing event) become LoopEvents. No plan at touchdown =
+// the controller's no_plan_landing event (touchdown without a feasible plan, whatever its
+// no_plan_action, or with ignore_plan_at_touchdown).
 class LandingControllerProbe final : public ControllerProbe {
  public:
   // `latency`: the controller's simulated plan channel, if it has one (BeforeTick waits there).

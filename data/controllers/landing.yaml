@@ -5,6 +5,7 @@ airborne:                       # joint PD while falling, per joint type (ab/ad,
   kp: [25.0, 25.0, 25.0]        # N m/rad, MIT jump-landing gains
   kd: [1.5, 1.5, 1.5]           # N m s/rad
   q: [0.0, -0.8, 1.6]           # rad, landing crouch before a plan exists
+  plan_pose_blend: [1.0, 1.0, 1.0]  # goal with a plan: crouch + blend (plan touchdown pose - crouch)
   target_max_velocity: 8.0      # rad/s, PD target profile (keeps flight tracking errors small
   target_max_acceleration: 100.0  # rad/s^2  so the touchdown detector does not fire early)
 planning:
@@ -36,6 +37,11 @@ stance:
   early_contact: false          # true: a leg detected down before the plan's contact for it joins the
                                 # stance (measured worse: reports/closed_loop.md)
   max_wbc_failures: 10          # consecutive invalid WBC outputs before the fallback PD
+  no_plan_action: stand         # touchdown without a feasible plan: stand (plan-free WBC landing:
+                                # detected feet in stance, stop the fall, level, stand up) | fallback_pd
+  stop_height: 0.17             # m, body above the ground estimate where the plan-free stop ends
+  stop_min_time: 0.08           # s, shortest plan-free stop
+  ignore_plan_at_touchdown: false  # experiment: every touchdown lands plan-free
 wbc:                            # solvers/wbc.h WbcOptions (Cheetah-Software WBIC values)
   body_position: {kp: 100.0, kd: 10.0}
   body_orientation: {kp: 100.0, kd: 10.0}

@@ -84,6 +84,12 @@ TouchdownDetection ParseTouchdownDetection(const std::string& name, const std::s
   return common::ParseEnum(kTouchdownDetectionNames, name, what);
 }
 
+const char* NoPlanActionName(NoPlanAction a) { return common::EnumName(kNoPlanActionNames, a); }
+
+NoPlanAction ParseNoPlanAction(const std::string& name, const std::string& what) {
+  return common::ParseEnum(kNoPlanActionNames, name, what);
+}
+
 const char* ControllerEventTypeName(ControllerEventType type) {
   return common::EnumName(kControllerEventTypeNames, type);
 }
@@ -93,6 +99,9 @@ void LandingControllerOptions::Validate() const {
   RequireGains("airborne_kp", airborne_kp);
   RequireGains("airborne_kd", airborne_kd);
   RequireFiniteArray("airborne_q", airborne_q);
+  for (double b : plan_pose_blend)
+    if (!(b >= 0.0 && b <= 1.0))
+      throw common::ConfigError("LandingControllerOptions", "plan_pose_blend", "must be in [0, 1]");
   RequirePositive("target_max_velocity", target_max_velocity);
   RequirePositive("target_max_acceleration", target_max_acceleration);
   RequirePositive("replan_period", replan_period);
@@ -109,6 +118,8 @@ void LandingControllerOptions::Validate() const {
   wbc.Validate();
   RequirePositive("stand_height", stand_height);
   RequireNonNegative("stand_ramp_time", stand_ramp_time);
+  RequirePositive("stop_height", stop_height);
+  RequirePositive("stop_min_time", stop_min_time);
   if (max_wbc_failures < 1) {
     throw common::ConfigError("LandingControllerOptions", "max_wbc_failures", "must be >= 1");
   }
@@ -130,6 +141,7 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
     o.airborne_kp = a.DoubleArray<3>("kp");
     o.airborne_kd = a.DoubleArray<3>("kd");
     o.airborne_q = a.DoubleArray<3>("q");
+    o.plan_pose_blend = a.DoubleArray<3>("plan_pose_blend");
     o.target_max_velocity = a.PositiveDouble("target_max_velocity");
     o.target_max_acceleration = a.PositiveDouble("target_max_acceleration");
   }
@@ -161,6 +173,11 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
     o.stance_early_contact = s.Bool("early_contact");
     o.stand_ramp_time = s.DoubleInRange("stand_ramp_time", 0.0, 10.0);
     o.max_wbc_failures = s.IntInRange("max_wbc_failures", 1, 1000000);
+    o.no_plan_action =
+        ParseNoPlanAction(s.String("no_plan_action"), yaml_path + ": stance.no_plan_action");
+    o.stop_height = s.DoubleInRange("stop_height", 0.01, 1.0);
+    o.stop_min_time = s.DoubleInRange("stop_min_time", 0.001, 2.0);
+    o.ignore_plan_at_touchdown = s.Bool("ignore_plan_at_touchdown");
   }
   {
     common::YamlReader w = r.Child("wbc");
@@ -383,6 +400,10 @@ void LandingController::Reset(const plant::ControllerInput& first) {
   leg_touched_.fill(false);
   t_touchdown_ = -1.0;
   no_plan_at_touchdown_ = false;
+  plan_free_ = false;
+  final_t_stop_ = 0.0;
+  final_p0_.setZero();
+  final_v0_.setZero();
   plan_t_touchdown_ = 0.0;
   alignment_ = PlanAlignment();
   ground_z_ = 0.0;
@@ -554,13 +575,60 @@ void LandingController::DetectTouchdown(const plant::ControllerInput& in) noexce
   t_touchdown_ = in.t;
   planner_->Abandon();  // a plan released from now on could not be used
   no_plan_at_touchdown_ = !has_plan_;
-  if (has_plan_ && body_ok) {
+  if (!body_ok) {
+    SetPhase(in.t, LandingPhase::kFallback, "touchdown with an invalid body estimate");
+  } else if (has_plan_ && !options_.ignore_plan_at_touchdown) {
     StartStance(in);
+  } else if (options_.no_plan_action == NoPlanAction::kStand) {
+    StartPlanFreeLanding(in, has_plan_ ? "touchdown, plan ignored (ignore_plan_at_touchdown)"
+                                       : "touchdown without a feasible plan: plan-free landing");
   } else {
-    SetPhase(in.t, LandingPhase::kFallback,
-             has_plan_ ? "touchdown with an invalid body estimate"
-                       : "touchdown without a feasible plan");
+    ControllerEvent e;
+    e.type = ControllerEventType::kNoPlanLanding;
+    e.t = in.t;
+    e.message = "touchdown without a feasible plan: fallback PD";
+    Push(e);
+    SetPhase(in.t, LandingPhase::kFallback, "touchdown without a feasible plan");
   }
+}
+
+void LandingController::StartPlanFreeLanding(const plant::ControllerInput& in,
+                                             const char* why) noexcept {
+  plan_free_ = true;
+  ControllerEvent e;
+  e.type = ControllerEventType::kNoPlanLanding;
+  e.t = in.t;
+  e.message = why;
+  Push(e);
+  // Ground estimate as in StartStance (foot-point height of the feet detected down; the
+  // detector fired, so there is at least one).
+  double z_sum = 0.0;
+  int n = 0;
+  double z_min = std::numeric_limits<double>::infinity();
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+    const double z = FootWorld(in, leg).z();
+    z_min = std::min(z_min, z);
+    if (leg_touched_[leg]) {
+      z_sum += z;
+      ++n;
+    }
+  }
+  ground_z_ = n > 0 ? z_sum / n : z_min;
+  // Stop profile: constant deceleration from the touchdown velocity to rest, ending
+  // stop_height above the ground (the crouch a plan would reach), never shorter than
+  // stop_min_time. An upward or zero vertical velocity stops in stop_min_time.
+  final_p0_ = in.body.p_W;
+  final_v0_ = in.body.v_W;
+  final_v0_.z() = std::min(final_v0_.z(), 0.0);
+  const double room = std::max(0.02, final_p0_.z() - ground_z_ - options_.stop_height);
+  const double vz = -final_v0_.z();
+  final_t_stop_ = std::max(options_.stop_min_time, vz > 0.0 ? 2.0 * room / vz : 0.0);
+  const Eigen::Vector3d p_stop = final_p0_ + 0.5 * final_t_stop_ * final_v0_;
+  t_final_ = in.t;
+  final_z_start_ = p_stop.z();
+  final_xy_ = p_stop;
+  final_yaw_ = WrapAngle(in.body.rpy.z());
+  SetPhase(in.t, LandingPhase::kFinal, why);
 }
 
 void LandingController::StartStance(const plant::ControllerInput& in) noexcept {
@@ -663,7 +731,8 @@ void LandingController::AirborneCommand(const plant::ControllerInput& in,
   const double amax = options_.target_max_acceleration;
   for (int j = 0; j < plant::kNumJoints; ++j) {
     double goal = airborne_goal_(j);
-    if (has_plan_) goal = active_.result.plan.q(j, plan_first_contact_);
+    if (has_plan_)
+      goal += options_.plan_pose_blend[j % 3] * (active_.result.plan.q(j, plan_first_contact_) - goal);
     goal = std::clamp(goal, q_lo_(j), q_hi_(j));
     const double e = goal - target_q_(j);
     // Velocity that can still stop at the goal with amax, capped at vmax.
@@ -782,8 +851,9 @@ bool LandingController::FinalCommand(const plant::ControllerInput& in,
                                      plant::JointCommand* cmd) noexcept {
   int n = 0;
   for (int leg = 0; leg < plant::kNumLegs; ++leg) {
-    stance_[leg] = active_.result.first_contact_knot[leg] >= 0 ||
-                   (options_.stance_early_contact && leg_touched_[leg]);
+    stance_[leg] = plan_free_ ? leg_touched_[leg]
+                              : active_.result.first_contact_knot[leg] >= 0 ||
+                                    (options_.stance_early_contact && leg_touched_[leg]);
     n += stance_[leg] ? 1 : 0;
   }
   if (n == 0) {
@@ -792,11 +862,21 @@ bool LandingController::FinalCommand(const plant::ControllerInput& in,
   }
   const double z_goal = ground_z_ + options_.stand_height;
   const double ramp = options_.stand_ramp_time;
-  const double r = ramp > 0.0 ? std::clamp((in.t - t_final_) / ramp, 0.0, 1.0) : 1.0;
-  wbc_cmd_.p_W = Eigen::Vector3d(final_xy_.x(), final_xy_.y(),
-                                 final_z_start_ + r * (z_goal - final_z_start_));
-  wbc_cmd_.v_W = Eigen::Vector3d(0.0, 0.0, r < 1.0 ? (z_goal - final_z_start_) / ramp : 0.0);
-  wbc_cmd_.a_W.setZero();
+  const double t_rel = in.t - t_final_;
+  if (t_rel < final_t_stop_) {
+    // Plan-free landing: stopping the fall (final_t_stop_ > 0 only there).
+    const Eigen::Vector3d a = -final_v0_ / final_t_stop_;
+    wbc_cmd_.p_W = final_p0_ + t_rel * final_v0_ + 0.5 * t_rel * t_rel * a;
+    wbc_cmd_.v_W = final_v0_ + t_rel * a;
+    wbc_cmd_.a_W = a;
+  } else {
+    const double t_ramp = t_rel - final_t_stop_;
+    const double r = ramp > 0.0 ? std::clamp(t_ramp / ramp, 0.0, 1.0) : 1.0;
+    wbc_cmd_.p_W = Eigen::Vector3d(final_xy_.x(), final_xy_.y(),
+                                   final_z_start_ + r * (z_goal - final_z_start_));
+    wbc_cmd_.v_W = Eigen::Vector3d(0.0, 0.0, r < 1.0 ? (z_goal - final_z_start_) / ramp : 0.0);
+    wbc_cmd_.a_W.setZero();
+  }
   wbc_cmd_.SetOrientationRpy(Eigen::Vector3d(0.0, 0.0, final_yaw_));
   wbc_cmd_.omega_W.setZero();
   wbc_cmd_.omegadot_W.setZero();
@@ -806,10 +886,20 @@ bool LandingController::FinalCommand(const plant::ControllerInput& in,
   // the QP, which (δ_fb weighted 10× cheaper than δ_f) absorbs it as floating-base
   // acceleration error instead of correcting the forces, and the body drifted in pitch.
   std::array<Eigen::Vector3d, plant::kNumLegs> feet;
+  const Eigen::Matrix3d rz = plant::RotZ<double>(final_yaw_);
   for (int leg = 0; leg < plant::kNumLegs; ++leg) {
     feet[leg] = FootWorld(in, leg);
     if (!stance_[leg]) {
-      wbc_cmd_.p_W_foot[leg] = feet[leg];
+      if (plan_free_) {
+        // Reach for the ground under the hip: the crouch foot of a level body at the touchdown
+        // yaw, on the ground estimate.
+        Eigen::Vector3d p = in.body.p_W + rz * plant::FootPositionInBody<double>(
+                                                   model_.legs, leg, airborne_goal_.segment<3>(3 * leg));
+        p.z() = ground_z_;
+        wbc_cmd_.p_W_foot[leg] = p;
+      } else {
+        wbc_cmd_.p_W_foot[leg] = feet[leg];
+      }
       wbc_cmd_.v_W_foot[leg].setZero();
       wbc_cmd_.a_W_foot[leg].setZero();
     }

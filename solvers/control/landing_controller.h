@@ -26,9 +26,17 @@
 //              wrench the WBC's body tasks ask for (m (a_des + g), I ω̇_des from their PD on the
 //              measured pose) distributed over the measured stance feet (DistributeWrench,
 //              wbc.h), so that it is consistent with where the COM is over the feet.
-//   kFallback  touchdown without a feasible plan, or the WBC failing for
-//              max_wbc_failures consecutive ticks: joint PD holding the fallback pose (the PD
-//              landing crouch, gains of plant::PdHoldOptions). Never left.
+//              Also entered straight from kAirborne at a touchdown without a feasible plan
+//              (no_plan_action kStand, the default): the plan-free landing. A kNoPlanLanding
+//              event, counted (NoPlanAtTouchdown()); the legs detected down are the stance legs
+//              (a leg joins when the detector sees it land), the others reach for the ground
+//              under their hips (level crouch, ground estimate = the detected feet); the body
+//              reference first stops the fall and the horizontal velocity with a constant
+//              deceleration that ends stop_height above the ground estimate (at least
+//              stop_min_time), level at the touchdown yaw, then ramps to stand_height as above.
+//   kFallback  touchdown without a feasible plan when no_plan_action is kFallbackPd, or the WBC
+//              failing for max_wbc_failures consecutive ticks: joint PD holding the fallback
+//              pose (the PD landing crouch, gains of plant::PdHoldOptions). Never left.
 // A WBC failure is never silent: every failed tick is a kWbcFailure event, is counted
 // (WbcFailures()) and returns status kFallback. Its safe action: an invalid WBC output is
 // replaced by the fallback PD command; a failed QP uses the WBC's output with the QP's
@@ -130,12 +138,26 @@ TouchdownDetection ParseTouchdownDetection(const std::string& name,
 
 using JointTypeArray = std::array<double, plant::kJointsPerLeg>;  // ab/ad, hip, knee
 
+// What the controller does at a touchdown without a feasible plan (kFinal doc above).
+enum class NoPlanAction { kStand, kFallbackPd };
+inline constexpr common::EnumSpelling<NoPlanAction> kNoPlanActionNames[] = {
+    {NoPlanAction::kStand, "stand"},
+    {NoPlanAction::kFallbackPd, "fallback_pd"},
+};
+const char* NoPlanActionName(NoPlanAction a);
+NoPlanAction ParseNoPlanAction(const std::string& name, const std::string& what = "no_plan_action");
+
 struct LandingControllerOptions {
   double control_rate = 500.0;  // Hz, the rate the closed loop ticks Tick() at (MIT: 500)
   // Airborne joint PD (MIT jump landing) and the pose before a plan exists.
   JointTypeArray airborne_kp{25.0, 25.0, 25.0};  // N m / rad
   JointTypeArray airborne_kd{1.5, 1.5, 1.5};     // N m s / rad
   JointTypeArray airborne_q{0.0, -0.8, 1.6};     // rad, landing crouch
+  // Airborne joint goal once a plan exists, per joint type: crouch + plan_pose_blend (plan
+  // touchdown pose - crouch). 1: the plan's pose (the paper's); 0: the crouch (the plan is used
+  // from touchdown on). Swinging the legs to a rolled or pitched plan's pose turns the trunk
+  // further (angular momentum the SRBM plan does not model).
+  JointTypeArray plan_pose_blend{1.0, 1.0, 1.0};
   double target_max_velocity = 8.0;              // rad/s, airborne PD target profile
   // Measured on a toy joint plant (tests: I = 0.01 kg m^2, Kp 25, Kd 1.5, PD at 1 kHz, 500 Hz
   // ticks): 200 rad/s^2 gave a 2.9 rad/s velocity error where the profile switches from
@@ -181,6 +203,14 @@ struct LandingControllerOptions {
   // knees came lower at -0.8; no condition improved. Kept for further experiments.
   bool stance_early_contact = false;
   double stand_ramp_time = 0.5;   // s to move from the plan's final height to stand_height
+  // Touchdown without a feasible plan (kFinal / kFallback doc above).
+  NoPlanAction no_plan_action = NoPlanAction::kStand;
+  double stop_height = 0.17;      // m, body above the ground estimate where the plan-free
+                                  // landing's deceleration profile ends
+  double stop_min_time = 0.08;    // s, shortest stop (caps the deceleration of slow touchdowns)
+  // Experiment: true makes every touchdown a plan-free landing (plans are still requested and
+  // recorded, never tracked). Default false.
+  bool ignore_plan_at_touchdown = false;
   int max_wbc_failures = 10;      // consecutive invalid WBC outputs before kFallback
   // Fallback joint PD (plant::PdHoldOptions defaults: measured on ODE drops).
   JointTypeArray fallback_q{0.0, -0.8, 1.6};
@@ -250,6 +280,7 @@ enum class ControllerEventType {
   kWbcFailure,    // the WBC returned an invalid output this tick (message: why); a fault
   kInvalidEstimate,  // invalid body estimate or non-finite encoders (once per streak)
   kFault,         // a non-finite command was replaced by the damping hold
+  kNoPlanLanding, // touchdown without a feasible plan: the plan-free landing (no_plan_action)
 };
 inline constexpr common::EnumSpelling<ControllerEventType> kControllerEventTypeNames[] = {
     {ControllerEventType::kPhaseChange, "phase_change"},
@@ -260,6 +291,7 @@ inline constexpr common::EnumSpelling<ControllerEventType> kControllerEventTypeN
     {ControllerEventType::kWbcFailure, "wbc_failure"},
     {ControllerEventType::kInvalidEstimate, "invalid_estimate"},
     {ControllerEventType::kFault, "fault"},
+    {ControllerEventType::kNoPlanLanding, "no_plan_landing"},
 };
 const char* ControllerEventTypeName(ControllerEventType type);  // kControllerEventTypeNames
 
@@ -312,9 +344,11 @@ class LandingController final : public plant::Controller {
   long DrainEvents(std::vector<ControllerEvent>* out);
 
   LandingPhase Phase() const noexcept { return phase_; }
+  // True once the controller runs the plan-free landing (kFinal without a tracked plan).
+  bool PlanFreeLanding() const noexcept { return plan_free_; }
   bool HasPlan() const noexcept { return has_plan_; }
   double TouchdownTime() const noexcept { return t_touchdown_; }  // -1 before touchdown
-  // True if the first touchdown came without a feasible plan (outcome class no_plan).
+  // True if the first touchdown came without a feasible plan (outcome flag no_plan).
   bool NoPlanAtTouchdown() const noexcept { return no_plan_at_touchdown_; }
   // Desired ground reaction forces of the last tick (world, N; zero for swing legs): the WBC's
   // f_plan in stance and final. False (and *f zeroed) in the other phases.
@@ -352,6 +386,8 @@ class LandingController final : public plant::Controller {
   plant::JointVector NetJointTorque(const plant::JointCommand& cmd, const plant::JointVector& q,
                                     const plant::JointVector& qd) const noexcept;
   void StartStance(const plant::ControllerInput& in) noexcept;
+  // The plan-free landing (kFinal without a plan): its stop profile from the touchdown state.
+  void StartPlanFreeLanding(const plant::ControllerInput& in, const char* why) noexcept;
   void AirborneCommand(const plant::ControllerInput& in, plant::JointCommand* cmd) noexcept;
   void FallbackCommand(plant::JointCommand* cmd) const noexcept;
   void DampingCommand(plant::JointCommand* cmd) const noexcept;
@@ -396,9 +432,13 @@ class LandingController final : public plant::Controller {
   double plan_t_touchdown_ = 0.0;  // plan time aligned with t_touchdown_
   PlanAlignment alignment_;
   double ground_z_ = 0.0;
-  // Final phase targets.
-  double t_final_ = 0.0, final_z_start_ = 0.0, final_yaw_ = 0.0;
+  // Final phase targets. The stop profile (plan-free landing only; final_t_stop_ = 0 after a
+  // plan): p = final_p0_ + final_v0_ s + a s^2 / 2, a = -final_v0_ / final_t_stop_, for
+  // s = t - t_final_ < final_t_stop_; then the height ramp from final_z_start_.
+  double t_final_ = 0.0, final_z_start_ = 0.0, final_yaw_ = 0.0, final_t_stop_ = 0.0;
   Eigen::Vector3d final_xy_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d final_p0_ = Eigen::Vector3d::Zero(), final_v0_ = Eigen::Vector3d::Zero();
+  bool plan_free_ = false;  // kFinal entered at touchdown without tracking a plan
   int wbc_failures_ = 0;             // consecutive
   long wbc_failures_total_ = 0, faults_total_ = 0;
   double last_latency_ = 0.0;        // s, release - request of the last released answer

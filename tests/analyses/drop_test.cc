@@ -5,7 +5,7 @@
 //   0.3 rad roll under the PD baseline (plain joint PD was measured to flip at >= 0.3 rad);
 //   the output files and their headers; bad inputs exit 2 with one line;
 // - the landing controller: 0.5 m, 1 m (the default scenario) and 2 m level, 1 m / 0.3 rad
-//   roll and 1 m / 30 deg nose-down succeed, an injected solver failure takes the PD fallback.
+//   roll and 1 m / 30 deg nose-down succeed, an injected solver failure lands plan-free.
 #include <sys/wait.h>
 
 #include <time.h>
@@ -427,16 +427,20 @@ TEST_F(DropCli, LandingControllerNoseDownSucceeds) {
   EXPECT_NE(r.out.find("phases airborne -> stance -> final"), std::string::npos) << r.out;
 }
 
-TEST_F(DropCli, LandingControllerInjectedSolverFailureTakesTheFallback) {
+// Every solve fails: the touchdown comes without a plan, the controller says so (a
+// no_plan_landing event, the outcome's no_plan flag) and lands plan-free (stance on the
+// detected feet, the fall stopped, level): a 0.5 m level drop lands.
+TEST_F(DropCli, LandingControllerInjectedSolverFailureLandsPlanFree) {
   const RunResult r = Landkit(
       "drop --controller landing --height 0.5 --inject-failure-after 0 --no-plots --out run");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json o = Outcome("run");
-  EXPECT_EQ(o["class"], "no_plan") << o["message"];
-  EXPECT_FALSE(o["flags"]["tipped"].get<bool>()) << o["message"];
-  EXPECT_NE(r.out.find("phases airborne -> fallback"), std::string::npos) << r.out;
+  EXPECT_EQ(o["class"], "success") << o["message"];
+  EXPECT_TRUE(o["flags"]["no_plan"].get<bool>()) << o["message"];
+  EXPECT_NE(r.out.find("phases airborne -> final"), std::string::npos) << r.out;
   const std::string events = ReadAll(dir_.path() / "run" / "events.csv");
   EXPECT_NE(events.find("injected_failure"), std::string::npos);
+  EXPECT_NE(events.find("no_plan_landing"), std::string::npos);
   EXPECT_EQ(events.find(",stance,"), std::string::npos) << "never in stance without a plan";
 }
 

@@ -171,8 +171,8 @@ Outcome ClassifyRun(const plant::RobotModel& model, const RunRecord& record,
     bool flag;
     OutcomeClass cls;
   };
+  // no_plan is a flag, not a class: a landing without a plan is judged by what happened.
   const Check order[] = {{fl.diverged, OutcomeClass::kDiverged},
-                         {fl.no_plan, OutcomeClass::kNoPlan},
                          {fl.tipped, OutcomeClass::kTipped},
                          {fl.body_contact, OutcomeClass::kBodyContact},
                          {fl.knee_contact, OutcomeClass::kKneeContact},
@@ -194,7 +194,7 @@ Outcome ClassifyRun(const plant::RobotModel& model, const RunRecord& record,
                 *std::max_element(m.max_slip.begin(), m.max_slip.end()), m.settle_time,
                 m.final_rpy.x(), m.final_rpy.y(),
                 m.joint_stop_loaded ? "yes" : "no");
-  std::string conditions;
+  std::string conditions = fl.no_plan ? OutcomeName(OutcomeClass::kNoPlan) : "";
   for (const Check& c : order) {
     if (!c.flag) continue;
     if (!conditions.empty()) conditions += ", ";

@@ -4,7 +4,6 @@
 // Classes, checked in this order (the first that applies is the class; every condition found
 // is listed in the message and in OutcomeFlags):
 //   diverged      the world reported a non-finite state
-//   no_plan       the caller says no feasible plan existed at touchdown (landing controller)
 //   tipped        |roll| or |pitch| > tip_angle at any sample from tip_grace after the first
 //                 touchdown on (the start attitude itself may exceed it: Table 1 has 45° rolls)
 //   body_contact  the trunk box touched the ground, or came closer than min_trunk_clearance,
@@ -19,6 +18,10 @@
 //                 settle_hold or starts after settle_deadline. A robot resting tilted on a
 //                 bent leg is not a landing.
 //   success       none of the above
+// no_plan (the caller says no feasible plan was tracked from touchdown: the landing controller
+// then lands plan-free or holds its fallback PD) is a flag listed in the message and in
+// OutcomeFlags, not a class: such a landing is classified by what happened, like any other.
+// kNoPlan stays a spelling (older results files) and is never assigned.
 // Tipping is checked before body contact because a robot that flips over lands on its back:
 // the flip is the cause worth reporting.
 #pragma once

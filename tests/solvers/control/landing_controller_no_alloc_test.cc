@@ -68,7 +68,10 @@ TEST(LandingControllerNoAlloc, TickDoesNotAllocateInAnyPhase) {
     }
     EXPECT_EQ(heap, 0);
     if (fail) {
-      EXPECT_TRUE(fallback);
+      EXPECT_TRUE(final_phase) << "plan-free landing";
+      EXPECT_TRUE(c.PlanFreeLanding());
+      EXPECT_FALSE(stance);
+      EXPECT_FALSE(fallback);
     } else {
       EXPECT_TRUE(stance);
       EXPECT_TRUE(final_phase);

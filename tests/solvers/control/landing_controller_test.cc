@@ -396,6 +396,7 @@ TEST(LandingController, InjectedSolverFailureTakesTheFallbackPath) {
   const plant::RobotModel model = ControllerTestModel();
   LandingControllerOptions o = FastOptions();
   o.worker.inject_failure_after = 0;
+  o.no_plan_action = NoPlanAction::kFallbackPd;
   auto source = std::make_unique<GuessSource>(model);
   GuessSource* src = source.get();
   auto cp = Fixed(model, o, std::move(source));
@@ -429,12 +430,49 @@ TEST(LandingController, InjectedSolverFailureTakesTheFallbackPath) {
 
 TEST(LandingController, ScriptedSourceFailureAlsoFallsBack) {
   const plant::RobotModel model = ControllerTestModel();
-  auto cp = Fixed(model, FastOptions(), std::make_unique<GuessSource>(model, 0.0, true));
+  LandingControllerOptions o = FastOptions();
+  o.no_plan_action = NoPlanAction::kFallbackPd;
+  auto cp = Fixed(model, o, std::make_unique<GuessSource>(model, 0.0, true));
   LandingController& c = *cp;
   c.Reset(FallingInput(0.0));
   TickFalling(c, 0.0, 0.3, 0.002);
   c.Tick(SpikeInput(0.3));
   EXPECT_EQ(c.Phase(), LandingPhase::kFallback);
+  EXPECT_TRUE(c.NoPlanAtTouchdown());
+}
+
+// The default no-plan action: a touchdown without a plan starts the plan-free landing (kFinal
+// without a plan), announced by one kNoPlanLanding event; only the leg detected down is a
+// stance leg, the WBC runs (status ok, torques not all zero), and the body reference starts at
+// the measured state and decelerates (the fall is stopped, not ignored).
+TEST(LandingController, TouchdownWithoutAPlanLandsPlanFree) {
+  const plant::RobotModel model = ControllerTestModel();
+  LandingControllerOptions o = FastOptions();
+  ASSERT_EQ(o.no_plan_action, NoPlanAction::kStand);
+  auto cp = Fixed(model, o, std::make_unique<GuessSource>(model, 0.0, true));
+  LandingController& c = *cp;
+  c.Reset(FallingInput(0.0));
+  TickFalling(c, 0.0, 0.3, 0.002);
+  const plant::ControllerInput td = SpikeInput(0.3);
+  const plant::ControllerOutput out = c.Tick(td);
+  EXPECT_EQ(c.Phase(), LandingPhase::kFinal);
+  EXPECT_TRUE(c.PlanFreeLanding());
+  EXPECT_TRUE(c.NoPlanAtTouchdown());
+  EXPECT_FALSE(c.HasPlan());
+  EXPECT_EQ(out.status, plant::ControllerStatus::kOk) << out.message;
+  EXPECT_FALSE(out.command.tau_ff.isZero());
+  for (int leg = 0; leg < 4; ++leg) EXPECT_EQ(c.Stance()[leg], leg == 1) << leg;  // FL spiked
+  const WbcCommand& cmd = c.LastWbcCommand();
+  EXPECT_NEAR(cmd.v_W.z(), td.body.v_W.z(), 1e-9);
+  ASSERT_LT(td.body.v_W.z(), 0.0);
+  EXPECT_GT(cmd.a_W.z(), 0.0) << "the reference decelerates the fall";
+  int landings = 0;
+  for (const ControllerEvent& e : Events(c))
+    landings += e.type == ControllerEventType::kNoPlanLanding ? 1 : 0;
+  EXPECT_EQ(landings, 1);
+  // Later ticks stay in the plan-free landing.
+  c.Tick(FallingInput(0.302));
+  EXPECT_EQ(c.Phase(), LandingPhase::kFinal);
 }
 
 // A body estimate whose orientation is not a rotation (a zero matrix, all entries finite) is an

@@ -115,8 +115,11 @@ TEST(Outcome, EachFailureClass) {
   }
   {
     RunRecord r = CleanLanding();
-    r.no_plan = true;
-    EXPECT_EQ(ClassifyRun(model, r).outcome, OutcomeClass::kNoPlan);
+    r.no_plan = true;  // a flag: the clean landing is still a success, the flag is listed
+    const Outcome o = ClassifyRun(model, r);
+    EXPECT_EQ(o.outcome, OutcomeClass::kSuccess);
+    EXPECT_TRUE(o.flags.no_plan);
+    EXPECT_NE(o.message.find("no_plan"), std::string::npos) << o.message;
     r.diverged = true;
     EXPECT_EQ(ClassifyRun(model, r).outcome, OutcomeClass::kDiverged);
   }
