@@ -201,6 +201,7 @@ nlohmann::json LandingConfigToJson(const solvers::LandingControllerConfig& cfg) 
         {"kd", c.airborne_kd},
         {"q", c.airborne_q},
         {"plan_pose_blend", c.plan_pose_blend},
+        {"attitude_compensation", c.attitude_compensation},
         {"target_max_velocity", c.target_max_velocity},
         {"target_max_acceleration", c.target_max_acceleration}}},
       {"planning",

@@ -100,8 +100,8 @@ void LandingControllerOptions::Validate() const {
   RequireGains("airborne_kd", airborne_kd);
   RequireFiniteArray("airborne_q", airborne_q);
   for (double b : plan_pose_blend)
-    if (!(b >= 0.0 && b <= 1.0))
-      throw common::ConfigError("LandingControllerOptions", "plan_pose_blend", "must be in [0, 1]");
+    if (!(b >= 0.0 && b <= 2.0))
+      throw common::ConfigError("LandingControllerOptions", "plan_pose_blend", "must be in [0, 2]");
   RequirePositive("target_max_velocity", target_max_velocity);
   RequirePositive("target_max_acceleration", target_max_acceleration);
   RequirePositive("replan_period", replan_period);
@@ -142,6 +142,7 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
     o.airborne_kd = a.DoubleArray<3>("kd");
     o.airborne_q = a.DoubleArray<3>("q");
     o.plan_pose_blend = a.DoubleArray<3>("plan_pose_blend");
+    o.attitude_compensation = a.Bool("attitude_compensation");
     o.target_max_velocity = a.PositiveDouble("target_max_velocity");
     o.target_max_acceleration = a.PositiveDouble("target_max_acceleration");
   }
@@ -729,10 +730,20 @@ void LandingController::AirborneCommand(const plant::ControllerInput& in,
   const double dt = std::clamp(in.t - t_prev_, 0.0, 0.02);
   const double vmax = options_.target_max_velocity;
   const double amax = options_.target_max_acceleration;
+  double d_roll = 0.0, d_pitch = 0.0;  // plan touchdown attitude - measured (attitude_compensation)
+  if (has_plan_ && options_.attitude_compensation && BodyFinite(in.body)) {
+    const auto x = active_.result.plan.x.col(plan_first_contact_);
+    d_roll = std::clamp(WrapAngle(x(3) - in.body.rpy.x()), -0.6, 0.6);
+    d_pitch = std::clamp(WrapAngle(x(4) - in.body.rpy.y()), -0.6, 0.6);
+  }
   for (int j = 0; j < plant::kNumJoints; ++j) {
     double goal = airborne_goal_(j);
-    if (has_plan_)
+    if (has_plan_) {
       goal += options_.plan_pose_blend[j % 3] * (active_.result.plan.q(j, plan_first_contact_) - goal);
+      // ab/ad turns about +x like roll; the hip about -y, against pitch (leg_kinematics.h).
+      if (j % 3 == 0) goal += d_roll;
+      if (j % 3 == 1) goal -= d_pitch;
+    }
     goal = std::clamp(goal, q_lo_(j), q_hi_(j));
     const double e = goal - target_q_(j);
     // Velocity that can still stop at the goal with amax, capped at vmax.

@@ -154,10 +154,16 @@ struct LandingControllerOptions {
   JointTypeArray airborne_kd{1.5, 1.5, 1.5};     // N m s / rad
   JointTypeArray airborne_q{0.0, -0.8, 1.6};     // rad, landing crouch
   // Airborne joint goal once a plan exists, per joint type: crouch + plan_pose_blend (plan
-  // touchdown pose - crouch). 1: the plan's pose (the paper's); 0: the crouch (the plan is used
+  // touchdown pose - crouch), each in [0, 2]. 1: the plan's pose (the paper's); 0: the crouch (the plan is used
   // from touchdown on). Swinging the legs to a rolled or pitched plan's pose turns the trunk
   // further (angular momentum the SRBM plan does not model).
   JointTypeArray plan_pose_blend{1.0, 1.0, 1.0};
+  // Airborne, with a plan: keep the legs at the world orientation the plan's touchdown pose
+  // has at the plan's touchdown attitude. The ab/ad goals are shifted by (plan roll - measured
+  // roll) and the hip goals by (measured pitch - plan pitch), both at the plan's first-contact
+  // knot: when the trunk rolls or pitches away from the plan (the leg swing itself turns it),
+  // the legs still reach for the ground where the plan put them.
+  bool attitude_compensation = false;
   double target_max_velocity = 8.0;              // rad/s, airborne PD target profile
   // Measured on a toy joint plant (tests: I = 0.01 kg m^2, Kp 25, Kd 1.5, PD at 1 kHz, 500 Hz
   // ticks): 200 rad/s^2 gave a 2.9 rad/s velocity error where the profile switches from
