@@ -6,7 +6,8 @@ airborne:                       # joint PD while falling, per joint type (ab/ad,
   kd: [1.5, 1.5, 1.5]           # N m s/rad
   q: [0.0, -0.8, 1.6]           # rad, landing crouch before a plan exists
   plan_pose_blend: [1.0, 1.0, 1.0]  # goal with a plan: crouch + blend (plan touchdown pose - crouch)
-  attitude_compensation: false  # ab/ad, hip goals shifted by the trunk's roll, pitch error vs the plan
+  roll_compensation: 0.0        # ab/ad goals + gain x (plan touchdown roll - measured roll), [0, 2]
+  pitch_compensation: 0.0       # hip goals - gain x (plan touchdown pitch - measured pitch), [0, 2]
   target_max_velocity: 8.0      # rad/s, PD target profile (keeps flight tracking errors small
   target_max_acceleration: 100.0  # rad/s^2  so the touchdown detector does not fire early)
 planning:

@@ -102,6 +102,10 @@ void LandingControllerOptions::Validate() const {
   for (double b : plan_pose_blend)
     if (!(b >= 0.0 && b <= 2.0))
       throw common::ConfigError("LandingControllerOptions", "plan_pose_blend", "must be in [0, 2]");
+  for (double g : {roll_compensation, pitch_compensation})
+    if (!(g >= 0.0 && g <= 2.0))
+      throw common::ConfigError("LandingControllerOptions", "roll/pitch_compensation",
+                                "must be in [0, 2]");
   RequirePositive("target_max_velocity", target_max_velocity);
   RequirePositive("target_max_acceleration", target_max_acceleration);
   RequirePositive("replan_period", replan_period);
@@ -142,7 +146,8 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
     o.airborne_kd = a.DoubleArray<3>("kd");
     o.airborne_q = a.DoubleArray<3>("q");
     o.plan_pose_blend = a.DoubleArray<3>("plan_pose_blend");
-    o.attitude_compensation = a.Bool("attitude_compensation");
+    o.roll_compensation = a.DoubleInRange("roll_compensation", 0.0, 2.0);
+    o.pitch_compensation = a.DoubleInRange("pitch_compensation", 0.0, 2.0);
     o.target_max_velocity = a.PositiveDouble("target_max_velocity");
     o.target_max_acceleration = a.PositiveDouble("target_max_acceleration");
   }
@@ -731,10 +736,11 @@ void LandingController::AirborneCommand(const plant::ControllerInput& in,
   const double vmax = options_.target_max_velocity;
   const double amax = options_.target_max_acceleration;
   double d_roll = 0.0, d_pitch = 0.0;  // plan touchdown attitude - measured (attitude_compensation)
-  if (has_plan_ && options_.attitude_compensation && BodyFinite(in.body)) {
+  if (has_plan_ && BodyFinite(in.body)) {
     const auto x = active_.result.plan.x.col(plan_first_contact_);
-    d_roll = std::clamp(WrapAngle(x(3) - in.body.rpy.x()), -0.6, 0.6);
-    d_pitch = std::clamp(WrapAngle(x(4) - in.body.rpy.y()), -0.6, 0.6);
+    d_roll = options_.roll_compensation * std::clamp(WrapAngle(x(3) - in.body.rpy.x()), -0.6, 0.6);
+    d_pitch =
+        options_.pitch_compensation * std::clamp(WrapAngle(x(4) - in.body.rpy.y()), -0.6, 0.6);
   }
   for (int j = 0; j < plant::kNumJoints; ++j) {
     double goal = airborne_goal_(j);

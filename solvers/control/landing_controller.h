@@ -159,11 +159,13 @@ struct LandingControllerOptions {
   // further (angular momentum the SRBM plan does not model).
   JointTypeArray plan_pose_blend{1.0, 1.0, 1.0};
   // Airborne, with a plan: keep the legs at the world orientation the plan's touchdown pose
-  // has at the plan's touchdown attitude. The ab/ad goals are shifted by (plan roll - measured
-  // roll) and the hip goals by (measured pitch - plan pitch), both at the plan's first-contact
-  // knot: when the trunk rolls or pitches away from the plan (the leg swing itself turns it),
-  // the legs still reach for the ground where the plan put them.
-  bool attitude_compensation = false;
+  // has at the plan's touchdown attitude. The ab/ad goals are shifted by roll_compensation x
+  // (plan roll - measured roll) and the hip goals by pitch_compensation x (measured pitch -
+  // plan pitch), at the plan's first-contact knot (each error clamped to 0.6 rad): when the
+  // trunk rolls or pitches away from the plan (the leg swing itself turns it), the legs still
+  // reach for the ground where the plan put them. 0: off (the paper's); 1: full. In [0, 2].
+  double roll_compensation = 0.0;
+  double pitch_compensation = 0.0;
   double target_max_velocity = 8.0;              // rad/s, airborne PD target profile
   // Measured on a toy joint plant (tests: I = 0.01 kg m^2, Kp 25, Kd 1.5, PD at 1 kHz, 500 Hz
   // ticks): 200 rad/s^2 gave a 2.9 rad/s velocity error where the profile switches from

@@ -441,6 +441,40 @@ TEST(LandingController, ScriptedSourceFailureAlsoFallsBack) {
   EXPECT_TRUE(c.NoPlanAtTouchdown());
 }
 
+// roll_compensation: with the trunk rolled 0.2 rad away from the plan's touchdown attitude
+// (one plan, requested level), the airborne ab/ad goals move by -gain x 0.2 rad against the
+// uncompensated controller's; the hips and knees do not move.
+TEST(LandingController, RollCompensationShiftsTheAbAdGoals) {
+  const plant::RobotModel model = ControllerTestModel();
+  std::array<plant::JointVector, 2> q_des;
+  for (int variant = 0; variant < 2; ++variant) {
+    LandingControllerOptions o = FastOptions();
+    o.touchdown_arm_time = 10.0;  // no touchdown
+    o.replan_period = 10.0;       // one plan, requested level
+    o.roll_compensation = variant == 0 ? 0.0 : 1.0;
+    auto cp = Fixed(model, o, std::make_unique<GuessSource>(model));
+    LandingController& c = *cp;
+    c.Reset(FallingInput(0.0));
+    plant::ControllerOutput out;
+    for (double t = 0.0; t < 0.4; t += 0.002) {
+      plant::ControllerInput in = FallingInput(t);
+      if (t > 0.15) {  // rolled after the plan's request
+        in.body.rpy = Eigen::Vector3d(0.2, 0.0, 0.0);
+        in.body.R_WB = plant::RotationFromEulerZYX<double>(in.body.rpy);
+      }
+      out = c.Tick(in);
+    }
+    ASSERT_TRUE(c.HasPlan());
+    ASSERT_EQ(c.Phase(), LandingPhase::kAirborne);
+    q_des[variant] = out.command.q_des;
+  }
+  for (int leg = 0; leg < 4; ++leg) {
+    EXPECT_NEAR(q_des[1](3 * leg) - q_des[0](3 * leg), -0.2, 1e-6) << leg;
+    EXPECT_NEAR(q_des[1](3 * leg + 1), q_des[0](3 * leg + 1), 1e-12) << leg;
+    EXPECT_NEAR(q_des[1](3 * leg + 2), q_des[0](3 * leg + 2), 1e-12) << leg;
+  }
+}
+
 // The default no-plan action: a touchdown without a plan starts the plan-free landing (kFinal
 // without a plan), announced by one kNoPlanLanding event; only the leg detected down is a
 // stance leg, the WBC runs (status ok, torques not all zero), and the body reference starts at
@@ -677,6 +711,19 @@ TEST(LandingControllerOptions, ValidateAndYaml) {
   EXPECT_DOUBLE_EQ(cfg.controller.airborne_kd[2], 1.5);
   EXPECT_DOUBLE_EQ(cfg.controller.request_timeout, 1.0);
   EXPECT_EQ(cfg.planner.nlp.NumKnots(), 21);
+  EXPECT_EQ(cfg.controller.no_plan_action, NoPlanAction::kStand);
+  EXPECT_FALSE(cfg.controller.ignore_plan_at_touchdown);
+  o = LandingControllerOptions();
+  o.roll_compensation = 2.5;
+  EXPECT_THROW(o.Validate(), common::ConfigError);
+  o = LandingControllerOptions();
+  o.plan_pose_blend[0] = -0.1;
+  EXPECT_THROW(o.Validate(), common::ConfigError);
+  o = LandingControllerOptions();
+  o.stop_height = 0.0;
+  EXPECT_THROW(o.Validate(), common::ConfigError);
+  EXPECT_EQ(ParseNoPlanAction("fallback_pd"), NoPlanAction::kFallbackPd);
+  EXPECT_THROW(ParseNoPlanAction("hover"), common::ConfigError);
 }
 
 }  // namespace
