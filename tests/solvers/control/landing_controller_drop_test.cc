@@ -174,18 +174,37 @@ TEST(LandingControllerDrop, OneMeterDropWithRollAtOneKilohertz) {
   EXPECT_LT(std::abs(r.final_rpy.y()), 0.1);
 }
 
+// Every solve fails. With no_plan_action fallback_pd the controller holds the PD landing pose;
+// with the default (stand) it lands plan-free: final phase straight from airborne, one
+// no_plan_landing event, the trunk off the ground and level at the end.
 TEST(LandingControllerDrop, InjectedFailureFallsBackAndStaysFinite) {
   const plant::RobotModel model =
       plant::LoadRobotModel(LANDKIT_SOURCE_DIR "/data/robots/mini_cheetah");
   LandingControllerConfig cfg =
       LoadLandingControllerConfig(LANDKIT_SOURCE_DIR "/data/controllers/landing.yaml");
   cfg.controller.worker.inject_failure_after = 0;
+  cfg.controller.no_plan_action = NoPlanAction::kFallbackPd;
   const DropResult r = Drop(model, cfg, 0.5, 0.0, 1.0);
-  Print("0.5 m level, injected failure", r);
+  Print("0.5 m level, injected failure, fallback_pd", r);
   ASSERT_TRUE(r.finite);
   ASSERT_GE(r.phases.size(), 2u);
   EXPECT_EQ(r.phases[1], LandingPhase::kFallback);
   EXPECT_EQ(r.phases.back(), LandingPhase::kFallback);
+
+  cfg.controller.no_plan_action = NoPlanAction::kStand;
+  const DropResult s = Drop(model, cfg, 0.5, 0.0, 1.6);
+  Print("0.5 m level, injected failure, plan-free landing", s);
+  ASSERT_TRUE(s.finite);
+  ASSERT_GE(s.phases.size(), 2u);
+  EXPECT_EQ(s.phases[1], LandingPhase::kFinal);
+  EXPECT_EQ(s.phases.back(), LandingPhase::kFinal);
+  int landings = 0;
+  for (const ControllerEvent& e : s.events)
+    landings += e.type == ControllerEventType::kNoPlanLanding ? 1 : 0;
+  EXPECT_EQ(landings, 1);
+  EXPECT_FALSE(s.trunk_contact);
+  EXPECT_LT(std::abs(s.final_rpy.x()), 0.1);
+  EXPECT_LT(std::abs(s.final_rpy.y()), 0.1);
 }
 
 // Commanded leg motion in flight must not look like a touchdown. Released from 2 m with the legs
