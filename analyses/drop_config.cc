@@ -38,6 +38,9 @@ void DropScenario::Validate(const std::string& source) const {
   if (!std::isfinite(friction) || friction <= 0.0) fail("friction", "must be finite and > 0");
   if (!std::isfinite(time_step) || time_step <= 0.0 || time_step > 0.01)
     fail("time_step", "must be in (0, 0.01] s");
+  if (!std::isfinite(contact_erp) || contact_erp <= 0.0 || contact_erp > 1.0)
+    fail("contact_erp", "must be in (0, 1]");
+  if (!std::isfinite(contact_cfm) || contact_cfm <= 0.0) fail("contact_cfm", "must be finite and > 0");
   if (!std::isfinite(control_rate) || control_rate <= 0.0)
     fail("control_rate", "must be finite and > 0 Hz");
   const double ratio = 1.0 / (time_step * control_rate);
@@ -73,6 +76,8 @@ DropScenario LoadDropScenario(const std::string& path) {
     common::YamlReader w = r.Child("world");
     s.friction = w.Double("friction");
     s.time_step = w.Double("time_step");
+    if (w.Has("contact_erp")) s.contact_erp = w.Double("contact_erp");
+    if (w.Has("contact_cfm")) s.contact_cfm = w.Double("contact_cfm");
   }
   {
     common::YamlReader c = r.Child("controller");
@@ -146,6 +151,8 @@ sim::OdeWorldOptions DropWorldOptions(const DropScenario& s) {
   sim::OdeWorldOptions w;
   w.friction = s.friction;
   w.time_step = s.time_step;
+  w.contact_erp = s.contact_erp;
+  w.contact_cfm = s.contact_cfm;
   w.Validate();
   return w;
 }

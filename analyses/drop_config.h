@@ -12,6 +12,8 @@
 //   world:
 //     friction: 0.75               # ground Coulomb coefficient, > 0
 //     time_step: 0.001             # s, physics step (ODE dWorldStep)
+//     contact_erp: 0.2             # optional, soft-contact ERP in (0, 1]; absent: OdeWorldOptions'
+//     contact_cfm: 1.0e-5          # optional, soft-contact CFM > 0; absent: OdeWorldOptions'
 //   controller:
 //     type: pd                     # pd | landing
 //     rate: 500                    # Hz, control ticks; the world rate must be a multiple
@@ -81,6 +83,8 @@ struct DropScenario {
   std::array<double, plant::kJointsPerLeg> joint_angles{0.0, -0.8, 1.6};  // rad
   double friction = 0.75;
   double time_step = 1e-3;        // s
+  double contact_erp = sim::OdeWorldOptions{}.contact_erp;  // ODE soft contact (ode_world.h)
+  double contact_cfm = sim::OdeWorldOptions{}.contact_cfm;
   DropControllerType controller = DropControllerType::kPd;
   double control_rate = 500.0;    // Hz
   std::string controller_config;  // resolved path; empty: the default of the controller type

@@ -255,6 +255,18 @@ TEST(DropConfig, DefaultScenarioLoadsAndPlacesTheLowestFootAtTheHeight) {
   }
 }
 
+// The optional soft-contact keys reach the world options; absent, the world's defaults.
+TEST(DropConfig, ContactKeysReachTheWorldOptions) {
+  const DropScenario def =
+      LoadDropScenario(LANDKIT_SOURCE_DIR "/data/scenarios/drop_default.yaml");
+  EXPECT_DOUBLE_EQ(DropWorldOptions(def).contact_erp, sim::OdeWorldOptions{}.contact_erp);
+  EXPECT_DOUBLE_EQ(DropWorldOptions(def).contact_cfm, sim::OdeWorldOptions{}.contact_cfm);
+  const DropScenario s =
+      LoadDropScenario(LANDKIT_SOURCE_DIR "/data/scenarios/drop_contact_erp08.yaml");
+  EXPECT_DOUBLE_EQ(DropWorldOptions(s).contact_erp, 0.8);
+  EXPECT_DOUBLE_EQ(DropWorldOptions(s).contact_cfm, 1e-5);
+}
+
 TEST(DropConfig, PdLandingFileMatchesTheDocumentedGains) {
   const plant::PdHoldOptions o =
       LoadPdLandingConfig(LANDKIT_SOURCE_DIR "/data/controllers/pd_landing.yaml");
@@ -298,6 +310,8 @@ TEST_F(DropConfigFile, BadValuesAreRejected) {
            {"height: 1.0", "height: .nan"},
            {"height: 1.0", "height: -0.1"},
            {"friction: 0.75", "friction: -0.5"},
+           {"time_step: 0.001", "time_step: 0.001\n  contact_erp: 1.5"},
+           {"time_step: 0.001", "time_step: 0.001\n  contact_cfm: 0"},
            {"rate: 500", "rate: 300"},      // 1 kHz is not a multiple of 300 Hz
            {"rate: 500", "rate: 2000"},     // faster than the world
            {"rpy: [0.0, 0.0, 0.0]", "rpy: [0.0, 1.6, 0.0]"},
