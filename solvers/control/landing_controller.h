@@ -5,7 +5,8 @@
 // Phases (LandingPhase):
 //   kAirborne  joint PD (MIT jump-landing gains Kp 25, Kd 1.5) toward the landing crouch, then,
 //              once a feasible plan was released, toward the plan's joint angles at its first
-//              contact interval. The PD target moves along a velocity- and acceleration-limited
+//              contact interval (plan_pose_blend, roll_compensation and pitch_compensation below
+//              change that goal; their defaults keep the plan's pose). The PD target moves along a velocity- and acceleration-limited
 //              profile (q_des, qd_des) so that the joints track it with a small velocity error:
 //              the joint-velocity touchdown rule watches that error. Plans are requested every
 //              replan_period (≈10 Hz) from the current estimate (FallCondition = rpy, ω_B, v_W;
