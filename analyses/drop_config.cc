@@ -38,6 +38,9 @@ void DropScenario::Validate(const std::string& source) const {
   if (!std::isfinite(friction) || friction <= 0.0) fail("friction", "must be finite and > 0");
   if (!std::isfinite(time_step) || time_step <= 0.0 || time_step > 0.01)
     fail("time_step", "must be in (0, 0.01] s");
+  if (!std::isfinite(contact_erp) || contact_erp <= 0.0 || contact_erp > 1.0)
+    fail("contact_erp", "must be in (0, 1]");
+  if (!std::isfinite(contact_cfm) || contact_cfm <= 0.0) fail("contact_cfm", "must be finite and > 0");
   if (!std::isfinite(control_rate) || control_rate <= 0.0)
     fail("control_rate", "must be finite and > 0 Hz");
   const double ratio = 1.0 / (time_step * control_rate);
@@ -73,6 +76,8 @@ DropScenario LoadDropScenario(const std::string& path) {
     common::YamlReader w = r.Child("world");
     s.friction = w.Double("friction");
     s.time_step = w.Double("time_step");
+    if (w.Has("contact_erp")) s.contact_erp = w.Double("contact_erp");
+    if (w.Has("contact_cfm")) s.contact_cfm = w.Double("contact_cfm");
   }
   {
     common::YamlReader c = r.Child("controller");
@@ -146,6 +151,8 @@ sim::OdeWorldOptions DropWorldOptions(const DropScenario& s) {
   sim::OdeWorldOptions w;
   w.friction = s.friction;
   w.time_step = s.time_step;
+  w.contact_erp = s.contact_erp;
+  w.contact_cfm = s.contact_cfm;
   w.Validate();
   return w;
 }
@@ -200,6 +207,9 @@ nlohmann::json LandingConfigToJson(const solvers::LandingControllerConfig& cfg) 
        {{"kp", c.airborne_kp},
         {"kd", c.airborne_kd},
         {"q", c.airborne_q},
+        {"plan_pose_blend", c.plan_pose_blend},
+        {"roll_compensation", c.roll_compensation},
+        {"pitch_compensation", c.pitch_compensation},
         {"target_max_velocity", c.target_max_velocity},
         {"target_max_acceleration", c.target_max_acceleration}}},
       {"planning",
@@ -223,7 +233,11 @@ nlohmann::json LandingConfigToJson(const solvers::LandingControllerConfig& cfg) 
         {"force_feedback", c.stance_force_feedback},
         {"early_contact", c.stance_early_contact},
         {"stand_ramp_time", c.stand_ramp_time},
-        {"max_wbc_failures", c.max_wbc_failures}}},
+        {"max_wbc_failures", c.max_wbc_failures},
+        {"no_plan_action", solvers::NoPlanActionName(c.no_plan_action)},
+        {"stop_height", c.stop_height},
+        {"stop_min_time", c.stop_min_time},
+        {"ignore_plan_at_touchdown", c.ignore_plan_at_touchdown}}},
       {"wbc",
        {{"body_position", GainsJson(w.body_position)},
         {"body_orientation", GainsJson(w.body_orientation)},

@@ -396,6 +396,7 @@ TEST(LandingController, InjectedSolverFailureTakesTheFallbackPath) {
   const plant::RobotModel model = ControllerTestModel();
   LandingControllerOptions o = FastOptions();
   o.worker.inject_failure_after = 0;
+  o.no_plan_action = NoPlanAction::kFallbackPd;
   auto source = std::make_unique<GuessSource>(model);
   GuessSource* src = source.get();
   auto cp = Fixed(model, o, std::move(source));
@@ -429,12 +430,83 @@ TEST(LandingController, InjectedSolverFailureTakesTheFallbackPath) {
 
 TEST(LandingController, ScriptedSourceFailureAlsoFallsBack) {
   const plant::RobotModel model = ControllerTestModel();
-  auto cp = Fixed(model, FastOptions(), std::make_unique<GuessSource>(model, 0.0, true));
+  LandingControllerOptions o = FastOptions();
+  o.no_plan_action = NoPlanAction::kFallbackPd;
+  auto cp = Fixed(model, o, std::make_unique<GuessSource>(model, 0.0, true));
   LandingController& c = *cp;
   c.Reset(FallingInput(0.0));
   TickFalling(c, 0.0, 0.3, 0.002);
   c.Tick(SpikeInput(0.3));
   EXPECT_EQ(c.Phase(), LandingPhase::kFallback);
+  EXPECT_TRUE(c.NoPlanAtTouchdown());
+}
+
+// roll_compensation: with the trunk rolled 0.2 rad away from the plan's touchdown attitude
+// (one plan, requested level), the airborne ab/ad goals move by -gain x 0.2 rad against the
+// uncompensated controller's; the hips and knees do not move.
+TEST(LandingController, RollCompensationShiftsTheAbAdGoals) {
+  const plant::RobotModel model = ControllerTestModel();
+  std::array<plant::JointVector, 2> q_des;
+  for (int variant = 0; variant < 2; ++variant) {
+    LandingControllerOptions o = FastOptions();
+    o.touchdown_arm_time = 10.0;  // no touchdown
+    o.replan_period = 10.0;       // one plan, requested level
+    o.roll_compensation = variant == 0 ? 0.0 : 1.0;
+    auto cp = Fixed(model, o, std::make_unique<GuessSource>(model));
+    LandingController& c = *cp;
+    c.Reset(FallingInput(0.0));
+    plant::ControllerOutput out;
+    for (double t = 0.0; t < 0.4; t += 0.002) {
+      plant::ControllerInput in = FallingInput(t);
+      if (t > 0.15) {  // rolled after the plan's request
+        in.body.rpy = Eigen::Vector3d(0.2, 0.0, 0.0);
+        in.body.R_WB = plant::RotationFromEulerZYX<double>(in.body.rpy);
+      }
+      out = c.Tick(in);
+    }
+    ASSERT_TRUE(c.HasPlan());
+    ASSERT_EQ(c.Phase(), LandingPhase::kAirborne);
+    q_des[variant] = out.command.q_des;
+  }
+  for (int leg = 0; leg < 4; ++leg) {
+    EXPECT_NEAR(q_des[1](3 * leg) - q_des[0](3 * leg), -0.2, 1e-6) << leg;
+    EXPECT_NEAR(q_des[1](3 * leg + 1), q_des[0](3 * leg + 1), 1e-12) << leg;
+    EXPECT_NEAR(q_des[1](3 * leg + 2), q_des[0](3 * leg + 2), 1e-12) << leg;
+  }
+}
+
+// The default no-plan action: a touchdown without a plan starts the plan-free landing (kFinal
+// without a plan), announced by one kNoPlanLanding event; only the leg detected down is a
+// stance leg, the WBC runs (status ok, torques not all zero), and the body reference starts at
+// the measured state and decelerates (the fall is stopped, not ignored).
+TEST(LandingController, TouchdownWithoutAPlanLandsPlanFree) {
+  const plant::RobotModel model = ControllerTestModel();
+  LandingControllerOptions o = FastOptions();
+  ASSERT_EQ(o.no_plan_action, NoPlanAction::kStand);
+  auto cp = Fixed(model, o, std::make_unique<GuessSource>(model, 0.0, true));
+  LandingController& c = *cp;
+  c.Reset(FallingInput(0.0));
+  TickFalling(c, 0.0, 0.3, 0.002);
+  const plant::ControllerInput td = SpikeInput(0.3);
+  const plant::ControllerOutput out = c.Tick(td);
+  EXPECT_EQ(c.Phase(), LandingPhase::kFinal);
+  EXPECT_TRUE(c.PlanFreeLanding());
+  EXPECT_TRUE(c.NoPlanAtTouchdown());
+  EXPECT_FALSE(c.HasPlan());
+  EXPECT_EQ(out.status, plant::ControllerStatus::kOk) << out.message;
+  EXPECT_FALSE(out.command.tau_ff.isZero());
+  for (int leg = 0; leg < 4; ++leg) EXPECT_EQ(c.Stance()[leg], leg == 1) << leg;  // FL spiked
+  const WbcCommand& cmd = c.LastWbcCommand();
+  EXPECT_NEAR(cmd.v_W.z(), td.body.v_W.z(), 1e-9);
+  ASSERT_LT(td.body.v_W.z(), 0.0);
+  EXPECT_GT(cmd.a_W.z(), 0.0) << "the reference decelerates the fall";
+  int landings = 0;
+  for (const ControllerEvent& e : Events(c))
+    landings += e.type == ControllerEventType::kNoPlanLanding ? 1 : 0;
+  EXPECT_EQ(landings, 1);
+  // Later ticks stay in the plan-free landing.
+  c.Tick(FallingInput(0.302));
+  EXPECT_EQ(c.Phase(), LandingPhase::kFinal);
 }
 
 // A body estimate whose orientation is not a rotation (a zero matrix, all entries finite) is an
@@ -639,6 +711,19 @@ TEST(LandingControllerOptions, ValidateAndYaml) {
   EXPECT_DOUBLE_EQ(cfg.controller.airborne_kd[2], 1.5);
   EXPECT_DOUBLE_EQ(cfg.controller.request_timeout, 1.0);
   EXPECT_EQ(cfg.planner.nlp.NumKnots(), 21);
+  EXPECT_EQ(cfg.controller.no_plan_action, NoPlanAction::kStand);
+  EXPECT_FALSE(cfg.controller.ignore_plan_at_touchdown);
+  o = LandingControllerOptions();
+  o.roll_compensation = 2.5;
+  EXPECT_THROW(o.Validate(), common::ConfigError);
+  o = LandingControllerOptions();
+  o.plan_pose_blend[0] = -0.1;
+  EXPECT_THROW(o.Validate(), common::ConfigError);
+  o = LandingControllerOptions();
+  o.stop_height = 0.0;
+  EXPECT_THROW(o.Validate(), common::ConfigError);
+  EXPECT_EQ(ParseNoPlanAction("fallback_pd"), NoPlanAction::kFallbackPd);
+  EXPECT_THROW(ParseNoPlanAction("hover"), common::ConfigError);
 }
 
 }  // namespace
