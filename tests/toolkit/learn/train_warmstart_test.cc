@@ -23,6 +23,7 @@
 #include "toolkit/learn/mlp_export.h"
 #include "toolkit/learn/torch_mlp.h"
 #include "toolkit/learn/train_config.h"
+#include "toolkit/learn/train_plugin.h"
 
 namespace landkit::learn {
 namespace {
@@ -203,6 +204,13 @@ TEST(TrainWarmStart, RefusesDataThatDoesNotFit) {
   split = SplitByCondition(d.ids, 0.7, 0.15, 1, "d");
   d.ids.pop_back();
   EXPECT_THROW(TrainWarmStart(d, config, split, ""), common::ConfigError);
+}
+
+TEST(TrainWarmStartInPlugin, AMissingPluginIsAnInternalError) {
+  const WarmStartDataset d = landkit::testing::MakeSyntheticDataset(40, 7);
+  const DatasetSplit split = SplitByCondition(d.ids, 0.7, 0.15, 1, "d");
+  EXPECT_THROW(TrainWarmStartInPlugin("/nonexistent/liblandkit_torch_train.so", d, SmallConfig(), split, ""),
+               common::InternalError);
 }
 
 }  // namespace
