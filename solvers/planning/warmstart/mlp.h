@@ -50,7 +50,10 @@
 // vectors and the padded output, 4 (2 kMlpMaxWidth + kMlpMaxOutputs) bytes = 24 KiB), so
 // Predict is const, reentrant and thread-safe: any number of threads may call it on one Mlp.
 // Load allocates.
-// Benchmark: tests/benchmarks/bench_mlp.cc.
+// Benchmark: tests/benchmarks/bench_mlp.cc. For 9-128-128-972 on the 2-core development machine
+// (AMD EPYC with AVX-512, other builds running): 3.3-4.7 us CPU per Predict with tanh, 3.3-4.0
+// with relu; LibTorch's float32 forward of the same module 45-74 us. The portable kernel (AVX2)
+// measured 4.1 us (relu) / 6.0 us (tanh).
 #pragma once
 
 #include <cstdint>
