@@ -1,12 +1,14 @@
 #include "analyses/bench_solve_command.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
 #include <random>
+#include <set>
 #include <sstream>
 
 #include <time.h>
@@ -18,8 +20,12 @@
 #include "plant/srbm_params.h"
 #include "solvers/planning/initial_guess.h"
 #include "solvers/planning/landing_solver.h"
+#include "solvers/planning/warmstart/network_warm_start.h"
+#include "solvers/planning/warmstart/plan_vector.h"
 #include "toolkit/common/csv_writer.h"
 #include "toolkit/common/progress.h"
+#include "toolkit/common/text_file.h"
+#include "toolkit/learn/dataset.h"
 #include "toolkit/report/gnuplot.h"
 
 namespace landkit::analyses {
@@ -40,6 +46,25 @@ struct Row {
   int index = 0;
   solvers::FallCondition condition;
   solvers::LandingSolveResult result;
+};
+
+// One entry of --starts: a start kind of LandingSolver, or "nn" (a primal warm start from the
+// warm-start network's prediction, NetworkWarmStart).
+// nn_central: the same prediction with multipliers on the central path at mu 1e-3
+// (NetworkWarmStart::SetMultiplierInit(true, 1e-3)), for comparison.
+struct BenchStart {
+  std::string name;
+  solvers::StartKind kind = solvers::StartKind::kCold;
+  bool network = false;
+  bool central_multipliers = false;
+};
+
+// Solution quality of a start against the reference start (the first non-nn one) of the same
+// condition: how often both are ok, how often their first-contact patterns agree, and the
+// final costs of both.
+struct QualityTally {
+  int n = 0, both_ok = 0, same_contact = 0;
+  std::vector<double> cost, cost_ref;
 };
 
 struct Group {
@@ -244,21 +269,89 @@ UniqueOutcome CompareSolutions(const std::vector<solvers::LandingSolveResult>& r
   return o;
 }
 
+// The conditions of a `landkit dataset` file (its inputs z are heading-frame conditions: yaw 0),
+// with a split.csv of `landkit train-warmstart` only those of its test part; at most `limit`,
+// in the dataset's order.
+std::vector<solvers::FallCondition> DatasetConditions(const std::string& dataset_path,
+                                                      const std::string& split_path, int limit) {
+  const learn::WarmStartDataset data = learn::ReadWarmStartDataset(dataset_path);
+  if (data.inputs.cols() != solvers::kNetworkInputs) {
+    throw common::ConfigError(dataset_path, "inputs",
+                              "has " + std::to_string(data.inputs.cols()) + " columns, not " +
+                                  std::to_string(solvers::kNetworkInputs));
+  }
+  std::set<std::int64_t> test_ids;
+  if (!split_path.empty()) {
+    std::istringstream in(common::ReadText(split_path));
+    std::string line;
+    if (!std::getline(in, line) || line.rfind("id,part", 0) != 0) {
+      throw common::ConfigError(split_path, "header", "is not a train-warmstart split.csv");
+    }
+    int line_no = 1;
+    while (std::getline(in, line)) {
+      ++line_no;
+      if (line.empty()) continue;
+      std::istringstream row(line);
+      std::string id, part;
+      std::getline(row, id, ',');
+      std::getline(row, part, ',');
+      try {
+        if (part == "test") test_ids.insert(std::stoll(id));
+      } catch (const std::exception&) {
+        throw common::ConfigError(split_path, "line " + std::to_string(line_no),
+                                  "id is not an integer");
+      }
+    }
+    if (test_ids.empty()) throw common::ConfigError(split_path, "part", "has no test conditions");
+  }
+  std::vector<solvers::FallCondition> out;
+  for (Eigen::Index r = 0; r < data.inputs.rows() && static_cast<int>(out.size()) < limit; ++r) {
+    if (!split_path.empty() && !test_ids.count(data.ids[r])) continue;
+    solvers::FallCondition c;
+    c.rpy = data.inputs.row(r).segment<3>(0).transpose();
+    c.omega_B = data.inputs.row(r).segment<3>(3).transpose();
+    c.v_W = data.inputs.row(r).segment<3>(6).transpose();
+    out.push_back(c);
+  }
+  if (out.empty()) throw common::ConfigError(dataset_path, "conditions", "none selected");
+  return out;
+}
+
 }  // namespace
 
 int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session) {
   if (opt.sample < 1) throw common::ConfigError("--sample", std::to_string(opt.sample), "must be >= 1");
+  if (!opt.split.empty() && opt.dataset.empty()) {
+    throw common::ConfigError("--split", opt.split, "needs --dataset (the file it splits)");
+  }
   common::RunContext ctx = MakeRunContext("bench-solve", opt.common, session);
 
-  std::vector<solvers::StartKind> starts;
+  std::vector<BenchStart> starts;
+  bool any_network = false;
   for (const std::string& s : SplitList(opt.starts)) {
+    if (s == "nn" || s == "nn_central") {
+      starts.push_back({s, solvers::StartKind::kWarm, true, s == "nn_central"});
+      any_network = true;
+      continue;
+    }
     const solvers::StartKind k = solvers::ParseStartKind(s);
     if (k == solvers::StartKind::kWarm) {
-      throw common::ConfigError("--starts", s, "warm needs a plan per condition; use cold, two_stage");
+      throw common::ConfigError("--starts", s,
+                                "warm needs a plan per condition; use cold, two_stage, nn, nn_central");
     }
-    starts.push_back(k);
+    starts.push_back({solvers::StartKindName(k), k, false});
   }
   if (starts.empty()) throw common::ConfigError("--starts", opt.starts, "empty list");
+  // The reference of the quality comparison: the first start that is not the network's.
+  const BenchStart* reference = nullptr;
+  for (const BenchStart& b : starts) {
+    if (!b.network) {
+      reference = &b;
+      break;
+    }
+  }
+  const std::filesystem::path network_path =
+      opt.network.empty() ? ResolveDefaultDataPath(kDefaultWarmStartNetwork) : std::filesystem::path(opt.network);
 
   std::string nlp_source;
   const solvers::LandingNlpOptions base =
@@ -290,11 +383,14 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
 
   // Samples: one independent seeded stream each, so --beyond does not change Table 1's draws.
   std::vector<std::pair<std::string, std::vector<solvers::FallCondition>>> samples;
-  if (!opt.only_beyond) {
+  if (!opt.dataset.empty()) {
+    samples.emplace_back(opt.split.empty() ? "dataset" : "dataset-test",
+                         DatasetConditions(opt.dataset, opt.split, opt.sample));
+  } else if (!opt.only_beyond) {
     samples.emplace_back("table1",
                          SampleConditions(Table1Ranges(), opt.sample, ctx.MakeRng(0)()));
   }
-  if (opt.beyond || opt.only_beyond) {
+  if (opt.dataset.empty() && (opt.beyond || opt.only_beyond)) {
     samples.emplace_back("beyond",
                          SampleConditions(BeyondRanges(), opt.sample, ctx.MakeRng(1)()));
   }
@@ -311,7 +407,7 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
        "max_interval_orientation_error", "open_loop_position_error",
        "open_loop_orientation_error", "peak_total_normal_force", "peak_omega", "restep",
        "below_ground", "first_contact_fr", "first_contact_fl", "first_contact_hr",
-       "first_contact_hl"});
+       "first_contact_hl", "cost"});
 
   const size_t total = samples.size() * static_cast<size_t>(opt.sample) * starts.size() *
                        transcriptions.size() * variants.size();
@@ -321,8 +417,12 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
   // best-start convergence: (sample/transcription) -> per condition ok by any start
   std::map<std::string, std::vector<int>> best;
   std::map<std::string, UniqueTally> unique;
+  std::map<std::string, QualityTally> quality;  // "<group>/<start> vs <reference start>"
+  // (a dataset's conditions are Table 1 draws: `landkit dataset` samples Table 1 by default)
   std::map<std::string, ConditionRanges> ranges_of = {{"table1", Table1Ranges()},
-                                                       {"beyond", BeyondRanges()}};
+                                                       {"beyond", BeyondRanges()},
+                                                       {"dataset", Table1Ranges()},
+                                                       {"dataset-test", Table1Ranges()}};
   std::mt19937_64 warm_rng(ctx.MakeRng(2)());
   // Uniqueness rows are written and flushed per condition, and the running tally goes to
   // stderr, so a stopped run still has its uniqueness figures.
@@ -339,6 +439,8 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
     const BenchVariant* variant;
     solvers::Transcription tr;
     std::unique_ptr<solvers::LandingSolver> solver;
+    // With an nn / nn_central start only: cold and central-path multiplier initialization.
+    std::unique_ptr<solvers::NetworkWarmStart> net, net_central;
   };
   std::vector<Config> configs;
   for (const BenchVariant& v : variants) {
@@ -347,7 +449,21 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
       // An explicit --transcriptions list overrides; else the variant's (config's) own.
       if (!opt.transcriptions.empty()) o.transcription = tr;
       configs.push_back({&v, o.transcription,
-                         std::make_unique<solvers::LandingSolver>(model, srbm, o, v.ipopt)});
+                         std::make_unique<solvers::LandingSolver>(model, srbm, o, v.ipopt),
+                         any_network ? std::make_unique<solvers::NetworkWarmStart>(
+                                           network_path.string(), o)
+                                     : nullptr,
+                         any_network ? std::make_unique<solvers::NetworkWarmStart>(
+                                           network_path.string(), o)
+                                     : nullptr});
+      if (configs.back().net_central) configs.back().net_central->SetMultiplierInit(true, 1e-3);
+      if (configs.back().net && !configs.back().net->FormulationDifferences().empty()) {
+        std::cerr << "landkit bench-solve: warning: variant " << v.name
+                  << ": the network was trained for another formulation (differs in";
+        for (const std::string& d : configs.back().net->FormulationDifferences())
+          std::cerr << " " << d;
+        std::cerr << "); its prediction is still used as the start\n";
+      }
       if (opt.transcriptions.empty()) break;
     }
   }
@@ -408,17 +524,44 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
               r.check.max_interval_orientation_error, r.check.open_loop_position_error,
               r.check.open_loop_orientation_error, r.check.peak_total_normal_force,
               r.check.peak_omega, std::int64_t(r.check.restep), std::int64_t(r.check.below_ground),
-              std::int64_t(k[0]), std::int64_t(k[1]), std::int64_t(k[2]), std::int64_t(k[3])});
+              std::int64_t(k[0]), std::int64_t(k[1]), std::int64_t(k[2]), std::int64_t(k[3]),
+              r.stages.empty() ? std::nan("") : r.stages.back().cost});
         };
         std::unique_ptr<solvers::LandingSolveResult> first_ok;
         std::vector<solvers::LandingSolveResult> for_unique;
-        for (const solvers::StartKind st : starts) {
+        // The reference start's outcome of this condition, for the quality rows.
+        bool ref_ok = false;
+        double ref_cost = std::nan("");
+        std::array<int, 4> ref_contact{};
+        for (const BenchStart& st : starts) {
           const solvers::FallCondition& c = conditions[i];
           const double cpu0 = ThreadCpuSeconds();
-          solvers::LandingSolveResult r = cfg.solver->Solve(c, st);
+          solvers::LandingSolveResult r;
+          if (st.network) {  // the prediction's time counts: it is part of the start
+            const solvers::LandingWarmStart w =
+                (st.central_multipliers ? cfg.net_central : cfg.net)->MakeWarmStart(c);
+            r = cfg.solver->Solve(c, solvers::StartKind::kWarm, &w);
+          } else {
+            r = cfg.solver->Solve(c, st.kind);
+          }
           const double cpu = ThreadCpuSeconds() - cpu0;
-          record(solvers::StartKindName(st), c, r, cpu, true);
+          record(st.name, c, r, cpu, true);
           progress.Increment();
+          const double cost = r.stages.empty() ? std::nan("") : r.stages.back().cost;
+          if (&st == reference) {
+            ref_ok = r.Ok();
+            ref_cost = cost;
+            ref_contact = r.check.first_contact_knot;
+          } else if (reference != nullptr) {
+            QualityTally& q = quality[best_key + "/" + st.name + " vs " + reference->name];
+            ++q.n;
+            if (ref_ok && r.Ok()) {
+              ++q.both_ok;
+              q.same_contact += r.check.first_contact_knot == ref_contact ? 1 : 0;
+              q.cost.push_back(cost);
+              q.cost_ref.push_back(ref_cost);
+            }
+          }
           if (r.Ok() && !first_ok) first_ok = std::make_unique<solvers::LandingSolveResult>(r);
           if (opt.uniqueness > 0) for_unique.push_back(std::move(r));
         }
@@ -566,6 +709,30 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
                                 {"two_ok", t.two_ok}, {"same_among_ok", t.same_ok}};
   }
 
+  // Solution quality of every start against the reference start, on the conditions both
+  // solved ok: the same first-contact knot on every leg, and the final costs.
+  if (!quality.empty()) {
+    common::CsvWriter qcsv(ctx.OutputPath("quality.csv"),
+                           {"comparison", "n", "both_ok", "same_first_contact", "cost_median",
+                            "reference_cost_median"});
+    for (const auto& [key, q] : quality) {
+      const double same = q.both_ok ? static_cast<double>(q.same_contact) / q.both_ok : std::nan("");
+      std::printf("quality  %-*s both ok %d/%d, same first-contact pattern %d/%d, cost median "
+                  "%.3g vs %.3g\n",
+                  width, key.c_str(), q.both_ok, q.n, q.same_contact, q.both_ok,
+                  Percentile(q.cost, 50), Percentile(q.cost_ref, 50));
+      qcsv.WriteRow(std::vector<common::CsvCell>{key, std::int64_t(q.n), std::int64_t(q.both_ok),
+                                                 same, Percentile(q.cost, 50),
+                                                 Percentile(q.cost_ref, 50)});
+      results["quality/" + key] = {{"n", q.n},
+                                   {"both_ok", q.both_ok},
+                                   {"same_first_contact", q.same_contact},
+                                   {"cost_median", Percentile(q.cost, 50)},
+                                   {"reference_cost_median", Percentile(q.cost_ref, 50)}};
+    }
+    qcsv.Close();
+  }
+
   // Box plot of solve times per group, from a table with one column per group (padded
   // with nan), which gnuplot reads without string filtering.
   {
@@ -626,7 +793,7 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
   nlohmann::json tr_names = nlohmann::json::array();
   for (auto t : transcriptions) tr_names.push_back(solvers::TranscriptionName(t));
   nlohmann::json st_names = nlohmann::json::array();
-  for (auto s : starts) st_names.push_back(solvers::StartKindName(s));
+  for (const BenchStart& s : starts) st_names.push_back(s.name);
   ctx.manifest().results = results;
   ctx.WriteManifestFile({{"sample", opt.sample},
                          {"beyond", opt.beyond},
@@ -636,6 +803,7 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
                          {"variants", variant_json},
                          {"robot_dir", robot_dir.string()},
                          {"nlp_source", nlp_source},
+                         {"network", any_network ? network_path.string() : std::string()},
                          {"nlp", NlpOptionsToJson(base)},
                          {"ipopt", IpoptOptionsToJson(ipopt)},
                          {"omp_num_threads", OmpNumThreadsText()}});
@@ -650,7 +818,19 @@ void RegisterBenchSolveCommand(CLI::App& app, CliSession& session) {
   AddCommonOptions(*sub, opt->common);
   sub->add_option("--sample", opt->sample, "conditions per sample")->capture_default_str();
   sub->add_flag("--beyond", opt->beyond, "also the sample beyond Table 1 (reported separately)");
-  sub->add_option("--starts", opt->starts, "comma list of cold, two_stage")->capture_default_str();
+  sub->add_option("--starts", opt->starts,
+                  "comma list of cold, two_stage, nn (primal warm start from the warm-start "
+                  "network's prediction, --network), nn_central (the same with multipliers on "
+                  "the central path at mu 1e-3)")
+      ->capture_default_str();
+  sub->add_option("--dataset", opt->dataset,
+                  "solve the conditions of a `landkit dataset` file instead of a seeded sample "
+                  "(at most --sample of them)");
+  sub->add_option("--split", opt->split,
+                  "with --dataset: only the test part of a train-warmstart split.csv (the "
+                  "held-out conditions the network never saw)");
+  sub->add_option("--network", opt->network,
+                  "warm-start network for the nn start (default data/warmstart/warmstart.mlp)");
   sub->add_option("--transcriptions", opt->transcriptions,
                   "comma list (forward_euler, trapezoidal, ...); default: the config's");
   sub->add_option("--budget", opt->budget, "wall-clock budget per solve, s")->capture_default_str();

@@ -1,7 +1,9 @@
 // `landkit bench-solve`: the landing-solve benchmark.
 //
 //   landkit bench-solve [--sample N=200] [--seed S] [--beyond | --only-beyond]
-//                       [--starts two_stage,cold] [--transcriptions forward_euler,trapezoidal]
+//                       [--starts two_stage,cold,nn] [--network FILE]
+//                       [--dataset DATASET.lkds [--split split.csv]]
+//                       [--transcriptions forward_euler,trapezoidal]
 //                       [--budget 2] [--cpu-budget] [--config F] [--out DIR]
 //                       [--variant NAME[:key=value,key=value...]]... [--warm]
 //                       [--uniqueness K]
@@ -19,6 +21,11 @@
 // checker-clean rate, best-start rate, median / p95 / max time, iterations, time per
 // iteration, the MUMPS vs evaluation split, consistency errors), a box plot of solve times
 // and the manifest. Progress on stderr. Exit 0 (it measures; it does not gate).
+//
+// The nn start is a primal warm start from the warm-start network's prediction
+// (solvers/planning/warmstart/network_warm_start.h; its prediction time counts in the row's
+// time); every start after the first non-nn one is also compared with it on the conditions
+// both solved ok (quality.csv: same first-contact pattern, final costs).
 //
 // Variants (levers compared on the same sample in one run): every --variant adds one set of
 // overrides of the config's NLP options and of LandingIpoptDefaults(); groups are named
@@ -53,6 +60,13 @@ struct BenchSolveOptions {
   bool beyond = false;
   bool only_beyond = false;  // --only-beyond: skip the Table 1 sample
   std::string starts = "two_stage,cold";
+  // The weights file of the nn start (solvers/planning/warmstart/mlp.h); empty: the shipped
+  // data/warmstart/warmstart.mlp.
+  std::string network;
+  // --dataset FILE: solve the conditions of a `landkit dataset` file (at most `sample`)
+  // instead of the seeded samples; --split FILE (split.csv of `landkit train-warmstart`): only
+  // its test part, the conditions the network was not trained or stopped on.
+  std::string dataset, split;
   std::string transcriptions;  // empty: the config's transcription only
   double budget = 2.0;
   bool cpu_budget = false;  // --cpu-budget: IpoptOptions::budget_on_cpu_time

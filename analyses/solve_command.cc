@@ -10,6 +10,7 @@
 #include "plant/robot_loader.h"
 #include "plant/robot_model.h"
 #include "plant/srbm_params.h"
+#include "solvers/planning/warmstart/network_warm_start.h"
 #include "toolkit/common/csv_writer.h"
 #include "toolkit/common/yaml_config.h"
 #include "toolkit/report/gnuplot.h"
@@ -409,8 +410,11 @@ int RunSolveCommand(const SolveCommandOptions& opt, const CliSession& session) {
   set(opt.vz, cond.v_W.z());
   solvers::ValidateCondition(cond);
   if (!opt.warm_from.empty() && !start_from_scenario) start_name = "warm";
-  const solvers::StartKind start = solvers::ParseStartKind(start_name);
-  if (start == solvers::StartKind::kWarm && opt.warm_from.empty()) {
+  // nn: a primal warm start from the warm-start network's prediction (--network).
+  const bool network_start = start_name == "nn";
+  const solvers::StartKind start =
+      network_start ? solvers::StartKind::kWarm : solvers::ParseStartKind(start_name);
+  if (start == solvers::StartKind::kWarm && !network_start && opt.warm_from.empty()) {
     throw common::ConfigError("--start", "warm", "needs --warm-from <knots.csv of a solve>");
   }
 
@@ -436,7 +440,17 @@ int RunSolveCommand(const SolveCommandOptions& opt, const CliSession& session) {
   solvers::LandingSolver solver(model, srbm, nlp_options, ipopt);
   solvers::LandingWarmStart warm;
   std::string warm_multipliers;  // path of the multipliers used, empty if primal only
-  if (start == solvers::StartKind::kWarm) {
+  std::string network_path;
+  if (network_start) {
+    network_path = opt.network.empty() ? ResolveDefaultDataPath(kDefaultWarmStartNetwork).string()
+                                       : opt.network;
+    const solvers::NetworkWarmStart net(network_path, nlp_options);
+    for (const std::string& d : net.FormulationDifferences()) {
+      std::cerr << "landkit solve: warning: the network was trained with another " << d
+                << "; its prediction is still used as the start\n";
+    }
+    warm = net.MakeWarmStart(cond);
+  } else if (start == solvers::StartKind::kWarm) {
     warm.plan = ReadKnotsCsv(opt.warm_from);
     // multipliers.csv beside the knots (written by every solve) makes it a primal-dual start.
     const std::filesystem::path mult =
@@ -520,6 +534,7 @@ int RunSolveCommand(const SolveCommandOptions& opt, const CliSession& session) {
   nlohmann::json config = {{"condition", ConditionToJson(cond)},
                            {"start", solvers::StartKindName(start)},
                            {"warm_from", opt.warm_from},
+                           {"network", network_path},
                            {"warm_multipliers", warm_multipliers},
                            {"scenario", opt.scenario_path},
                            {"robot_dir", robot_dir.string()},
@@ -572,7 +587,11 @@ void RegisterSolveCommand(CLI::App& app, CliSession& session) {
   sub->add_option("--vy", opt->vy, "COM velocity y (world), m/s")->check(finite);
   sub->add_option("--vz", opt->vz, "COM velocity z (world, < 0 falling), m/s; default -3")
       ->check(finite);
-  sub->add_option("--start", opt->start, "cold | two_stage | warm")->capture_default_str();
+  sub->add_option("--start", opt->start,
+                  "cold | two_stage | warm | nn (primal start from the warm-start network)")
+      ->capture_default_str();
+  sub->add_option("--network", opt->network,
+                  "weights file of --start nn (default data/warmstart/warmstart.mlp)");
   sub->add_option("--warm-from", opt->warm_from,
                   "knots.csv of an earlier solve (implies warm; its multipliers.csv, if beside "
                   "it, makes the start primal-dual)");

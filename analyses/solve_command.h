@@ -26,6 +26,10 @@
 
 namespace landkit::analyses {
 
+// The shipped warm-start network (`landkit train-warmstart` output, data/warmstart/README.md),
+// the default of `solve --start nn`, `bench-solve --starts nn` and the controller's planner.
+inline constexpr const char* kDefaultWarmStartNetwork = "data/warmstart/warmstart.mlp";
+
 struct SolveCommandOptions {
   CommonOptions common;
   std::string scenario_path;   // --scenario
@@ -33,6 +37,7 @@ struct SolveCommandOptions {
   std::string robot_dir;       // --robot (empty: data/robots/mini_cheetah)
   std::string start = "two_stage";
   std::string warm_from;       // --warm-from: knots.csv of an earlier solve (start = warm)
+  std::string network;         // --network: weights file of --start nn (default: the shipped one)
   std::string transcription;   // empty: the config's
   std::string objective;       // --objective: empty = the config's
   bool warm_primal_only = false;  // --warm-primal-only: ignore multipliers.csv

@@ -217,6 +217,12 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
     cfg.planner.cold_start = ParseStartKind(p.String("cold_start"));
     cfg.planner.warm_start = p.Bool("warm_start");
     cfg.planner.cold_retry_after_warm_failure = p.Bool("cold_retry_after_warm_failure");
+    // The first plan of a fall from the warm-start network's prediction ("" = none): a path
+    // relative to this file.
+    {
+      const std::string net = p.String("warm_start_network");
+      cfg.planner.warm_start_network = net.empty() ? "" : (dir / net).string();
+    }
     cfg.planner.ipopt = LandingIpoptDefaults();
     cfg.planner.ipopt.wall_time_budget = p.PositiveDouble("wall_time_budget");
     cfg.planner.ipopt.max_iter = p.IntInRange("max_iter", 1, 100000);

@@ -71,7 +71,10 @@ IpoptPlanSource::IpoptPlanSource(const plant::RobotModel& model,
                                  const IpoptPlanSourceOptions& options)
     : options_((options.Validate(), options)),
       srbm_(plant::MakeSrbmParams(model)),
-      solver_(model, srbm_, options.nlp, options.ipopt, options.check) {}
+      solver_(model, srbm_, options.nlp, options.ipopt, options.check),
+      network_(options.warm_start_network.empty()
+                   ? nullptr
+                   : std::make_unique<NetworkWarmStart>(options.warm_start_network, options.nlp)) {}
 
 const IpoptPlanSource::CachedSolve* IpoptPlanSource::FindCached(const LandingPlan& plan) const {
   for (const CachedSolve& c : cache_) {
@@ -125,7 +128,18 @@ void IpoptPlanSource::Solve(const FallCondition& condition, const LandingPlan* w
     out->warm_started = true;
     tried_warm = true;
     warm_ok = r.Ok();
+  } else if (network_ != nullptr) {
+    // The first request of a fall: the network's prediction as a primal start.
+    const LandingWarmStart ws = network_->MakeWarmStart(condition);
+    out->start = PlanStart::kNetwork;
+    r = solver_.Solve(condition, StartKind::kWarm, &ws);
+    out->iterations += r.iterations;
+    out->warm_iterations = r.iterations;
+    out->warm_started = true;
+    tried_warm = true;
+    warm_ok = r.Ok();
   }
+  const bool network_start = out->start == PlanStart::kNetwork;
   const bool retry = tried_warm && !warm_ok && options_.cold_retry_after_warm_failure &&
                      !cancel.load(std::memory_order_relaxed);
   if (!tried_warm || retry) {
@@ -138,15 +152,26 @@ void IpoptPlanSource::Solve(const FallCondition& condition, const LandingPlan* w
   out->ok = r.Ok();
   if (cancel.load(std::memory_order_relaxed) && !out->ok) {
     out->message = "cancelled";
+  } else if (tried_warm && !retry && out->start == PlanStart::kNetwork) {
+    out->message = warm_ok ? "ok (network)"
+                   : r.status == SolveStatus::kConverged ? "network start: plan check failed"
+                                                         : "network start did not converge";
   } else if (tried_warm && !retry) {
     out->message = warm_ok ? "ok (warm)"
                    : r.status == SolveStatus::kConverged ? "warm solve: plan check failed"
                                                          : "warm solve did not converge";
   } else if (retry) {
     // The answer is the cold solve's; say that the warm one failed first.
-    out->message = out->ok ? "warm failed, cold ok"
-                   : r.status == SolveStatus::kConverged ? "warm failed, cold: plan check failed"
-                                                         : "warm failed, cold did not converge";
+    if (network_start) {
+      out->message = out->ok ? "network start failed, cold ok"
+                     : r.status == SolveStatus::kConverged
+                         ? "network start failed, cold: plan check failed"
+                         : "network start failed, cold did not converge";
+    } else {
+      out->message = out->ok ? "warm failed, cold ok"
+                     : r.status == SolveStatus::kConverged ? "warm failed, cold: plan check failed"
+                                                           : "warm failed, cold did not converge";
+    }
   } else {
     out->message = out->ok ? "ok (cold)"
                    : r.status == SolveStatus::kConverged ? "plan check failed"

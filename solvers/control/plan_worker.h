@@ -53,6 +53,7 @@
 #include "solvers/planning/landing_nlp.h"
 #include "solvers/planning/landing_solver.h"
 #include "solvers/planning/plan_checker.h"
+#include "solvers/planning/warmstart/network_warm_start.h"
 #include "toolkit/common/enum_names.h"
 
 namespace landkit::solvers {
@@ -64,6 +65,7 @@ enum class PlanStart {
   kWarm,          // previous plan re-anchored to the new condition, with its multipliers
   kWarmPrimal,    // previous plan re-anchored, without multipliers (none known for that plan)
   kColdFallback,  // the warm solve failed; the answer is the cold retry's
+  kNetwork,       // no warm plan: a primal start from the warm-start network's prediction
 };
 inline constexpr common::EnumSpelling<PlanStart> kPlanStartNames[] = {
     {PlanStart::kNone, "none"},
@@ -71,6 +73,7 @@ inline constexpr common::EnumSpelling<PlanStart> kPlanStartNames[] = {
     {PlanStart::kWarm, "warm"},
     {PlanStart::kWarmPrimal, "warm_primal"},
     {PlanStart::kColdFallback, "cold_fallback"},
+    {PlanStart::kNetwork, "network"},
 };
 const char* PlanStartName(PlanStart start);  // kPlanStartNames
 
@@ -112,6 +115,11 @@ struct IpoptPlanSourceOptions {
   StartKind cold_start = StartKind::kTwoStage;  // without a warm plan (measured reliable)
   bool warm_start = true;                       // re-plans warm-start from the last released plan
   bool cold_retry_after_warm_failure = true;    // a failed warm solve is retried cold
+  // Weights file of a warm-start network (warmstart/network_warm_start.h); empty: none. With
+  // one, a request without a warm plan (the first of a fall) starts from the network's
+  // prediction instead of cold_start (PlanStart::kNetwork); a failed network start is retried
+  // with cold_start like a failed warm one (kColdFallback, if cold_retry_after_warm_failure).
+  std::string warm_start_network;
   void Validate() const;                        // throws common::ConfigError
 };
 
@@ -143,6 +151,7 @@ class IpoptPlanSource final : public PlanSource {
   IpoptPlanSourceOptions options_;
   plant::SrbmParams srbm_;
   LandingSolver solver_;
+  std::unique_ptr<NetworkWarmStart> network_;  // with options.warm_start_network only
   std::array<CachedSolve, kMultiplierCache> cache_;
   int cache_next_ = 0;
   LandingSolveResult previous_;  // scratch: a warm plan without cached multipliers

@@ -14,6 +14,7 @@ add_library(landkit_planning STATIC
   landing_solver.cc
   warmstart/plan_vector.cc
   warmstart/mlp.cc
+  warmstart/network_warm_start.cc
 )
 target_link_libraries(landkit_planning PUBLIC landkit_plant landkit_common PRIVATE PkgConfig::IPOPT)
 # Structured KKT solver (libpardiso.so, loaded by Ipopt for linear_solver "structured").

@@ -44,6 +44,34 @@ std::vector<double> FamilyViolations(const LandingNlp& nlp, const SolveResult& r
   return worst;
 }
 
+// ws.x = the NLP's initial point, and multipliers on the barrier problem's central path at mu
+// for it (LandingWarmStart::central_multipliers).
+void CentralMultipliers(LandingNlp& nlp, double mu, double min_distance, WarmStart& ws) {
+  const NlpSizes sz = nlp.Sizes();
+  std::vector<double> x_l(sz.n), x_u(sz.n), g_l(sz.m), g_u(sz.m), g(sz.m);
+  nlp.Bounds(x_l, x_u, g_l, g_u);
+  ws.x.assign(sz.n, 0.0);
+  nlp.InitialPoint(ws.x);
+  nlp.Constraints(ws.x, g);
+  constexpr double kInf = 1e19;  // Ipopt's nlp_upper_bound_inf
+  auto inverse_distance = [&](double d) { return mu / std::max(d, min_distance); };
+  ws.z_l.assign(sz.n, 0.0);
+  ws.z_u.assign(sz.n, 0.0);
+  for (int j = 0; j < sz.n; ++j) {
+    if (x_l[j] == x_u[j]) continue;  // fixed: no multiplier (Ipopt removes the variable)
+    if (x_l[j] > -kInf) ws.z_l[j] = inverse_distance(ws.x[j] - x_l[j]);
+    if (x_u[j] < kInf) ws.z_u[j] = inverse_distance(x_u[j] - ws.x[j]);
+  }
+  ws.lambda.assign(sz.m, 0.0);
+  for (int i = 0; i < sz.m; ++i) {
+    if (g_l[i] == g_u[i]) continue;  // equality row
+    double lam = 0.0;
+    if (g_u[i] < kInf) lam += inverse_distance(g_u[i] - g[i]);
+    if (g_l[i] > -kInf) lam -= inverse_distance(g[i] - g_l[i]);
+    ws.lambda[i] = lam;
+  }
+}
+
 void AddStage(LandingSolveResult& out, SolveResult stage) {
   out.iterations += stage.iterations;
   out.solve_time += stage.wall_time;
@@ -175,6 +203,13 @@ LandingSolveResult LandingSolver::Solve(const FallCondition& world_condition, St
       ws.lambda = warm->lambda;
       ws.z_l = warm->z_l;
       ws.z_u = warm->z_u;
+      ws.bound_push = warm->bound_push;
+      ws.mult_bound_push = warm->mult_bound_push;
+      ws.mu_init = warm->mu_init;
+      ws.monotone_mu = warm->monotone_mu;
+      ws_ptr = &ws;
+    } else if (warm->central_multipliers) {
+      CentralMultipliers(*full_, warm->mu_init, warm->bound_push, ws);
       ws.bound_push = warm->bound_push;
       ws.mult_bound_push = warm->mult_bound_push;
       ws.mu_init = warm->mu_init;

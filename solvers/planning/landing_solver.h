@@ -74,6 +74,14 @@ struct LandingWarmStart {
   // prediction lies slightly outside bounds that are active at the optimum). A solve's own
   // plan is inside them already.
   bool clip_to_bounds = false;
+  // Without multipliers: start primal-dual anyway, with multipliers on the central path of the
+  // barrier problem at mu_init for the start's own slacks: z_l = mu / (x - x_l), z_u =
+  // mu / (x_u - x) for finite bounds, and for an inequality row lambda = mu / (g_u - g) -
+  // mu / (g - g_l) (Ipopt's sign: positive at an active upper bound), 0 for equality rows; each
+  // distance at least bound_push. Then the solve uses warm_start_init_point with the pushes and
+  // mu above instead of Ipopt's cold initialization (bound multipliers 1, mu 0.1), which makes
+  // even a start at the exact solution take ~20 iterations.
+  bool central_multipliers = false;
 };
 
 struct LandingSolveResult {

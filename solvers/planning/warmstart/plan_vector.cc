@@ -192,6 +192,40 @@ nlohmann::json PlanVectorMeta(const LandingNlpOptions& options) {
   return m;
 }
 
+void CheckPlanVectorGrid(const nlohmann::json& meta, const LandingNlpOptions& options,
+                         const std::string& what) {
+  if (!meta.is_object()) {
+    throw common::ConfigError(what, "meta", "is not a JSON object");
+  }
+  nlohmann::json want = PlanVectorMeta(options);
+  want.erase("formulation");
+  const std::string d = FirstDifference(want, meta, "");
+  if (!d.empty()) {
+    throw common::ConfigError(what, d,
+                              "differs from the NLP options in use (made for another grid; "
+                              "regenerate it for these options)");
+  }
+}
+
+std::vector<std::string> FormulationDifferences(const nlohmann::json& meta,
+                                                const LandingNlpOptions& options) {
+  std::vector<std::string> out;
+  const nlohmann::json want = PlanVectorMeta(options)["formulation"];
+  if (!meta.is_object() || !meta.contains("formulation") || !meta["formulation"].is_object()) {
+    return {"formulation"};
+  }
+  const nlohmann::json& got = meta["formulation"];
+  for (auto it = want.begin(); it != want.end(); ++it) {
+    if (!got.contains(it.key()) || !SameValue(it.value(), got[it.key()])) {
+      out.push_back("formulation." + it.key());
+    }
+  }
+  for (auto it = got.begin(); it != got.end(); ++it) {
+    if (!want.contains(it.key())) out.push_back("formulation." + it.key());
+  }
+  return out;
+}
+
 void CheckPlanVectorMeta(const nlohmann::json& meta, const LandingNlpOptions& options,
                          const std::string& what) {
   if (!meta.is_object()) {

@@ -18,6 +18,7 @@
 
 #include <array>
 #include <span>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -53,5 +54,14 @@ nlohmann::json PlanVectorMeta(const LandingNlpOptions& options);
 // that is missing or differs from PlanVectorMeta(options); `what` names the file in messages.
 void CheckPlanVectorMeta(const nlohmann::json& meta, const LandingNlpOptions& options,
                          const std::string& what);
+// The grid part alone (every field but "formulation": format, version, knots, dt, sizes,
+// input names): throws as above. A network is refused for another grid; for another
+// formulation it is still a start, see FormulationDifferences.
+void CheckPlanVectorGrid(const nlohmann::json& meta, const LandingNlpOptions& options,
+                         const std::string& what);
+// Dotted names of the formulation fields (top level of "formulation") in which `meta` differs
+// from the options (missing, extra or another value); empty if none.
+std::vector<std::string> FormulationDifferences(const nlohmann::json& meta,
+                                                const LandingNlpOptions& options);
 
 }  // namespace landkit::solvers

@@ -126,7 +126,7 @@ TEST(IpoptPlanSource, FailedWarmSolveFollowedByAColdOneIsLabelled) {
 
 TEST(PlanStart, SpellingsAreSnakeCaseAndComplete) {
   for (PlanStart s : {PlanStart::kNone, PlanStart::kCold, PlanStart::kWarm,
-                      PlanStart::kWarmPrimal, PlanStart::kColdFallback}) {
+                      PlanStart::kWarmPrimal, PlanStart::kColdFallback, PlanStart::kNetwork}) {
     const std::string name = PlanStartName(s);
     EXPECT_NE(name, "unknown");
     EXPECT_EQ(common::ParseEnum(kPlanStartNames, name, "start"), s);
