@@ -128,7 +128,7 @@ void IpoptPlanSource::Solve(const FallCondition& condition, const LandingPlan* w
     out->warm_started = true;
     tried_warm = true;
     warm_ok = r.Ok();
-  } else if (network_ != nullptr) {
+  } else if (network_ != nullptr && network_->Covers(condition)) {
     // The first request of a fall: the network's prediction as a primal start.
     const LandingWarmStart ws = network_->MakeWarmStart(condition);
     out->start = PlanStart::kNetwork;

@@ -116,7 +116,8 @@ struct IpoptPlanSourceOptions {
   bool warm_start = true;                       // re-plans warm-start from the last released plan
   bool cold_retry_after_warm_failure = true;    // a failed warm solve is retried cold
   // Weights file of a warm-start network (warmstart/network_warm_start.h); empty: none. With
-  // one, a request without a warm plan (the first of a fall) starts from the network's
+  // one, a request without a warm plan (the first of a fall) whose condition the network
+  // covers (NetworkWarmStart::Covers: inside its training ranges) starts from the network's
   // prediction instead of cold_start (PlanStart::kNetwork); a failed network start is retried
   // with cold_start like a failed warm one (kColdFallback, if cold_retry_after_warm_failure).
   std::string warm_start_network;

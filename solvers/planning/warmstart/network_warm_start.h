@@ -37,6 +37,15 @@ class NetworkWarmStart {
   // The predicted plan for a condition, in the world frame (t from the grid, tau zero).
   // Allocates; thread-compatible (one instance per thread).
   LandingPlan Predict(const FallCondition& world) const;
+  // Whether the condition (in the heading frame) lies inside the ranges the training data were
+  // drawn from (meta "generation.ranges" of `landkit dataset`: |roll|, |pitch|, |omega_i|,
+  // |v_x|, |v_y| and v_z), widened by kRangeMargin of each range; true for every condition if
+  // the file does not say. Outside them the prediction is an extrapolation (measured: from a
+  // release at rest, v = 0 against the trained v_z in [-6, -2] m/s, the network start failed
+  // after 22 iterations where the cold start converged).
+  bool Covers(const FallCondition& world) const;
+  static constexpr double kRangeMargin = 0.1;
+
   // Predict() as a primal warm start (no multipliers, clip_to_bounds set).
   LandingWarmStart MakeWarmStart(const FallCondition& world) const;
 
@@ -62,6 +71,10 @@ class NetworkWarmStart {
   LandingNlpOptions options_;
   Mlp mlp_;
   std::vector<std::string> differences_;
+  // Training ranges (Covers): half-widths of roll, pitch, each omega, v_x, v_y; v_z interval.
+  bool has_ranges_ = false;
+  double roll_max_ = 0.0, pitch_max_ = 0.0, omega_max_ = 0.0, v_xy_max_ = 0.0;
+  double v_z_min_ = 0.0, v_z_max_ = 0.0;
   bool central_multipliers_ = false;
   double mu_init_ = 1e-3;
   mutable std::vector<double> y_;

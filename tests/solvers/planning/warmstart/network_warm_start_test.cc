@@ -5,6 +5,7 @@
 // for another grid is refused, one for another formulation is accepted and names the difference;
 // the controller's plan source starts the first plan of a fall from the network and labels it.
 #include <atomic>
+#include <cmath>
 #include <filesystem>
 #include <string>
 
@@ -33,12 +34,20 @@ FallCondition Condition() {
 
 // A 9 -> 8 -> n network whose output is `y` for every input (zero weights and biases, output
 // mean y, std 1), with the plan-vector meta of `options`.
+// With `ranges`, the meta says the training data were drawn from Table 1 (as `landkit dataset`
+// writes it).
 std::string WriteConstantNetwork(const std::string& name, const std::vector<double>& y,
-                                 const LandingNlpOptions& options) {
+                                 const LandingNlpOptions& options, bool ranges = false) {
   learn::MlpWeights w;
   w.sizes = {kNetworkInputs, 8, static_cast<int>(y.size())};
   w.activation = "tanh";
   w.meta = PlanVectorMeta(options);
+  if (ranges) {
+    w.meta["generation"]["ranges"] = {{"rpy_max", {M_PI / 4, M_PI / 3, M_PI / 2}},
+                                      {"omega_max", 1.0},
+                                      {"v_xy_max", 1.5},
+                                      {"v_z", {-6.0, -2.0}}};
+  }
   w.input_mean.assign(kNetworkInputs, 0.0);
   w.input_std.assign(kNetworkInputs, 1.0);
   w.output_mean = y;
@@ -141,12 +150,36 @@ TEST(NetworkWarmStart, AnotherGridIsRefusedAnotherFormulationNamed) {
   EXPECT_THROW(NetworkWarmStart(path + ".missing", options), common::ConfigError);
 }
 
+TEST(NetworkWarmStart, CoversOnlyTheTrainingRanges) {
+  const LandingNlpOptions options;
+  const std::vector<double> y(PlanVectorSize(options), 0.0);
+  const NetworkWarmStart unknown(WriteConstantNetwork("no_ranges", y, options), options);
+  FallCondition rest;
+  rest.v_W.setZero();
+  EXPECT_TRUE(unknown.Covers(rest));  // the file does not say: everything
+  const NetworkWarmStart net(WriteConstantNetwork("ranges", y, options, true), options);
+  EXPECT_TRUE(net.Covers(Condition()));
+  EXPECT_FALSE(net.Covers(rest));  // released at rest: v_z = 0, trained on [-6, -2]
+  FallCondition c = Condition();
+  c.v_W.z() = -6.3;  // inside the margin (10 % of the 4 m/s range)
+  EXPECT_TRUE(net.Covers(c));
+  c.v_W.z() = -7.0;
+  EXPECT_FALSE(net.Covers(c));
+  c = Condition();
+  c.rpy.x() = 1.0;  // roll beyond pi/4 * 1.1
+  EXPECT_FALSE(net.Covers(c));
+  c = Condition();
+  c.rpy.z() = 2.5;  // any yaw: the heading frame removes it
+  EXPECT_TRUE(net.Covers(c));
+}
+
 TEST(NetworkWarmStart, PlanSourceStartsTheFirstPlanFromTheNetwork) {
   const Solved& ref = ReferenceSolve();
   ASSERT_TRUE(ref.result.Ok()) << ref.result.message;
   LandingControllerConfig cfg =
       LoadLandingControllerConfig(LANDKIT_SOURCE_DIR "/data/controllers/landing.yaml");
-  cfg.planner.warm_start_network = WriteConstantNetwork("source", ref.y, cfg.planner.nlp);
+  cfg.planner.warm_start_network =
+      WriteConstantNetwork("source", ref.y, cfg.planner.nlp, /*ranges=*/true);
   IpoptPlanSource src(testing::MiniCheetahModel(), cfg.planner);
   const std::atomic<bool> no_cancel{false};
   PlanSourceResult r;
@@ -162,6 +195,13 @@ TEST(NetworkWarmStart, PlanSourceStartsTheFirstPlanFromTheNetwork) {
   r2.plan = MakePlanBuffer(src.NumKnots());
   src.Solve(Condition(), &r.plan, no_cancel, &r2);
   EXPECT_EQ(r2.start, PlanStart::kWarm) << PlanStartName(r2.start);
+  // A first request outside the network's training ranges starts cold.
+  FallCondition rest = Condition();
+  rest.v_W = Eigen::Vector3d(0.0, 0.0, -0.5);
+  PlanSourceResult r3;
+  r3.plan = MakePlanBuffer(src.NumKnots());
+  src.Solve(rest, nullptr, no_cancel, &r3);
+  EXPECT_EQ(r3.start, PlanStart::kCold) << PlanStartName(r3.start);
 }
 
 }  // namespace
