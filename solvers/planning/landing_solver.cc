@@ -54,7 +54,12 @@ void CentralMultipliers(LandingNlp& nlp, double mu, double min_distance, WarmSta
   nlp.InitialPoint(ws.x);
   nlp.Constraints(ws.x, g);
   constexpr double kInf = 1e19;  // Ipopt's nlp_upper_bound_inf
-  auto inverse_distance = [&](double d) { return mu / std::max(d, min_distance); };
+  // Capped like Ipopt's own least-squares estimate (constr_mult_init_max): a row the start
+  // violates has no distance to its bound, and mu / push would be a huge multiplier.
+  constexpr double kMaxMultiplier = 1e3;
+  auto inverse_distance = [&](double d) {
+    return std::min(kMaxMultiplier, mu / std::max(d, min_distance));
+  };
   ws.z_l.assign(sz.n, 0.0);
   ws.z_u.assign(sz.n, 0.0);
   for (int j = 0; j < sz.n; ++j) {
