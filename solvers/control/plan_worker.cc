@@ -105,6 +105,16 @@ void IpoptPlanSource::Solve(const FallCondition& condition, const LandingPlan* w
   solver_.SetCancelFlag(&cancel);
   LandingSolveResult r;
   bool tried_warm = false, warm_ok = false;
+  // A warm-started solve (from the previous plan or the network): its result and counts.
+  auto solve_warm = [&](const LandingWarmStart& ws, PlanStart start) {
+    out->start = start;
+    r = solver_.Solve(condition, StartKind::kWarm, &ws);
+    out->iterations += r.iterations;
+    out->warm_iterations = r.iterations;
+    out->warm_started = true;
+    tried_warm = true;
+    warm_ok = r.Ok();
+  };
   if (options_.warm_start && warm != nullptr) {
     // The re-plan start: the released plan re-anchored to this condition (shift 0, see
     // MakeReplanWarmStart), with the multipliers of the solve that produced it when known.
@@ -121,23 +131,10 @@ void IpoptPlanSource::Solve(const FallCondition& condition, const LandingPlan* w
     }
     const LandingWarmStart ws =
         MakeReplanWarmStart(srbm_, options_.nlp, *previous, condition, /*shift=*/0.0);
-    out->start = ws.lambda.empty() ? PlanStart::kWarmPrimal : PlanStart::kWarm;
-    r = solver_.Solve(condition, StartKind::kWarm, &ws);
-    out->iterations += r.iterations;
-    out->warm_iterations = r.iterations;
-    out->warm_started = true;
-    tried_warm = true;
-    warm_ok = r.Ok();
+    solve_warm(ws, ws.lambda.empty() ? PlanStart::kWarmPrimal : PlanStart::kWarm);
   } else if (network_ != nullptr && network_->Covers(condition)) {
     // The first request of a fall: the network's prediction as a primal start.
-    const LandingWarmStart ws = network_->MakeWarmStart(condition);
-    out->start = PlanStart::kNetwork;
-    r = solver_.Solve(condition, StartKind::kWarm, &ws);
-    out->iterations += r.iterations;
-    out->warm_iterations = r.iterations;
-    out->warm_started = true;
-    tried_warm = true;
-    warm_ok = r.Ok();
+    solve_warm(network_->MakeWarmStart(condition), PlanStart::kNetwork);
   }
   const bool network_start = out->start == PlanStart::kNetwork;
   const bool retry = tried_warm && !warm_ok && options_.cold_retry_after_warm_failure &&
