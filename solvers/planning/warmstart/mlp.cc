@@ -52,7 +52,13 @@ __attribute__((target("arch=x86-64-v4"))) void DenseLayerAvx512(const float* __r
     for (int q = 0; q < kVectors; ++q) std::memcpy(y + i0 + 16 * q, &acc[q], sizeof(V16f));
   }
 }
+#if defined(__SANITIZE_THREAD__)
+// No clones under ThreadSanitizer: target_clones dispatches through an ifunc resolver, which
+// runs during relocation, before the TSan runtime is initialized, and crashes the program.
+#define LANDKIT_MLP_FALLBACK_CLONES
+#else
 #define LANDKIT_MLP_FALLBACK_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#endif
 #else
 #define LANDKIT_MLP_X86 0
 #define LANDKIT_MLP_FALLBACK_CLONES
