@@ -11,7 +11,6 @@
 #include <set>
 #include <sstream>
 
-#include <time.h>
 
 #include "analyses/commands.h"
 #include "analyses/solve_command.h"
@@ -22,6 +21,7 @@
 #include "solvers/planning/landing_solver.h"
 #include "solvers/planning/warmstart/network_warm_start.h"
 #include "solvers/planning/warmstart/plan_vector.h"
+#include "toolkit/common/cpu_time.h"
 #include "toolkit/common/csv_writer.h"
 #include "toolkit/common/progress.h"
 #include "toolkit/common/text_file.h"
@@ -32,14 +32,6 @@ namespace landkit::analyses {
 namespace {
 
 constexpr const char* kDefaultRobotDir = "data/robots/mini_cheetah";
-
-// CPU time of this thread, s. Reported beside wall time: on a shared, loaded machine wall
-// time measures the neighbours as much as the solver.
-double ThreadCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 struct Row {
   std::string sample, transcription, start;
@@ -535,7 +527,7 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
         std::array<int, 4> ref_contact{};
         for (const BenchStart& st : starts) {
           const solvers::FallCondition& c = conditions[i];
-          const double cpu0 = ThreadCpuSeconds();
+          const double cpu0 = common::ThreadCpuSeconds();
           solvers::LandingSolveResult r;
           if (st.network) {  // the prediction's time counts: it is part of the start
             const solvers::LandingWarmStart w =
@@ -544,7 +536,7 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
           } else {
             r = cfg.solver->Solve(c, st.kind);
           }
-          const double cpu = ThreadCpuSeconds() - cpu0;
+          const double cpu = common::ThreadCpuSeconds() - cpu0;
           record(st.name, c, r, cpu, true);
           progress.Increment();
           const double cost = r.stages.empty() ? std::nan("") : r.stages.back().cost;
@@ -571,9 +563,9 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
           // re-plan 0.1 s of ballistic flight later (previous plan shifted by 0 and by 0.1 s).
           auto warm_row = [&](const std::string& name, const solvers::FallCondition& c,
                               const solvers::LandingWarmStart& w) {
-            const double cpu0 = ThreadCpuSeconds();
+            const double cpu0 = common::ThreadCpuSeconds();
             const solvers::LandingSolveResult r = cfg.solver->Solve(c, solvers::StartKind::kWarm, &w);
-            record(name, c, r, ThreadCpuSeconds() - cpu0, false);
+            record(name, c, r, common::ThreadCpuSeconds() - cpu0, false);
           };
           solvers::LandingWarmStart exact = solvers::WarmStartFromSolution(*first_ok);
           warm_row("warm-exact", c0, exact);

@@ -1,6 +1,5 @@
 #include "analyses/box_validate_command.h"
 
-#include <time.h>
 
 #include <algorithm>
 #include <array>
@@ -21,6 +20,7 @@
 #include "plant/rotation.h"
 #include "plant/srbm_params.h"
 #include "solvers/planning/landing_solver.h"
+#include "toolkit/common/cpu_time.h"
 #include "toolkit/common/csv_writer.h"
 #include "toolkit/common/progress.h"
 #include "toolkit/report/gnuplot.h"
@@ -39,12 +39,6 @@ constexpr const char* kDefaultRobotDir = "data/robots/mini_cheetah";
 constexpr const char* kDefaultHandBox = "data/nlp/box_hand_tuned.yaml";
 constexpr const char* kDefaultFittedBox = "data/nlp/box_fitted.yaml";
 constexpr double kActiveSlack = 1e-3;  // m: a foot this close to a box face = box active
-
-double ThreadCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 struct BoxCase {
   std::string name;
@@ -188,9 +182,9 @@ std::vector<std::vector<SolveRecord>> SolveAll(const BoxValidateSetup& setup,
       o.condition = c;
       o.v_body = v_B;
       o.widening = box.Widening(v_B);
-      const double cpu0 = ThreadCpuSeconds();
+      const double cpu0 = common::ThreadCpuSeconds();
       const solvers::LandingSolveResult r = solvers_by_box[b]->Solve(c, setup.start);
-      o.cpu = ThreadCpuSeconds() - cpu0;
+      o.cpu = common::ThreadCpuSeconds() - cpu0;
       o.wall = r.wall_time;
       o.status = r.status;
       o.converged = r.status == solvers::SolveStatus::kConverged;

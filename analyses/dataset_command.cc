@@ -3,7 +3,6 @@
 #include "analyses/dataset_command.h"
 
 #include <sys/resource.h>
-#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -27,6 +26,7 @@
 #include "solvers/planning/landing_solver.h"
 #include "solvers/planning/warmstart/plan_vector.h"
 #include "toolkit/common/build_info.h"
+#include "toolkit/common/cpu_time.h"
 #include "toolkit/common/csv_writer.h"
 #include "toolkit/common/error.h"
 #include "toolkit/common/progress.h"
@@ -60,13 +60,6 @@ struct DatasetOptions {
   std::string robot_dir;
   bool worker = false;  // internal: a worker process
 };
-
-// CPU time of this thread, s.
-double ThreadCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 // Everything a run is made of, computed alike by the coordinator and every worker.
 struct DatasetSetup {
@@ -146,9 +139,9 @@ struct Record {
 
 std::string SolveToLine(solvers::LandingSolver& solver, const DatasetSetup& s, int id) {
   const solvers::FallCondition& c = s.conditions.at(static_cast<std::size_t>(id));
-  const double cpu0 = ThreadCpuSeconds();
+  const double cpu0 = common::ThreadCpuSeconds();
   const solvers::LandingSolveResult r = solver.Solve(c, s.start);
-  const double cpu = ThreadCpuSeconds() - cpu0;
+  const double cpu = common::ThreadCpuSeconds() - cpu0;
   nlohmann::json j = {{"id", id},
                       {"status", solvers::SolveStatusName(r.status)},
                       {"checker_ok", r.check.ok},

@@ -12,7 +12,6 @@
 #include <regex>
 #include <sstream>
 
-#include <time.h>
 
 #include <coin/IpIpoptApplication.hpp>
 #include <coin/IpIpoptCalculatedQuantities.hpp>
@@ -26,6 +25,7 @@
 #include <coin/IpTimingStatistics.hpp>
 
 #include "solvers/planning/kkt/structured_solver.h"
+#include "toolkit/common/cpu_time.h"
 #include "toolkit/common/error.h"
 
 namespace landkit::solvers {
@@ -35,12 +35,6 @@ using Clock = std::chrono::steady_clock;
 
 double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
-}
-
-double ThreadCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 // MUMPS keeps global state and is not thread-safe: one Ipopt solve at a time per process.
@@ -112,7 +106,7 @@ class Tnlp : public Ipopt::TNLP {
     budget_ = budget;
     budget_on_cpu_ = budget_on_cpu;
     start_ = Clock::now();
-    start_cpu_ = ThreadCpuSeconds();
+    start_cpu_ = common::ThreadCpuSeconds();
     budget_hit_ = false;
     first_callback_ = true;
     last_iter_ = 0;
@@ -247,7 +241,7 @@ class Tnlp : public Ipopt::TNLP {
                              const Ipopt::IpoptData* ip_data,
                              Ipopt::IpoptCalculatedQuantities* ip_cq) override {
     last_iter_ = iter;
-    iteration_cpu_.push_back(ThreadCpuSeconds() - start_cpu_);
+    iteration_cpu_.push_back(common::ThreadCpuSeconds() - start_cpu_);
     if (first_callback_) {
       first_callback_ = false;
       // Ipopt's timing statistics may live on across ReOptimizeTNLP: subtract what the
@@ -273,7 +267,7 @@ class Tnlp : public Ipopt::TNLP {
       return false;
     }
     const double used =
-        budget_on_cpu_ ? ThreadCpuSeconds() - start_cpu_ : Seconds(start_, Clock::now());
+        budget_on_cpu_ ? common::ThreadCpuSeconds() - start_cpu_ : Seconds(start_, Clock::now());
     if (used > budget_) {
       budget_hit_ = true;
       return false;
@@ -487,7 +481,7 @@ void IpoptSolver::set_options(IpoptOptions options) {
 SolveResult IpoptSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
   std::lock_guard<std::mutex> lock(MumpsMutex());
   const Clock::time_point t0 = Clock::now();
-  const double cpu0 = ThreadCpuSeconds();
+  const double cpu0 = common::ThreadCpuSeconds();
   const NlpSizes sizes = nlp.Sizes();
   const bool warm_mult = warm != nullptr && !warm->lambda.empty();
   if (warm != nullptr) {
@@ -674,7 +668,7 @@ SolveResult IpoptSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
   }
   impl_->capture->SetAllPrintLevels(Ipopt::J_NONE);
   r.wall_time = Seconds(t0, Clock::now());
-  r.cpu_time = ThreadCpuSeconds() - cpu0;
+  r.cpu_time = common::ThreadCpuSeconds() - cpu0;
   return r;
 }
 

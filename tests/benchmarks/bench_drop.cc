@@ -5,7 +5,6 @@
 // its RTF is bounded by the solves: ~4 plans of 0.3-0.7 s for a 1 m drop). Run e.g.
 //   build/tests/benchmarks/bench_drop --benchmark_repetitions=3
 #include <sys/resource.h>
-#include <time.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -19,6 +18,7 @@
 #include "plant/robot_loader.h"
 #include "solvers/control/landing_controller.h"
 #include "toolkit/sim/ode_world.h"
+#include "toolkit/common/cpu_time.h"
 
 namespace {
 
@@ -28,12 +28,6 @@ double ProcessCpu() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-
-double ThreadCpu() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 
 const plant::RobotModel& Model() {
@@ -85,10 +79,10 @@ void BM_DropLandingDeterministic(benchmark::State& state) {
     analyses::ClosedLoopOptions o;
     o.control_divider = s.ControlDivider();
     o.duration = s.duration;
-    const double p0 = ProcessCpu(), m0 = ThreadCpu();
+    const double p0 = ProcessCpu(), m0 = landkit::common::ThreadCpuSeconds();
     const analyses::ClosedLoopResult r = analyses::RunClosedLoop(Model(), world, c, &probe, o);
     cpu_process += ProcessCpu() - p0;
-    cpu_main += ThreadCpu() - m0;
+    cpu_main += landkit::common::ThreadCpuSeconds() - m0;
     sim += r.record.samples.back().t;
     wall += r.loop_wall_time;
     for (const analyses::LoopEvent& e : r.events) {

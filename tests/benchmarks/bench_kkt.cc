@@ -30,7 +30,6 @@
 #include <string>
 #include <vector>
 
-#include <time.h>
 
 #include "plant/robot_loader.h"
 #include "plant/srbm_params.h"
@@ -38,6 +37,7 @@
 #include "solvers/planning/kkt/structured_kkt.h"
 #include "solvers/planning/kkt/structured_solver.h"
 #include "solvers/planning/landing_solver.h"
+#include "toolkit/common/cpu_time.h"
 
 namespace {
 
@@ -52,12 +52,6 @@ double Quantile(std::vector<double> v, double q) {
   const size_t lo = static_cast<size_t>(std::floor(pos));
   const size_t hi = std::min(lo + 1, v.size() - 1);
   return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
-}
-
-double ThreadCpu() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 // Times the factorization pieces on captured matrices (see --profile above).
@@ -75,35 +69,35 @@ int Profile(const std::vector<landkit::solvers::kkt::CapturedMatrix>& mats, int 
     std::vector<double> b(m.n), x(m.n);
     for (int i = 0; i < m.n; ++i) b[i] = std::sin(1.3 * i + 0.2);
     bool ok = true;
-    double t0 = ThreadCpu();
+    double t0 = landkit::common::ThreadCpuSeconds();
     for (int r = 0; r < repeat; ++r) ok = ok && kkt.Factor(m.a.data()) == StructuredKkt::FactorStatus::kOk;
-    t_factor.push_back((ThreadCpu() - t0) / repeat);
+    t_factor.push_back((landkit::common::ThreadCpuSeconds() - t0) / repeat);
     if (!ok) continue;
     {  // the same with LAPACK's dsytrf_rk for the block pivots
       StructuredKkt lapack;
       lapack.SetBlockKernel(landkit::solvers::kkt::BlockTridiagonalLdlt::BlockKernel::kLapack);
       lapack.Analyse(m.n, m.ia.data(), m.ja.data(), 1, m.stage, &why);
-      t0 = ThreadCpu();
+      t0 = landkit::common::ThreadCpuSeconds();
       for (int r = 0; r < repeat; ++r) lapack.Factor(m.a.data());
-      t_factor_lapack.push_back((ThreadCpu() - t0) / repeat);
+      t_factor_lapack.push_back((landkit::common::ThreadCpuSeconds() - t0) / repeat);
     }
     ++structured_ok;
-    t0 = ThreadCpu();
+    t0 = landkit::common::ThreadCpuSeconds();
     for (int r = 0; r < repeat; ++r) kkt.Solve(b.data(), x.data(), 3, 1e-15);
-    t_solve.push_back((ThreadCpu() - t0) / repeat);
+    t_solve.push_back((landkit::common::ThreadCpuSeconds() - t0) / repeat);
     MumpsFallback mumps;
     mumps.SetPattern(m.n, m.ia.data(), m.ja.data(), 1);
     mumps.Factor(m.a.data());  // analysis on the first call, not timed
     const int mumps_reps = std::max(1, repeat / 4);
-    t0 = ThreadCpu();
+    t0 = landkit::common::ThreadCpuSeconds();
     for (int r = 0; r < mumps_reps; ++r) mumps.Factor(m.a.data());
-    t_mumps_factor.push_back((ThreadCpu() - t0) / mumps_reps);
-    t0 = ThreadCpu();
+    t_mumps_factor.push_back((landkit::common::ThreadCpuSeconds() - t0) / mumps_reps);
+    t0 = landkit::common::ThreadCpuSeconds();
     for (int r = 0; r < mumps_reps; ++r) {
       std::vector<double> y = b;
       mumps.Solve(y.data());
     }
-    t_mumps_solve.push_back((ThreadCpu() - t0) / mumps_reps);
+    t_mumps_solve.push_back((landkit::common::ThreadCpuSeconds() - t0) / mumps_reps);
     inertia_equal += mumps.NumNegative() == kkt.NumNegative();
   }
   std::printf("bench_kkt --profile: %zu matrices captured, %d labelled, %d factored by the "

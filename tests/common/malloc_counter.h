@@ -42,6 +42,22 @@ class HeapCallCounter {
   long count() const { return g_heap_calls.load(); }
 };
 
+// Whether the counting sees an allocation at all (a heap allocation made while counting), so
+// that a "no allocation" test can show it could fail.
+inline bool CounterSeesAllocations() {
+  long seen = 0;
+  {
+    HeapCallCounter counter;
+    // Through a volatile pointer, so that the compiler cannot drop the new / delete pair.
+    static std::atomic<long>* volatile probe = nullptr;
+    probe = new std::atomic<long>(1);
+    seen = counter.count();
+    delete probe;
+    probe = nullptr;
+  }
+  return seen > 0;
+}
+
 }  // namespace landkit::test
 
 #if LANDKIT_COUNT_MALLOC

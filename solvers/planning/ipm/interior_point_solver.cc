@@ -22,22 +22,16 @@
 #include <utility>
 #include <vector>
 
-#include <time.h>
 
 #include "solvers/planning/kkt/mumps_fallback.h"
 #include "solvers/planning/kkt/structured_kkt.h"
+#include "toolkit/common/cpu_time.h"
 #include "toolkit/common/error.h"
 
 namespace landkit::solvers::ipm {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double ThreadCpu() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
@@ -235,7 +229,7 @@ struct InteriorPointSolver::Impl {
   enum class Fact { kOk, kSingular, kError };
   // Factors a_base + delta_w on the w diagonal - delta_c on the y diagonal.
   Fact Factor(double delta_w, double delta_c) {
-    const double t0 = ThreadCpu();
+    const double t0 = common::ThreadCpuSeconds();
     Pattern& p = *pat;
     std::copy(a_base.begin(), a_base.end(), a.begin());
     if (delta_w != 0.0) {
@@ -264,19 +258,19 @@ struct InteriorPointSolver::Impl {
       if (st == kkt::MumpsFallback::Status::kError) out = Fact::kError;
       num_neg = p.mumps.NumNegative();
     }
-    time_linear += ThreadCpu() - t0;
+    time_linear += common::ThreadCpuSeconds() - t0;
     return out;
   }
 
   // Solves with the last factors; false if the solve failed.
   bool Solve(const double* b, double* x) {
-    const double t0 = ThreadCpu();
+    const double t0 = common::ThreadCpuSeconds();
     Pattern& p = *pat;
     bool ok = true;
     if (!use_mumps) {
       const kkt::RefineResult r = p.kkt.Solve(b, x, kMaxRefine, kRefineTarget);
       if (r.backward_error <= kAcceptBackward) {
-        time_linear += ThreadCpu() - t0;
+        time_linear += common::ThreadCpuSeconds() - t0;
         return true;
       }
       // Accuracy lost: this matrix goes to MUMPS.
@@ -289,7 +283,7 @@ struct InteriorPointSolver::Impl {
       ok = p.mumps.Solve(x) == kkt::MumpsFallback::Status::kOk;
     }
     for (int i = 0; ok && i < p.dim; ++i) ok = Finite(x[i]);
-    time_linear += ThreadCpu() - t0;
+    time_linear += common::ThreadCpuSeconds() - t0;
     return ok;
   }
 };
@@ -312,7 +306,7 @@ void InteriorPointSolver::set_options(IpoptOptions options) {
 SolveResult InteriorPointSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
   std::lock_guard<std::mutex> lock(ProcessMutex());
   const Clock::time_point t0 = Clock::now();
-  const double cpu0 = ThreadCpu();
+  const double cpu0 = common::ThreadCpuSeconds();
   const NlpSizes sizes = nlp.Sizes();
   const int n = sizes.n, m = sizes.m;
   const bool warm_mult = warm != nullptr && !warm->lambda.empty();
@@ -394,24 +388,24 @@ SolveResult InteriorPointSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
     r.time_jacobian = t_jac;
     r.time_hessian = t_hess;
     r.wall_time = Seconds(t0, Clock::now());
-    r.cpu_time = ThreadCpu() - cpu0;
+    r.cpu_time = common::ThreadCpuSeconds() - cpu0;
   };
   auto eval_fg = [&](const std::vector<double>& xf, double* f, std::vector<double>& gv) {
-    const double c0 = ThreadCpu();
+    const double c0 = common::ThreadCpuSeconds();
     *f = nlp.Objective(xf);
     nlp.Constraints(xf, gv);
-    t_eval += ThreadCpu() - c0;
+    t_eval += common::ThreadCpuSeconds() - c0;
     if (!Finite(*f)) return false;
     for (double v : gv)
       if (!Finite(v)) return false;
     return true;
   };
   auto eval_derivs = [&](const std::vector<double>& xf) {
-    const double c0 = ThreadCpu();
+    const double c0 = common::ThreadCpuSeconds();
     nlp.ObjectiveGradient(xf, grad);
-    const double c1 = ThreadCpu();
+    const double c1 = common::ThreadCpuSeconds();
     nlp.JacobianValues(xf, jv);
-    const double c2 = ThreadCpu();
+    const double c2 = common::ThreadCpuSeconds();
     t_eval += c2 - c0;
     t_jac += c2 - c1;
     ++r.num_jacobian_evals;
@@ -659,7 +653,7 @@ SolveResult InteriorPointSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
   const double mu_floor = std::min(kComplInfTol, opt.tol) / (kKappaEps + 1.0);
 
   while (!done) {
-    r.iteration_cpu.push_back(ThreadCpu() - cpu0);
+    r.iteration_cpu.push_back(common::ThreadCpuSeconds() - cpu0);
     Errors e = errors(mu);
     if (e.true_viol < best_viol) {
       best_viol = e.true_viol;
@@ -692,7 +686,7 @@ SolveResult InteriorPointSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
       fail_msg = "ipm: cancelled by the caller";
       break;
     }
-    const double used = opt.budget_on_cpu_time ? ThreadCpu() - cpu0 : Seconds(t0, Clock::now());
+    const double used = opt.budget_on_cpu_time ? common::ThreadCpuSeconds() - cpu0 : Seconds(t0, Clock::now());
     if (used > opt.wall_time_budget) {
       status = SolveStatus::kBudgetExceeded;
       fail_msg = "ipm: time budget reached";
@@ -724,9 +718,9 @@ SolveResult InteriorPointSolver::Solve(SparseNlp& nlp, const WarmStart* warm) {
     // Hessian of the Lagrangian (scaled) and the augmented matrix.
     for (int j = 0; j < m; ++j) lam_nlp[j] = D[j] * y[j];
     {
-      const double c0 = ThreadCpu();
+      const double c0 = common::ThreadCpuSeconds();
       nlp.HessianValues(xfull, sf, lam_nlp, hv);
-      const double dt = ThreadCpu() - c0;
+      const double dt = common::ThreadCpuSeconds() - c0;
       t_eval += dt;
       t_hess += dt;
       ++r.num_hessian_evals;

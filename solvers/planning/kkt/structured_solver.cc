@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
-#include <time.h>
 
 #include "solvers/planning/kkt/mumps_fallback.h"
 #include "solvers/planning/kkt/structured_kkt.h"
+#include "toolkit/common/cpu_time.h"
 
 namespace landkit::solvers::kkt {
 namespace {
@@ -29,12 +29,6 @@ constexpr double kRefineTarget = 1e-15;   // refine until below this ...
 constexpr int kMaxRefine = 3;             // ... or this many steps
 constexpr double kAcceptSolve = 1e-10;    // worse than this after refinement: MUMPS
 constexpr double kAcceptProbe = 1e-10;    // same gate for the probe solve at factorization
-
-double ThreadCpu() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 bool EnvFlag(const char* name) {
   const char* v = std::getenv(name);
@@ -117,7 +111,7 @@ class Handle {
 
   // Returns the PARDISO error code.
   int Factor(const double* a, int* iparm) {
-    const double t0 = ThreadCpu();
+    const double t0 = common::ThreadCpuSeconds();
     long* reason = nullptr;
     using_mumps_ = true;
     Global& g = G();
@@ -152,7 +146,7 @@ class Handle {
     iparm[13] = 0;  // no perturbed pivots
     iparm[21] = n_ - negative_;
     iparm[22] = negative_;
-    const double dt = ThreadCpu() - t0;
+    const double dt = common::ThreadCpuSeconds() - t0;
     {
       std::lock_guard<std::mutex> lock(g.mutex);
       ++g.stats.factorizations;
@@ -182,7 +176,7 @@ class Handle {
   }
 
   int Solve(const double* a, int nrhs, double* b, double* x, bool overwrite_b, int* iparm) {
-    const double t0 = ThreadCpu();
+    const double t0 = common::ThreadCpuSeconds();
     Global& g = G();
     int steps_total = 0;
     double worst = 0.0;
@@ -220,7 +214,7 @@ class Handle {
       std::copy(sol_.begin(), sol_.end(), out);
     }
     iparm[6] = steps_total;
-    const double dt = ThreadCpu() - t0;
+    const double dt = common::ThreadCpuSeconds() - t0;
     std::lock_guard<std::mutex> lock(g.mutex);
     g.stats.solves += nrhs;
     g.stats.refinement_steps += steps_total;

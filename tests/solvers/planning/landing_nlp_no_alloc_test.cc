@@ -23,12 +23,7 @@ TEST(LandingNlpNoAlloc, EvaluationCallbacksDoNotAllocate) {
   GTEST_SKIP() << "malloc interposition disabled under AddressSanitizer";
 #endif
   // The counter itself must see allocations, or the test could not fail.
-  test::g_heap_calls.store(0);
-  test::t_counting = true;
-  std::vector<double>* probe = new std::vector<double>(100);
-  test::t_counting = false;
-  delete probe;
-  ASSERT_GT(test::g_heap_calls.load(), 0) << "allocation counting is not active";
+  ASSERT_TRUE(test::CounterSeesAllocations()) << "allocation counting is not active";
 
   const plant::RobotModel model = testing::MakeTestRobotModel();
   const plant::SrbmParams srbm = testing::MakeTestSrbmParams(model);

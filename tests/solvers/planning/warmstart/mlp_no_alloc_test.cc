@@ -19,12 +19,7 @@ TEST(MlpNoAlloc, PredictDoesNotAllocate) {
   GTEST_SKIP() << "malloc interposition disabled under AddressSanitizer";
 #endif
   // The counter itself must see allocations, or the test could not fail.
-  test::g_heap_calls.store(0);
-  test::t_counting = true;
-  std::vector<double>* probe = new std::vector<double>(100);
-  test::t_counting = false;
-  delete probe;
-  ASSERT_GT(test::g_heap_calls.load(), 0) << "allocation counting is not active";
+  ASSERT_TRUE(test::CounterSeesAllocations()) << "allocation counting is not active";
 
   const std::string path = ::testing::TempDir() + "landkit_mlp_no_alloc.mlp";
   for (const char* activation : {"tanh", "relu"}) {
