@@ -445,10 +445,12 @@ int RunBenchSolveCommand(const BenchSolveOptions& opt, const CliSession& session
                          any_network ? std::make_unique<solvers::NetworkWarmStart>(
                                            network_path.string(), o)
                                      : nullptr,
-                         any_network ? std::make_unique<solvers::NetworkWarmStart>(
-                                           network_path.string(), o)
-                                     : nullptr});
-      if (configs.back().net_central) configs.back().net_central->SetMultiplierInit(true, 1e-3);
+                         nullptr});
+      if (configs.back().net) {  // the same network (a copy, not read again), central start
+        configs.back().net_central =
+            std::make_unique<solvers::NetworkWarmStart>(*configs.back().net);
+        configs.back().net_central->SetMultiplierInit(true, 1e-3);
+      }
       if (configs.back().net && !configs.back().net->FormulationDifferences().empty()) {
         std::cerr << "landkit bench-solve: warning: variant " << v.name
                   << ": the network was trained for another formulation (differs in";
