@@ -19,6 +19,7 @@ planning:
   predict_touchdown: false      # true: request for the ballistically predicted touchdown state
   replan_tolerance: 0.05        #   and re-plan only when it moved by more (m/s, rad, rad/s)
   skip_late_replans: true       # no re-plan whose answer (at the last latency) comes after the predicted touchdown
+  predict_leg_swing: false      # true: request for the attitude the legs' swing to the touchdown pose gives
   # The plan latency is not a controller setting: the controller polls its plan channel and
   # uses a plan when it arrives. Simulations choose it (drop scenario controller.latency_mode).
   inject_failure_after: -1      # tests: request index from which solves fail; -1 never
@@ -38,6 +39,9 @@ stance:
                                 # error, distributed (measured: needed for the 30 deg nose-down drop)
   early_contact: false          # true: a leg detected down before the plan's contact for it joins the
                                 # stance (measured worse: reports/closed_loop.md)
+  wait_for_contact: false       # true: a planned stance leg joins only once detected down; until
+                                # then it reaches reach_depth below the ground, its plan force shared
+  reach_depth: 0.03             # m
   max_wbc_failures: 10          # consecutive invalid WBC outputs before the fallback PD
   no_plan_action: stand         # touchdown without a feasible plan: stand (plan-free WBC landing:
                                 # detected feet in stance, stop the fall, level, stand up) | fallback_pd

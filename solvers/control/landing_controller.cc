@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include "plant/actuator_model.h"
+#include "plant/flight_swing.h"
 #include "plant/leg_kinematics.h"
 #include "plant/rotation.h"
 #include "plant/srbm_params.h"
@@ -158,6 +159,7 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
     o.predict_touchdown = p.Bool("predict_touchdown");
     o.replan_tolerance = p.DoubleInRange("replan_tolerance", 0.0, 10.0);
     o.skip_late_replans = p.Bool("skip_late_replans");
+    o.predict_leg_swing = p.Bool("predict_leg_swing");
     o.worker.inject_failure_after = p.Int("inject_failure_after");
   }
   {
@@ -177,6 +179,8 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
     o.stand_height = s.PositiveDouble("stand_height");
     o.stance_force_feedback = s.Bool("force_feedback");
     o.stance_early_contact = s.Bool("early_contact");
+    o.stance_wait_for_contact = s.Bool("wait_for_contact");
+    o.reach_depth = s.DoubleInRange("reach_depth", 0.0, 0.2);
     o.stand_ramp_time = s.DoubleInRange("stand_ramp_time", 0.0, 10.0);
     o.max_wbc_failures = s.IntInRange("max_wbc_failures", 1, 1000000);
     o.no_plan_action =
@@ -334,6 +338,7 @@ LandingController::LandingController(const plant::RobotModel& model,
       srbm_inertia_B_(plant::MakeSrbmParams(model).inertia_B),
       planner_(std::move(channel)),
       wbc_(model_, options.wbc),
+      swing_data_(model_),
       obs_data_(model_) {
   if (!planner_) throw common::ConfigError("LandingController", "channel", "must not be null");
   for (int j = 0; j < plant::kNumJoints; ++j) {
@@ -492,6 +497,32 @@ void LandingController::HandleRelease(double t) noexcept {
   }
 }
 
+Eigen::Matrix3d LandingController::PredictSwingAttitude(const plant::ControllerInput& in,
+                                                        const Eigen::Matrix3d& r_wb) noexcept {
+  // The pose the legs are heading for, and the trunk roll / pitch it was chosen for.
+  plant::JointVector base = airborne_goal_;
+  double roll_base = 0.0, pitch_base = 0.0;
+  if (has_plan_) {
+    base = active_.result.plan.q.col(plan_first_contact_);
+    roll_base = active_.result.plan.x(3, plan_first_contact_);
+    pitch_base = active_.result.plan.x(4, plan_first_contact_);
+  }
+  Eigen::Matrix3d r = r_wb;
+  for (int pass = 0; pass < 3; ++pass) {
+    const Eigen::Vector3d rpy = plant::EulerZYXFromRotation(r);
+    const double d_roll = std::clamp(WrapAngle(rpy.x() - roll_base), -0.6, 0.6);
+    const double d_pitch = std::clamp(WrapAngle(rpy.y() - pitch_base), -0.6, 0.6);
+    plant::JointVector goal = base;
+    for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+      goal(3 * leg) -= d_roll;      // ab/ad turns about +x like roll
+      goal(3 * leg + 1) += d_pitch;  // the hip about -y, against pitch
+    }
+    goal = goal.cwiseMax(q_lo_).cwiseMin(q_hi_);
+    r = r_wb * plant::FlightSwingRotation(model_, swing_data_, in.q, goal);
+  }
+  return r;
+}
+
 void LandingController::MaybeRequest(const plant::ControllerInput& in) noexcept {
   if (planner_->Outstanding() || in.t < next_request_t_) return;
   FallCondition c;
@@ -514,6 +545,8 @@ void LandingController::MaybeRequest(const plant::ControllerInput& in) noexcept 
     c.v_W.z() = vz - g * t_td;
     c.rpy = plant::EulerZYXFromRotation(in.body.R_WB * plant::ExpSO3(in.body.omega_B * t_td));
   }
+  if (options_.predict_leg_swing)
+    c.rpy = plant::EulerZYXFromRotation(PredictSwingAttitude(in, plant::RotationFromEulerZYX<double>(c.rpy)));
   c.v_W.z() = std::min(c.v_W.z(), 0.0);  // the NLP takes falling conditions only
   if (!(std::abs(c.rpy.y()) < 0.5 * kPi - 1e-6)) return;  // ZYX singularity: not representable
   if (options_.predict_touchdown && has_requested_) {
@@ -852,14 +885,27 @@ bool LandingController::StanceCommand(const plant::ControllerInput& in,
   }
   SamplePlan(plan, tau, &sample_);
   PlanSampleToWbcCommand(sample_, alignment_, &wbc_cmd_);
+  // Planned stance legs not yet detected down (stance_wait_for_contact): their plan force is
+  // shared by the detected ones, and they reach below the ground estimate.
+  Eigen::Vector3d missing_force = Eigen::Vector3d::Zero(), missing_moment = Eigen::Vector3d::Zero();
   for (int leg = 0; leg < plant::kNumLegs; ++leg) {
     const int k = active_.result.first_contact_knot[leg];
-    stance_[leg] = (k >= 0 && sample_.interval >= k) ||
-                   (options_.stance_early_contact && leg_touched_[leg]);
+    const bool planned = k >= 0 && sample_.interval >= k;
+    stance_[leg] = planned || (options_.stance_early_contact && leg_touched_[leg]);
+    if (planned && options_.stance_wait_for_contact && !leg_touched_[leg]) {
+      stance_[leg] = false;
+      missing_force += wbc_cmd_.f_plan_W[leg];
+      missing_moment += (wbc_cmd_.p_W_foot[leg] - wbc_cmd_.p_W).cross(wbc_cmd_.f_plan_W[leg]);
+      wbc_cmd_.p_W_foot[leg].z() = ground_z_ - options_.reach_depth;
+      wbc_cmd_.v_W_foot[leg].setZero();
+      wbc_cmd_.f_plan_W[leg].setZero();
+    }
   }
   if (options_.stance_force_feedback) {
     Eigen::Vector3d force, moment;
     TaskWrench(in, false, &force, &moment);
+    force += missing_force;
+    moment += missing_moment;
     std::array<Eigen::Vector3d, plant::kNumLegs> feet, df;
     for (int leg = 0; leg < plant::kNumLegs; ++leg) feet[leg] = FootWorld(in, leg);
     if (DistributeWrench(in.body.p_W, feet, stance_, force, moment, &df, 0.2, 1e-3, false)) {
@@ -877,6 +923,7 @@ bool LandingController::FinalCommand(const plant::ControllerInput& in,
     stance_[leg] = plan_free_ ? leg_touched_[leg]
                               : active_.result.first_contact_knot[leg] >= 0 ||
                                     (options_.stance_early_contact && leg_touched_[leg]);
+    if (options_.stance_wait_for_contact && !leg_touched_[leg]) stance_[leg] = false;
     n += stance_[leg] ? 1 : 0;
   }
   if (n == 0) {
@@ -913,12 +960,12 @@ bool LandingController::FinalCommand(const plant::ControllerInput& in,
   for (int leg = 0; leg < plant::kNumLegs; ++leg) {
     feet[leg] = FootWorld(in, leg);
     if (!stance_[leg]) {
-      if (plan_free_) {
+      if (plan_free_ || options_.stance_wait_for_contact) {
         // Reach for the ground under the hip: the crouch foot of a level body at the touchdown
         // yaw, on the ground estimate.
         Eigen::Vector3d p = in.body.p_W + rz * plant::FootPositionInBody<double>(
                                                    model_.legs, leg, airborne_goal_.segment<3>(3 * leg));
-        p.z() = ground_z_;
+        p.z() = ground_z_ - (options_.stance_wait_for_contact ? options_.reach_depth : 0.0);
         wbc_cmd_.p_W_foot[leg] = p;
       } else {
         wbc_cmd_.p_W_foot[leg] = feet[leg];

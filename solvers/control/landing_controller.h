@@ -186,6 +186,14 @@ struct LandingControllerOptions {
   // foot on ground_height (it could never be used; its solve only takes CPU from the loop). A
   // ground lower than ground_height only loses such a late refinement.
   bool skip_late_replans = true;
+  // Condition of a request: the trunk attitude the legs' swing to their touchdown pose will
+  // give it (plant/flight_swing.h), instead of the attitude now. The goal pose is the active
+  // plan's touchdown pose (the landing crouch before a plan exists) shifted as the next plan is
+  // expected to shift it, by the attitude change: ab/ad by -Δroll, hip by +Δpitch (legs keep
+  // their world orientation); three fixed-point passes. A single-rigid-body plan otherwise
+  // assumes the attitude of the request at touchdown while the swing rolls a 0.45 rad trunk to
+  // ≈0.64 rad. False: the measured (or ballistically predicted) attitude.
+  bool predict_leg_swing = false;
   double request_timeout = 0.3;  // s, an unanswered request is abandoned and re-issued
   PlanWorkerOptions worker;      // failure injection (tests)
   // Touchdown.
@@ -211,6 +219,15 @@ struct LandingControllerOptions {
   // reports/closed_loop.md): on, pitch -1.0 ended knee_contact instead of success and the
   // knees came lower at -0.8; no condition improved. Kept for further experiments.
   bool stance_early_contact = false;
+  // Stance / final: a leg the plan has in contact joins the stance only once the touchdown
+  // detector saw it land. Until then it reaches for the ground: a swing task toward the plan's
+  // foot point (in kFinal: under its hip, as in the plan-free landing) reach_depth below the
+  // ground estimate, and the plan's force on it is added to the wrench the detected stance feet
+  // share (stance_force_feedback). Off: the plan's contact sequence alone, so a planned stance
+  // foot still in the air (the trunk rolled further than the plan, its leg short of the ground)
+  // is held by the contact task where it is and given forces it cannot exert.
+  bool stance_wait_for_contact = false;
+  double reach_depth = 0.03;  // m below the ground estimate (stance_wait_for_contact)
   double stand_ramp_time = 0.5;   // s to move from the plan's final height to stand_height
   // Touchdown without a feasible plan (kFinal / kFallback doc above).
   NoPlanAction no_plan_action = NoPlanAction::kStand;
@@ -387,6 +404,9 @@ class LandingController final : public plant::Controller {
   void SetPhase(double t, LandingPhase to, const char* why) noexcept;
   void HandleRelease(double t) noexcept;
   void MaybeRequest(const plant::ControllerInput& in) noexcept;
+  // R_WB after the legs swing from in.q to the expected touchdown pose (predict_leg_swing).
+  Eigen::Matrix3d PredictSwingAttitude(const plant::ControllerInput& in,
+                                       const Eigen::Matrix3d& r_wb) noexcept;
   void DetectTouchdown(const plant::ControllerInput& in) noexcept;
   // Momentum observer: update with this tick's input (before the command is chosen), and
   // remember the torque of the new command at this input (after it is chosen).
@@ -452,6 +472,8 @@ class LandingController final : public plant::Controller {
   long wbc_failures_total_ = 0, faults_total_ = 0;
   double last_latency_ = 0.0;        // s, release - request of the last released answer
   bool invalid_streak_ = false;
+
+  plant::RobotData swing_data_;  // scratch of PredictSwingAttitude
 
   // Momentum observer.
   plant::RobotData obs_data_;

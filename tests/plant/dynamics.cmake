@@ -12,3 +12,4 @@ target_include_directories(plant_mujoco_crosscheck_test PRIVATE ${LANDKIT_MUJOCO
 landkit_add_test(plant_multibody_no_alloc_test
                  SOURCES multibody_no_alloc_test.cc LIBS landkit_plant LABELS unit)
 landkit_add_test(actuator_model_test SOURCES actuator_model_test.cc LIBS landkit_plant LABELS unit)
+landkit_add_test(plant_flight_swing_test SOURCES flight_swing_test.cc LIBS landkit_plant LABELS unit)

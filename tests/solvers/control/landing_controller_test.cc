@@ -11,6 +11,7 @@
 #include <random>
 #include <vector>
 
+#include "plant/flight_swing.h"
 #include "plant/leg_kinematics.h"
 #include "plant/rotation.h"
 #include "toolkit/common/error.h"
@@ -194,6 +195,42 @@ TEST(LandingController, PredictedTouchdownRequestsOnceForASteadyFall) {
   int more = 0;
   for (const ControllerEvent& e : Events(c)) more += e.type == ControllerEventType::kPlanRequest;
   EXPECT_EQ(more, 1);
+}
+
+// predict_leg_swing: a rolled release in the crouch. Before a plan exists the legs are expected
+// to swing to the crouch with the ab/ad joints turned against the roll (feet toward the world
+// vertical); in flight that rolls the trunk further (plant/flight_swing.h), so the request's roll
+// is larger than the measured one, and it is the fixed point of that swing. Off: the measured roll.
+TEST(LandingController, PredictedLegSwingRollsTheRequestFurther) {
+  const plant::RobotModel model = ControllerTestModel();
+  plant::ControllerInput in = FallingInput(0.0);
+  in.body.rpy = Eigen::Vector3d(0.3, 0.0, 0.0);
+  in.body.R_WB = plant::RotationFromEulerZYX<double>(in.body.rpy);
+  auto first_request = [&](bool predict) {
+    LandingControllerOptions o = FastOptions();
+    o.touchdown_arm_time = 10.0;
+    o.predict_leg_swing = predict;
+    auto cp = Fixed(model, o, std::make_unique<GuessSource>(model, 0.0));
+    cp->Reset(in);
+    cp->Tick(in);
+    for (const ControllerEvent& e : Events(*cp))
+      if (e.type == ControllerEventType::kPlanRequest) return e;
+    ADD_FAILURE() << "no request";
+    return ControllerEvent{};
+  };
+  const ControllerEvent off = first_request(false);
+  EXPECT_NEAR(off.rpy.x(), 0.3, 1e-12);
+  const ControllerEvent on = first_request(true);
+  EXPECT_GT(on.rpy.x(), 0.3 + 0.05);
+  EXPECT_LT(on.rpy.x(), 0.3 + 0.6);
+  EXPECT_LT(std::abs(on.rpy.y()), 0.02);
+  // Fixed point: the swing to the pose chosen for the predicted roll gives that roll.
+  plant::JointVector goal = in.q;
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) goal(3 * leg) -= on.rpy.x();
+  plant::RobotData data(model);
+  const Eigen::Vector3d rpy = plant::EulerZYXFromRotation(
+      in.body.R_WB * plant::FlightSwingRotation(model, data, in.q, goal));
+  EXPECT_NEAR(rpy.x(), on.rpy.x(), 0.02);
 }
 
 // skip_late_replans: close to the ground (predicted touchdown sooner than the 100 ms latency)
