@@ -12,7 +12,7 @@
 //   world:
 //     friction: 0.75               # ground Coulomb coefficient, > 0
 //     time_step: 0.001             # s, physics step (ODE dWorldStep)
-//     contact_erp: 0.2             # optional, soft-contact ERP in (0, 1]; absent: OdeWorldOptions'
+//     contact_erp: 0.8             # optional, soft-contact ERP in (0, 1]; absent: OdeWorldOptions'
 //     contact_cfm: 1.0e-5          # optional, soft-contact CFM > 0; absent: OdeWorldOptions'
 //   controller:
 //     type: pd                     # pd | landing

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "analyses/cli_common.h"
+#include "plant/rotation.h"
 #include "toolkit/common/error.h"
 #include "toolkit/common/text_file.h"
 #include "toolkit/common/yaml_config.h"
@@ -110,6 +111,26 @@ SweepSpec LoadSweepSpec(const std::string& path) {
   }
   if (r.Has("duration")) s.base.duration = r.Double("duration");
   s.latency_mode = r.StringOr("latency_mode", "");
+  {
+    const std::string at = r.StringOr("conditions", "release");
+    if (at != "release" && at != "touchdown")
+      throw r.Error("conditions", "'" + at + "' is not one of release, touchdown");
+    s.at_touchdown = at == "touchdown";
+    if (s.at_touchdown) {
+      bool has_vz = false;
+      for (const SweepAxis& a : s.axes) {
+        if (a.axis == EnvelopeAxis::kHeight)
+          throw r.Error("conditions", "touchdown conditions derive the release height from vz: "
+                                      "height may not be an axis");
+        if (a.axis == EnvelopeAxis::kVz) {
+          has_vz = true;
+          if (!(a.max < 0.0)) throw r.Error("conditions", "touchdown conditions need vz < 0");
+        }
+      }
+      if (!has_vz && !(s.base.v_W.z() < 0.0))
+        throw r.Error("conditions", "touchdown conditions need a vz axis (or a base vz < 0)");
+    }
+  }
   if (r.Has("claims")) {
     std::vector<common::YamlReader> claims = r.ChildList("claims");
     for (std::size_t i = 0; i < claims.size(); ++i) {
@@ -188,6 +209,16 @@ DropScenario ConditionScenario(const SweepSpec& spec, const EnvelopeCondition& c
   s.omega_B = Eigen::Vector3d(c[A::kWx], c[A::kWy], c[A::kWz]);
   s.v_W = Eigen::Vector3d(c[A::kVx], c[A::kVy], c[A::kVz]);
   s.friction = c[A::kFriction];
+  if (spec.at_touchdown) {
+    // Release at rest vertically so that a ballistic flight arrives with the condition.
+    const double g = 9.81;  // m/s^2, the gravity of the robot models in data/robots
+    const double vz = s.v_W.z();
+    const double t = -vz / g;
+    s.height = vz * vz / (2.0 * g);
+    s.v_W.z() = 0.0;
+    s.rpy = plant::EulerZYXFromRotation(plant::RotationFromEulerZYX<double>(s.rpy) *
+                                        plant::ExpSO3(-t * s.omega_B));
+  }
   const double level = c[A::kEstimateError];
   EstimateErrorOptions& e = s.estimate_error;
   const bool empty_model = e.rpy_bias.isZero(0.0) && e.omega_bias.isZero(0.0) &&

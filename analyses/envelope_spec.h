@@ -12,6 +12,7 @@
 //   controllers: [landing, pd]    # optional (default both); --controller overrides
 //   duration: 2.0                 # optional, s: overrides the base scenario's
 //   latency_mode: fixed           # optional: simulated plan latency (fixed | solve_cpu | measured)
+//   conditions: release           # optional: release (default) | touchdown, see below
 //   claims:                       # optional: paper claims checked on the results
 //     - {name: "pitch within +-pi/3", axis: pitch, min: -1.0472, max: 1.0472,
 //        required_success: 0.9}
@@ -23,6 +24,14 @@
 // A random spec without `axes` samples the default ranges: the paper's Table 1 (roll +-pi/4,
 // pitch +-pi/3, yaw +-pi/2, body rates +-1 rad/s, vx, vy +-1.5 m/s) with the vertical speed
 // coming from a release at rest from heights 0.5-3 m (touchdown at 3.1-7.7 m/s).
+//
+// conditions: touchdown reads roll, pitch, yaw, wx, wy, wz, vx, vy and vz as the falling
+// condition at touchdown, the landing NLP's input z (the paper's Table 1 samples z: roll +-pi/4,
+// pitch +-pi/3, yaw +-pi/2, rates +-1 rad/s, vx, vy +-1.5 m/s, vz -6..-2 m/s), and releases the
+// robot so that a rigid ballistic flight reaches it: at rest vertically, from the height
+// vz^2 / (2 g) (lowest foot above the ground), after a flight of t = -vz / g, with the
+// attitude R_td Exp(-omega_B t) and the same rates and horizontal velocity. vz must be < 0 and
+// height may not be an axis. (The legs' swing in flight still turns the trunk on the way.)
 //
 // Conditions are numbered 0..N-1. Grid: the first axis varies slowest. Random: condition i is
 // drawn from its own generator seeded by (seed, i), so condition i does not depend on N, on the
@@ -92,6 +101,7 @@ struct SweepSpec {
   int samples = 0;          // random
   std::vector<DropControllerType> controllers{DropControllerType::kLanding, DropControllerType::kPd};
   std::string latency_mode; // empty: the drop scenario's
+  bool at_touchdown = false; // conditions: touchdown
   std::vector<SweepClaim> claims;
 };
 

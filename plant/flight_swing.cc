@@ -8,6 +8,19 @@
 
 namespace landkit::plant {
 
+Eigen::Vector3d StillJointsAngularVelocity(const RobotModel& model, RobotData& data,
+                                           const JointVector& q,
+                                           const Eigen::Matrix<double, 6, 1>& v_base,
+                                           const JointVector& qd) {
+  MultibodyState ms;
+  ms.q = q;
+  ForwardKinematics(model, data, ms);
+  const MassMatrixType& m = MassMatrix(model, data);
+  const Eigen::Matrix<double, 6, 6> m_bb = m.topLeftCorner<6, 6>();
+  const Eigen::Matrix<double, 6, 1> rhs = m.topRightCorner<6, kNumJoints>() * qd;
+  return (v_base + m_bb.ldlt().solve(rhs)).tail<3>();
+}
+
 Eigen::Matrix3d FlightSwingRotation(const RobotModel& model, RobotData& data, const JointVector& q0,
                                     const JointVector& q1, int steps) {
   steps = std::max(1, steps);

@@ -27,6 +27,15 @@
 
 namespace landkit::plant {
 
+// The trunk's angular velocity once the joints stop, in flight: the base velocity that carries
+// the same spatial momentum with q̇ = 0, v_base + M_bb(q)⁻¹ M_bj(q) q̇, angular part (B). What a
+// trunk rate measured while the legs swing owes to the robot's own angular momentum, as
+// opposed to the swing (which stops with it). v_base = [v_B, ω_B] (multibody.h).
+Eigen::Vector3d StillJointsAngularVelocity(const RobotModel& model, RobotData& data,
+                                           const JointVector& q,
+                                           const Eigen::Matrix<double, 6, 1>& v_base,
+                                           const JointVector& qd);
+
 Eigen::Matrix3d FlightSwingRotation(const RobotModel& model, RobotData& data, const JointVector& q0,
                                     const JointVector& q1, int steps = 4);
 

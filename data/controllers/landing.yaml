@@ -16,10 +16,11 @@ planning:
                                 # measured here: one solve takes 0.2-1.5 s of CPU, and with the
                                 # plan released after its CPU time a 0.3 s timeout cancelled every
                                 # solve longer than that: no plan at all from 3 m)
-  predict_touchdown: false      # true: request for the ballistically predicted touchdown state
+  predict_touchdown: true       # request for the ballistically predicted touchdown state (the NLP's z;
+                                # false: the estimate now, which a plan takes as the touchdown state)
   replan_tolerance: 0.05        #   and re-plan only when it moved by more (m/s, rad, rad/s)
   skip_late_replans: true       # no re-plan whose answer (at the last latency) comes after the predicted touchdown
-  predict_leg_swing: false      # true: request for the attitude the legs' swing to the touchdown pose gives
+  predict_leg_swing: true       # request for the attitude the legs' swing to the touchdown pose gives
   # The plan latency is not a controller setting: the controller polls its plan channel and
   # uses a plan when it arrives. Simulations choose it (drop scenario controller.latency_mode).
   inject_failure_after: -1      # tests: request index from which solves fail; -1 never
@@ -70,6 +71,9 @@ planner:
                                 # centre; the world's knee sphere is KR, so KR + ~2 cm;
                                 # measured: 0.0 let a hind knee touch in the 30 deg nose-down drop)
   # (the bound acts only with the NLP file's knee_constraint: true)
+  mu: 0.5                       # friction coefficient of the plans, replaces the NLP file's 0.75 (the
+                                # ground's): plans at the 0.75 pyramid limit slid on landing (1 m drop,
+                                # v_y 1 m/s: 5.0 cm vs 0.7 cm; the v_y axis 12/31 vs 26/31 ok)
   cold_start: two_stage         # without a previous plan (the measured reliable recipe)
   warm_start: true              # re-plans warm-start from the last released plan
   cold_retry_after_warm_failure: true

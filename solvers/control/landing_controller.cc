@@ -218,6 +218,9 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
     // The knee bound of the controller's plans (the NLP file's bounds the knee joint centre;
     // the world's knee is a sphere, so the controller asks for its radius plus a margin).
     cfg.planner.nlp.knee_min_height = p.DoubleInRange("knee_min_height", -1.0, 1.0);
+    // The friction coefficient the plans use (the NLP file's is the ground's).
+    cfg.nlp_file_mu = cfg.planner.nlp.mu;
+    cfg.planner.nlp.mu = p.DoubleInRange("mu", 0.05, 2.0);
     cfg.planner.cold_start = ParseStartKind(p.String("cold_start"));
     cfg.planner.warm_start = p.Bool("warm_start");
     cfg.planner.cold_retry_after_warm_failure = p.Bool("cold_retry_after_warm_failure");
@@ -529,6 +532,12 @@ void LandingController::MaybeRequest(const plant::ControllerInput& in) noexcept 
   c.rpy = in.body.rpy;
   c.omega_B = in.body.omega_B;
   c.v_W = in.body.v_W;
+  if (options_.predict_leg_swing) {
+    // The rate the trunk keeps once the legs stop: a rate the current swing induces ends with it.
+    Eigen::Matrix<double, 6, 1> v_base;
+    v_base << in.body.R_WB.transpose() * in.body.v_W, in.body.omega_B;
+    c.omega_B = plant::StillJointsAngularVelocity(model_, swing_data_, in.q, v_base, in.qd);
+  }
   // Lowest foot sphere above the ground; time until it reaches it in free fall.
   double h = std::numeric_limits<double>::infinity();
   for (int leg = 0; leg < plant::kNumLegs; ++leg)
@@ -543,7 +552,7 @@ void LandingController::MaybeRequest(const plant::ControllerInput& in) noexcept 
   }
   if (options_.predict_touchdown) {
     c.v_W.z() = vz - g * t_td;
-    c.rpy = plant::EulerZYXFromRotation(in.body.R_WB * plant::ExpSO3(in.body.omega_B * t_td));
+    c.rpy = plant::EulerZYXFromRotation(in.body.R_WB * plant::ExpSO3(c.omega_B * t_td));
   }
   if (options_.predict_leg_swing)
     c.rpy = plant::EulerZYXFromRotation(PredictSwingAttitude(in, plant::RotationFromEulerZYX<double>(c.rpy)));

@@ -190,7 +190,9 @@ struct LandingControllerOptions {
   // give it (plant/flight_swing.h), instead of the attitude now. The goal pose is the active
   // plan's touchdown pose (the landing crouch before a plan exists) shifted as the next plan is
   // expected to shift it, by the attitude change: ab/ad by -Δroll, hip by +Δpitch (legs keep
-  // their world orientation); three fixed-point passes. A single-rigid-body plan otherwise
+  // their world orientation); three fixed-point passes. The request's ω_B (and the ballistic
+  // rotation of predict_touchdown) is the rate the trunk keeps once the joints stop
+  // (plant::StillJointsAngularVelocity): a rate the swing itself induces ends with the swing. A single-rigid-body plan otherwise
   // assumes the attitude of the request at touchdown while the swing rolls a 0.45 rad trunk to
   // ≈0.64 rad. False: the measured (or ballistically predicted) attitude.
   bool predict_leg_swing = false;
@@ -254,12 +256,14 @@ struct LandingControllerOptions {
 // a LandingNlpOptions file relative to the directory of yaml_path. Throws common::ConfigError.
 // The planner's `knee_min_height` replaces the NLP file's knee bound (that file bounds the knee
 // joint centre; the controller's plans keep the world's knee sphere off the ground); both values
-// are kept so that outputs can show the override.
+// are kept so that outputs can show the override. Likewise the planner's `mu` replaces the NLP
+// file's friction coefficient: the controller plans with a margin below the ground's.
 struct LandingControllerConfig {
   LandingControllerOptions controller;
   IpoptPlanSourceOptions planner;
   std::string nlp_file;                   // resolved path of the planner's `nlp` file
   double nlp_file_knee_min_height = 0.0;  // m, that file's knee_min_height (replaced)
+  double nlp_file_mu = 0.0;               // that file's mu (replaced)
 };
 LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path);
 

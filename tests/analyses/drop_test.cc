@@ -262,8 +262,8 @@ TEST(DropConfig, ContactKeysReachTheWorldOptions) {
   EXPECT_DOUBLE_EQ(DropWorldOptions(def).contact_erp, sim::OdeWorldOptions{}.contact_erp);
   EXPECT_DOUBLE_EQ(DropWorldOptions(def).contact_cfm, sim::OdeWorldOptions{}.contact_cfm);
   const DropScenario s =
-      LoadDropScenario(LANDKIT_SOURCE_DIR "/data/scenarios/drop_contact_erp08.yaml");
-  EXPECT_DOUBLE_EQ(DropWorldOptions(s).contact_erp, 0.8);
+      LoadDropScenario(LANDKIT_SOURCE_DIR "/data/scenarios/drop_contact_erp02.yaml");
+  EXPECT_DOUBLE_EQ(DropWorldOptions(s).contact_erp, 0.2);
   EXPECT_DOUBLE_EQ(DropWorldOptions(s).contact_cfm, 1e-5);
 }
 

@@ -381,5 +381,48 @@ TEST(EstimateError, ScenarioKeysAndValidation) {
   EXPECT_THROW(LoadDropScenario(p.string()), common::ConfigError);
 }
 
+// conditions: touchdown: each sampled condition is reached by a rigid ballistic flight from a
+// release at rest vertically: the release height gives the sampled v_z, and the attitude turned
+// by the sampled body rate over the flight gives the sampled attitude. Bad specs are refused.
+TEST(EnvelopeSpec, TouchdownConditionsAreReachedBallistically) {
+  landkit::testing::TempDir dir;
+  const fs::path p = dir.path() / "td.yaml";
+  const std::string head = std::string("description: td\nbase: ") + LANDKIT_SOURCE_DIR +
+                           "/data/scenarios/drop_default.yaml\nmode: random\nsamples: 20\n"
+                           "controllers: [pd]\n";
+  std::ofstream(p) << head << "conditions: touchdown\naxes:\n"
+                   << "  - {name: roll, min: -0.7, max: 0.7}\n  - {name: pitch, min: -1.0, max: 1.0}\n"
+                   << "  - {name: wx, min: -1, max: 1}\n  - {name: wy, min: -1, max: 1}\n"
+                   << "  - {name: wz, min: -1, max: 1}\n  - {name: vy, min: -1.5, max: 1.5}\n"
+                   << "  - {name: vz, min: -6, max: -2}\n";
+  const SweepSpec spec = LoadSweepSpec(p.string());
+  ASSERT_TRUE(spec.at_touchdown);
+  for (const EnvelopeCondition& c : ExpandConditions(spec, 3)) {
+    const DropScenario s = ConditionScenario(spec, c, DropControllerType::kPd);
+    const double vz = c[EnvelopeAxis::kVz];
+    const double t = std::sqrt(2.0 * s.height / 9.81);
+    EXPECT_NEAR(9.81 * t, -vz, 1e-9);
+    EXPECT_EQ(s.v_W.z(), 0.0);
+    EXPECT_EQ(s.v_W.y(), c[EnvelopeAxis::kVy]);
+    const Eigen::Vector3d w(c[EnvelopeAxis::kWx], c[EnvelopeAxis::kWy], c[EnvelopeAxis::kWz]);
+    EXPECT_EQ(s.omega_B, w);
+    // Turning the release attitude by the constant body rate for t gives the sampled one.
+    const Eigen::Matrix3d r_td =
+        plant::RotationFromEulerZYX<double>(s.rpy) * plant::ExpSO3(t * w);
+    const Eigen::Vector3d rpy_td(c[EnvelopeAxis::kRoll], c[EnvelopeAxis::kPitch], 0.0);
+    EXPECT_LT((r_td - plant::RotationFromEulerZYX<double>(rpy_td)).cwiseAbs().maxCoeff(), 1e-9);
+  }
+  // height may not be an axis; v_z must be falling.
+  std::ofstream(p) << head << "conditions: touchdown\naxes:\n  - {name: height, min: 0.5, max: 1}\n"
+                   << "  - {name: vz, min: -6, max: -2}\n";
+  EXPECT_THROW(LoadSweepSpec(p.string()), common::ConfigError);
+  std::ofstream(p) << head << "conditions: touchdown\naxes:\n  - {name: vz, min: -2, max: 0}\n";
+  EXPECT_THROW(LoadSweepSpec(p.string()), common::ConfigError);
+  std::ofstream(p) << head << "conditions: landing\naxes:\n  - {name: vz, min: -6, max: -2}\n";
+  EXPECT_THROW(LoadSweepSpec(p.string()), common::ConfigError);
+  // The shipped spec loads.
+  EXPECT_TRUE(LoadSweepSpec(LANDKIT_SOURCE_DIR "/data/envelope/table1_touchdown.yaml").at_touchdown);
+}
+
 }  // namespace
 }  // namespace landkit::analyses

@@ -118,6 +118,29 @@ TEST_F(FlightSwingTest, GeneralMotionMatchesTheDynamics) {
   EXPECT_LT(AngleBetween(FlightSwingRotation(model_, data, q0, q1), ref), 3e-3);
 }
 
+TEST_F(FlightSwingTest, StillJointsRateRemovesTheSwingInducedRate) {
+  // Halfway along a swing started from zero momentum, the trunk turns only because of the swing:
+  // the rate with still joints is zero. Added to an own rate (the momentum of a trunk spinning
+  // with still joints), that rate comes back.
+  const JointVector q0 = Pose(0.1, -0.05, -0.8, 1.6);
+  const JointVector q1 = Pose(-0.45, -0.25, -1.2, 2.0);
+  const JointVector q = 0.5 * (q0 + q1), qd = 3.0 * (q1 - q0);
+  RobotData data(model_);
+  MultibodyState ms;
+  ms.q = q;
+  ForwardKinematics(model_, data, ms);
+  const MassMatrixType m = MassMatrix(model_, data);
+  const Eigen::Matrix<double, 6, 6> m_bb = m.topLeftCorner<6, 6>();
+  const Eigen::Matrix<double, 6, 1> induced =
+      -m_bb.ldlt().solve(m.topRightCorner<6, kNumJoints>() * qd);
+  EXPECT_GT(induced.tail<3>().norm(), 0.1);
+  EXPECT_LT(StillJointsAngularVelocity(model_, data, q, induced, qd).norm(), 1e-12);
+  Eigen::Matrix<double, 6, 1> own = Eigen::Matrix<double, 6, 1>::Zero();
+  own.tail<3>() = Eigen::Vector3d(0.3, -0.2, 0.5);
+  EXPECT_LT((StillJointsAngularVelocity(model_, data, q, own + induced, qd) - own.tail<3>()).norm(),
+            1e-12);
+}
+
 TEST_F(FlightSwingTest, NoMotionNoRotation) {
   const JointVector q = Pose(-0.2, 0.1, -0.9, 1.7);
   RobotData data(model_);

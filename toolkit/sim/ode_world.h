@@ -9,7 +9,7 @@
 // - Collision: trunk box, one sphere per knee (at the knee joint, on the thigh), one sphere per
 //   foot centred at the FK foot point, against a ground plane z = 0. Robot geoms never collide
 //   with each other. Contacts: friction pyramid with dContactApprox1 (so mu is a coefficient,
-//   not a force bound), no restitution, soft contact ERP 0.2 / CFM 1e-5 by default, at most
+//   not a force bound), no restitution, soft contact ERP 0.8 / CFM 1e-5 by default (below), at most
 //   4 contacts per geom pair. With these settings we measured <= 1 mm penetration for
 //   drops up to 1.5 m.
 // - Stepping: dWorldStep (the direct solver; QuickStep is unreliable here), 1 kHz by default.
@@ -66,7 +66,12 @@ struct SensorNoiseOptions {
 struct OdeWorldOptions {
   double time_step = 1e-3;          // s (dWorldStep); 1 kHz is the documented stable rate
   double friction = 0.75;           // ground Coulomb coefficient (the paper's value)
-  double contact_erp = 0.2;         // soft-contact error reduction parameter, (0, 1]
+  // Soft contact, in ODE's spring-damper reading at the 1 ms step: k = ERP / (h CFM), c = (1 - ERP)
+  // / CFM. 0.8 / 1e-5: 8e7 N/m, 2e4 N s/m (about critical for a 1 kg shank). ODE's usual 0.2 gave
+  // 2e7 N/m with 8e4 N s/m, nine times over-damped, and then let a landing foot slide sideways at
+  // |f_t| / f_z = 0.32-0.47 while mu = 0.75 (a 1 m drop at v_y 1 m/s slid 9.3 cm; 2.7 cm at 0.8):
+  // a contact sliding inside its friction cone, which fails drops for the world's sake.
+  double contact_erp = 0.8;         // soft-contact error reduction parameter, (0, 1]
   double contact_cfm = 1e-5;        // soft-contact constraint force mixing, > 0
   int max_contacts_per_pair = 4;    // contact points generated per geom pair, 1..16
   bool rotor_inertia = true;        // the implicit reflected-rotor-inertia rows

@@ -1,6 +1,7 @@
-# The default 1 m level drop (drop_default.yaml) with the ODE soft contact's ERP 0.8 instead of
-# 0.2 (format: analyses/drop_config.h). Measurement only, not a default: reports/envelope.md
-# (session 6, v_y slips) compares the v_y axis in both worlds.
+# The default 1 m level drop (drop_default.yaml) in the earlier world: the ODE soft contact's
+# ERP 0.2 instead of the world default 0.8 (format: analyses/drop_config.h). Measurement only:
+# reports/envelope.md compares the axes in both worlds (with 0.2, landing feet slide sideways
+# at |f_t| / f_z = 0.32-0.47 although mu = 0.75).
 # The default `landkit drop`: a 1 m level drop from rest.
 # The robot is released at rest with its lowest foot 1 m above the ground, legs in the landing
 # crouch, so v_z comes from the fall: touchdown after sqrt(2 h / g) = 0.45 s at
@@ -8,7 +9,7 @@
 # than at touchdown gives the landing controller its flight time to plan (≈10 Hz requests,
 # 100 ms latency: controller.latency_mode, analyses/plan_latency.h); the PD baseline is
 # indifferent to it.
-description: 1 m level drop from rest, contact ERP 0.8
+description: 1 m level drop from rest, contact ERP 0.2 (the earlier world)
 initial:
   height: 1.0                      # m, lowest foot sphere bottom above the ground
   rpy: [0.0, 0.0, 0.0]             # rad, ZYX
@@ -18,8 +19,8 @@ initial:
 world:
   friction: 0.75                   # the paper's value
   time_step: 0.001                 # s, 1 kHz dWorldStep (MIT simulator rate)
-  contact_erp: 0.8                 # soft contact: k = ERP / (h CFM) = 8e7 N/m, c = (1 - ERP) / CFM = 2e4 N s/m
-  contact_cfm: 1.0e-5              # (the default 0.2 / 1e-5: 2e7 N/m, 8e4 N s/m)
+  contact_erp: 0.2                 # soft contact: k = ERP / (h CFM) = 2e7 N/m, c = (1 - ERP) / CFM = 8e4 N s/m
+  contact_cfm: 1.0e-5              # (the default 0.8 / 1e-5: 8e7 N/m, 2e4 N s/m)
 controller:
   type: landing                    # landing | pd (the joint-PD baseline)
   rate: 500                        # Hz, MIT controller rate
