@@ -211,22 +211,109 @@ void WholeBodyController::ThresholdedPinv(const TaskJacobian& J, TaskPinv* out) 
   out->noalias() = J.transpose() * jjt_inv_;
 }
 
-void WholeBodyController::PriorityStep(const TaskJacobian& J, const TaskVector& dx,
-                                       const TaskVector& xd, const TaskVector& xdd) {
-  const int r = static_cast<int>(J.rows());
-  task_j_pre_.resize(r, kNv);
-  task_j_pre_.noalias() = J * null_space_;
-  ThresholdedPinv(task_j_pre_, &task_pinv_);
-  task_tmp_.resize(r);
-  task_tmp_.noalias() = dx - J * delta_q_;
-  delta_q_.noalias() += task_pinv_ * task_tmp_;
-  task_tmp_.noalias() = xd - J * qd_task_;
-  qd_task_.noalias() += task_pinv_ * task_tmp_;
-  task_tmp_.noalias() = xdd - J * vdot_task_;
-  vdot_task_.noalias() += task_pinv_ * task_tmp_;
-  // N ← N (I − J_pre⁺ J_pre).
-  const plant::MassMatrixType projector = task_pinv_ * task_j_pre_;
-  null_space_ -= null_space_ * projector;
+template <int R>
+bool WholeBodyController::FullRankPinv(const Eigen::Matrix<double, R, kNv>& J,
+                                       Eigen::Matrix<double, kNv, R>* out) const {
+  using Square = Eigen::Matrix<double, R, R>;
+  const Square a = J.lazyProduct(J.transpose());
+  const Eigen::LLT<Square> llt(a);
+  if (llt.info() != Eigen::Success) return false;
+  Square a_inv = Square::Identity();
+  llt.solveInPlace(a_inv);
+  // λ_min(J Jᵀ) = 1 / λ_max((J Jᵀ)⁻¹) ≥ 1 / ‖(J Jᵀ)⁻¹‖∞ (every induced norm bounds the
+  // spectral radius). Taking this path only when that bound exceeds kFullRankMargin times the
+  // threshold λ_min = pinv_threshold² keeps the thresholding semantics: the eigen path would
+  // drop nothing, so J⁺ = Jᵀ (J Jᵀ)⁻¹ exactly (the margin covers the rounding of both paths).
+  // NaN fails the comparison and goes to the eigen path as well.
+  const double inv_norm = a_inv.cwiseAbs().rowwise().sum().maxCoeff();
+  const double lambda_min = options_.pinv_threshold * options_.pinv_threshold;
+  if (!(inv_norm * kFullRankMargin * lambda_min < 1.0)) return false;
+  out->noalias() = J.transpose().lazyProduct(a_inv);
+  return true;
+}
+
+template <int R>
+void WholeBodyController::ProjectedStep(const Eigen::Matrix<double, R, kNv>& J_pre,
+                                        const Eigen::Matrix<double, R, 1>& e_dx,
+                                        const Eigen::Matrix<double, R, 1>& e_xd,
+                                        const Eigen::Matrix<double, R, 1>& e_xdd, bool last) {
+  Eigen::Matrix<double, kNv, R> pinv;
+  if (!FullRankPinv<R>(J_pre, &pinv)) {
+    ++pinv_fallbacks_;
+    task_j_pre_ = J_pre;
+    ThresholdedPinv(task_j_pre_, &task_pinv_);
+    pinv = task_pinv_;
+  }
+  delta_q_.noalias() += pinv * e_dx;
+  qd_task_.noalias() += pinv * e_xd;
+  vdot_task_.noalias() += pinv * e_xdd;
+  if (last) return;  // no later task reads the null space
+  // N ← N (I − J_pre⁺ J_pre), evaluated as N − (N J_pre⁺) J_pre (18 × R × 18 twice instead
+  // of an 18 × 18 × 18 product; the same matrix up to rounding).
+  if (null_space_is_identity_) {
+    null_space_.noalias() = -pinv.lazyProduct(J_pre);
+    null_space_.diagonal().array() += 1.0;
+  } else {
+    const Eigen::Matrix<double, kNv, R> n_pinv = null_space_.lazyProduct(pinv);
+    null_space_.noalias() -= n_pinv.lazyProduct(J_pre);
+  }
+  null_space_is_identity_ = false;
+}
+
+template <int R>
+void WholeBodyController::LegTaskStep(const int* legs, const TaskVector& dx, const TaskVector& xd,
+                                      const TaskVector& xdd, bool last) {
+  // Rows 3i..3i+2 belong to leg legs[i]: non-zero only in the 6 base columns and that leg's 3
+  // joint columns (ContactJacobian), so J x and J N take 9 columns per row block.
+  Eigen::Matrix<double, R, kNv> j_pre;
+  Eigen::Matrix<double, R, 1> e_dx, e_xd, e_xdd;
+  for (int i = 0; i < R / 3; ++i) {
+    const int col = 6 + 3 * legs[i];
+    const auto j_base = task_j_.block<3, 6>(3 * i, 0);
+    const auto j_leg = task_j_.block<3, 3>(3 * i, col);
+    if (null_space_is_identity_) {
+      j_pre.template middleRows<3>(3 * i) = task_j_.middleRows<3>(3 * i);
+    } else {
+      j_pre.template middleRows<3>(3 * i).noalias() =
+          j_base.lazyProduct(null_space_.topRows<6>()) +
+          j_leg.lazyProduct(null_space_.middleRows<3>(col));
+    }
+    e_dx.template segment<3>(3 * i) = dx.segment<3>(3 * i) - j_base * delta_q_.head<6>() -
+                                      j_leg * delta_q_.segment<3>(col);
+    e_xd.template segment<3>(3 * i) = xd.segment<3>(3 * i) - j_base * qd_task_.head<6>() -
+                                      j_leg * qd_task_.segment<3>(col);
+    e_xdd.template segment<3>(3 * i) = xdd.segment<3>(3 * i) - j_base * vdot_task_.head<6>() -
+                                       j_leg * vdot_task_.segment<3>(col);
+  }
+  ProjectedStep<R>(j_pre, e_dx, e_xd, e_xdd, last);
+}
+
+void WholeBodyController::LegTask(const int* legs, int n, const TaskVector& dx,
+                                  const TaskVector& xd, const TaskVector& xdd, bool last) {
+  switch (n) {
+    case 1: LegTaskStep<3>(legs, dx, xd, xdd, last); break;
+    case 2: LegTaskStep<6>(legs, dx, xd, xdd, last); break;
+    case 3: LegTaskStep<9>(legs, dx, xd, xdd, last); break;
+    case 4: LegTaskStep<12>(legs, dx, xd, xdd, last); break;
+    default: break;
+  }
+}
+
+void WholeBodyController::BodyTask(const Eigen::Matrix3d& R, int col, const Eigen::Vector3d& dx,
+                                   const Eigen::Vector3d& xd, const Eigen::Vector3d& xdd,
+                                   bool last) {
+  // J = R in columns col..col+2 and zero elsewhere: J N = R N[col:col+3, :], J x = R x[col:].
+  Eigen::Matrix<double, 3, kNv> j_pre;
+  if (null_space_is_identity_) {
+    j_pre.setZero();
+    j_pre.block<3, 3>(0, col) = R;
+  } else {
+    j_pre.noalias() = R * null_space_.middleRows<3>(col);
+  }
+  const Eigen::Vector3d e_dx = dx - R * delta_q_.segment<3>(col);
+  const Eigen::Vector3d e_xd = xd - R * qd_task_.segment<3>(col);
+  const Eigen::Vector3d e_xdd = xdd - R * vdot_task_.segment<3>(col);
+  ProjectedStep<3>(j_pre, e_dx, e_xd, e_xdd, last);
 }
 
 bool WholeBodyController::InputsFinite(const plant::MultibodyState& state,
@@ -298,7 +385,7 @@ WbcOutput WholeBodyController::Compute(const plant::MultibodyState& state, const
     }
   }
 
-  null_space_.setIdentity();
+  null_space_is_identity_ = true;  // N = I: the first task uses J itself (null_space_ unread)
   delta_q_.setZero();
   qd_task_.setZero();
   vdot_task_.setZero();
@@ -317,34 +404,27 @@ WbcOutput WholeBodyController::Compute(const plant::MultibodyState& state, const
       task_j_.middleRows<3>(3 * i) = jc;
       task_xdd_.segment<3>(3 * i) = -plant::ContactJdotV(data_, c);
     }
-    PriorityStep(task_j_, task_dx_, task_xd_, task_xdd_);
+    LegTask(stance_legs, n_stance, task_dx_, task_xd_, task_xdd_, false);
   }
 
   // Task 2: body orientation. ω_W = R ω_B, so J = [0 R 0] and ω̇_W = R ω̇_B (J̇v = 0).
   {
-    task_j_.setZero(3, kNv);
-    task_j_.block<3, 3>(0, 3) = R;
     const Eigen::AngleAxisd err(command.R_WB * R.transpose());
     const Eigen::Vector3d e_R = err.angle() * err.axis();
     const Eigen::Vector3d omega_W = R * omega_B;
-    task_dx_ = e_R;
-    task_xd_ = command.omega_W;
-    task_xdd_ = command.omegadot_W + options_.body_orientation.kp * e_R +
-                options_.body_orientation.kd * (command.omega_W - omega_W);
-    PriorityStep(task_j_, task_dx_, task_xd_, task_xdd_);
+    const Eigen::Vector3d xdd = command.omegadot_W + options_.body_orientation.kp * e_R +
+                                options_.body_orientation.kd * (command.omega_W - omega_W);
+    BodyTask(R, 3, e_R, command.omega_W, xdd, false);
   }
 
   // Task 3: body position. ṗ_W = R v_B: J = [R 0 0], p̈_W = R v̇_B + R (ω_B × v_B).
   {
-    task_j_.setZero(3, kNv);
-    task_j_.block<3, 3>(0, 0) = R;
     const Eigen::Vector3d e_p = command.p_W - state.p_W;
     const Eigen::Vector3d v_W = R * v_B;
-    task_dx_ = e_p;
-    task_xd_ = command.v_W;
-    task_xdd_ = command.a_W + options_.body_position.kp * e_p +
-                options_.body_position.kd * (command.v_W - v_W) - R * omega_B.cross(v_B);
-    PriorityStep(task_j_, task_dx_, task_xd_, task_xdd_);
+    const Eigen::Vector3d xdd = command.a_W + options_.body_position.kp * e_p +
+                                options_.body_position.kd * (command.v_W - v_W) -
+                                R * omega_B.cross(v_B);
+    BodyTask(R, 0, e_p, command.v_W, xdd, n_swing == 0);
   }
 
   // Task 4: swing feet, stacked.
@@ -367,7 +447,7 @@ WbcOutput WholeBodyController::Compute(const plant::MultibodyState& state, const
                                     options_.swing_foot.kd * (command.v_W_foot[leg] - v_f) -
                                     plant::ContactJdotV(data_, c);
     }
-    PriorityStep(task_j_, task_dx_, task_xd_, task_xdd_);
+    LegTask(swing_legs, n_swing, task_dx_, task_xd_, task_xdd_, true);
   }
 
   out.vdot_cmd = vdot_task_;

@@ -217,6 +217,14 @@ class WholeBodyController {
 
   const WbcOptions& options() const { return options_; }
 
+  // How many task pseudo-inverses since construction took the eigen-decomposition path
+  // (ThresholdedPinv) because the Cholesky path could not prove full rank; for tests and
+  // benchmarks.
+  long pinv_fallbacks() const { return pinv_fallbacks_; }
+
+  // FullRankPinv is used when λ_min(J Jᵀ) > kFullRankMargin · pinv_threshold² is proven.
+  static constexpr double kFullRankMargin = 4.0;
+
  private:
   using TaskJacobian =
       Eigen::Matrix<double, Eigen::Dynamic, plant::kNv, Eigen::ColMajor, kMaxTaskRows, plant::kNv>;
@@ -226,12 +234,29 @@ class WholeBodyController {
   using TaskSquare = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor,
                                    kMaxTaskRows, kMaxTaskRows>;
 
-  // One prioritized task: projects J into the current null space, updates Δq, q̇, v̇ and the
-  // null space. dx: position error, xd: desired velocity, xdd: desired acceleration − J̇v.
-  void PriorityStep(const TaskJacobian& J, const TaskVector& dx, const TaskVector& xd,
-                    const TaskVector& xdd);
+  // One prioritized task, given J_pre = J N (N the current null space) and the residuals
+  // e = target − J·(current Δq, q̇, v̇): updates Δq, q̇, v̇ and, unless `last`, the null space.
+  template <int R>
+  void ProjectedStep(const Eigen::Matrix<double, R, plant::kNv>& J_pre,
+                     const Eigen::Matrix<double, R, 1>& e_dx, const Eigen::Matrix<double, R, 1>& e_xd,
+                     const Eigen::Matrix<double, R, 1>& e_xdd, bool last);
+  // A task of R = 3n rows, 3 per leg legs[0..n) (task_j_ holds J, whose row block of a leg is
+  // non-zero only in the base and that leg's columns); dx, xd, xdd the task targets.
+  template <int R>
+  void LegTaskStep(const int* legs, const TaskVector& dx, const TaskVector& xd,
+                   const TaskVector& xdd, bool last);
+  void LegTask(const int* legs, int n, const TaskVector& dx, const TaskVector& xd,
+               const TaskVector& xdd, bool last);
+  // A body task: J = R_WB in columns col..col+2 (0: position, 3: orientation), zero elsewhere.
+  void BodyTask(const Eigen::Matrix3d& R, int col, const Eigen::Vector3d& dx,
+                const Eigen::Vector3d& xd, const Eigen::Vector3d& xdd, bool last);
+  // out = J⁺ = Jᵀ (J Jᵀ)⁻¹ by Cholesky when a bound proves every singular value of J is above
+  // √kFullRankMargin · pinv_threshold (ThresholdedPinv would then drop none); false otherwise.
+  template <int R>
+  bool FullRankPinv(const Eigen::Matrix<double, R, plant::kNv>& J,
+                    Eigen::Matrix<double, plant::kNv, R>* out) const;
   // out = J⁺ with singular values < pinv_threshold dropped (via the eigen-decomposition of
-  // J Jᵀ, whose size is at most kMaxTaskRows).
+  // J Jᵀ, whose size is at most kMaxTaskRows). The path for (nearly) rank-deficient tasks.
   void ThresholdedPinv(const TaskJacobian& J, TaskPinv* out);
   void SafeOutput(const plant::MultibodyState& state, WbcStatus status, const char* message,
                   WbcOutput* out) const;
@@ -245,6 +270,8 @@ class WholeBodyController {
 
   // Task-priority scratch (fixed maxima: no allocation).
   plant::MassMatrixType null_space_;
+  bool null_space_is_identity_ = true;  // no task projected yet: null_space_ is not read
+  long pinv_fallbacks_ = 0;
   plant::VelocityVector delta_q_, qd_task_, vdot_task_;
   TaskJacobian task_j_, task_j_pre_;
   TaskPinv task_pinv_;
