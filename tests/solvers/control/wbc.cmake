@@ -8,3 +8,8 @@ landkit_add_test(wbc_no_alloc_test
   SOURCES wbc_no_alloc_test.cc
   LIBS landkit_solvers
   LABELS unit)
+# Compute against a plain SVD-based task-priority reference kept in the test.
+landkit_add_test(wbc_reference_test
+  SOURCES wbc_reference_test.cc
+  LIBS landkit_solvers
+  LABELS unit)
