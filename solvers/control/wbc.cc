@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <string>
 
 #include <Eigen/Cholesky>
@@ -316,6 +317,27 @@ void WholeBodyController::BodyTask(const Eigen::Matrix3d& R, int col, const Eige
   ProjectedStep<3>(j_pre, e_dx, e_xd, e_xdd, last);
 }
 
+namespace {
+template <typename Derived>
+bool SameBits(const Eigen::DenseBase<Derived>& a, const Eigen::DenseBase<Derived>& b) {
+  return std::memcmp(a.derived().data(), b.derived().data(), sizeof(double) * a.size()) == 0;
+}
+}  // namespace
+
+const plant::RobotData& WholeBodyController::Dynamics(const plant::MultibodyState& state) noexcept {
+  const bool same = dynamics_valid_ && SameBits(state.p_W, dynamics_state_.p_W) &&
+                    SameBits(state.quat_WB.coeffs(), dynamics_state_.quat_WB.coeffs()) &&
+                    SameBits(state.q, dynamics_state_.q) && SameBits(state.v, dynamics_state_.v);
+  if (!same) {
+    plant::ForwardKinematics(model_, data_, state);
+    plant::MassMatrix(model_, data_);
+    plant::BiasForces(model_, data_);
+    dynamics_state_ = state;
+    dynamics_valid_ = true;
+  }
+  return data_;
+}
+
 bool WholeBodyController::InputsFinite(const plant::MultibodyState& state,
                                        const WbcCommand& c) const {
   if (!Finite(state.p_W) || !Finite(state.quat_WB.coeffs()) || !Finite(state.q) ||
@@ -367,9 +389,9 @@ WbcOutput WholeBodyController::Compute(const plant::MultibodyState& state, const
   }
 
   // ---- Dynamics terms and kinematics at the measured state.
-  plant::ForwardKinematics(model_, data_, state);
-  const plant::MassMatrixType& M = plant::MassMatrix(model_, data_);
-  const plant::VelocityVector& b = plant::BiasForces(model_, data_);
+  Dynamics(state);
+  const plant::MassMatrixType& M = data_.mass_matrix;
+  const plant::VelocityVector& b = data_.bias;
   const Eigen::Matrix3d R = plant::RotationWB(state);
   const Eigen::Vector3d v_B = state.v.head<3>();
   const Eigen::Vector3d omega_B = state.v.segment<3>(3);

@@ -217,6 +217,16 @@ class WholeBodyController {
 
   const WbcOptions& options() const { return options_; }
 
+  // The dynamics terms at `state`: plant::ForwardKinematics, MassMatrix and BiasForces into
+  // the controller's RobotData (data.mass_matrix, data.bias, and the kinematics that
+  // ContactJacobian / ContactPosition / ContactJdotV read). When `state` is bitwise identical
+  // to the one of the previous Dynamics or Compute call, the stored terms are returned without
+  // recomputation; Compute goes through the same cache. So a caller that needs M and b at the
+  // state it is about to pass to Compute (the landing controller's momentum observer) can take
+  // them from here and Compute does not compute them a second time. The reference stays valid
+  // until the next Dynamics or Compute call. No allocation, no throw.
+  const plant::RobotData& Dynamics(const plant::MultibodyState& state) noexcept;
+
   // How many task pseudo-inverses since construction took the eigen-decomposition path
   // (ThresholdedPinv) because the Cholesky path could not prove full rank; for tests and
   // benchmarks.
@@ -266,6 +276,8 @@ class WholeBodyController {
   WbcOptions options_;
   double mu_pyramid_;
   plant::RobotData data_;
+  plant::MultibodyState dynamics_state_;  // the state data_ holds the dynamics terms of
+  bool dynamics_valid_ = false;
   plant::JointVector joint_kp_, joint_kd_, tau_limit_;
 
   // Task-priority scratch (fixed maxima: no allocation).

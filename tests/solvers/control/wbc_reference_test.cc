@@ -334,5 +334,37 @@ TEST(WbcReferenceTest, SingularPosesTakeTheThresholdedPathAndMatch) {
   RecordProperty("worst_relative_error", Sci(worst.err));
 }
 
+// Dynamics(state) gives the plant's M and b at that state; a Compute at the same state reuses
+// them (same output bits as a controller that never saw Dynamics), at another state it
+// recomputes them (matches the reference).
+TEST(WbcReferenceTest, SharedDynamicsTermsAreThoseOfTheState) {
+  const plant::RobotModel& model = Model();
+  plant::RobotData data(model);
+  WholeBodyController wbc(model, WbcOptions{});
+  WholeBodyController fresh(model, WbcOptions{});
+  const StanceMask mask{true, true, true, true};
+  std::mt19937_64 rng(99);
+  Worst worst;
+  for (int i = 0; i < 8; ++i) {
+    const plant::MultibodyState s = testing::RandomState(model, data, rng);
+    const plant::MultibodyState other = testing::RandomState(model, data, rng);
+    const WbcCommand c = testing::RandomCommand(model, data, s, mask, rng);
+    const plant::RobotData& d = wbc.Dynamics(s);
+    const plant::MassMatrixType M = plant::MassMatrix(model, data, s);
+    const plant::VelocityVector b = plant::BiasForces(model, data);
+    EXPECT_EQ((d.mass_matrix - M).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_EQ((d.bias - b).cwiseAbs().maxCoeff(), 0.0);
+    const WbcOutput shared = wbc.Compute(s, mask, c);
+    const WbcOutput alone = fresh.Compute(s, mask, c);
+    EXPECT_EQ((shared.tau_unclamped - alone.tau_unclamped).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_EQ((shared.vdot - alone.vdot).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_EQ((shared.q_cmd - alone.q_cmd).cwiseAbs().maxCoeff(), 0.0);
+    // Stale terms of `other` must not leak into a Compute at s.
+    wbc.Dynamics(other);
+    ExpectMatchesReference(wbc, s, mask, c, "after Dynamics(other) #" + std::to_string(i), &worst);
+  }
+  EXPECT_EQ(worst.cases, 8);
+}
+
 }  // namespace
 }  // namespace landkit::solvers
