@@ -41,6 +41,7 @@
 #include "solvers/control/landing_controller.h"
 #include "solvers/control/plan_worker.h"
 #include "solvers/control/wbc.h"
+#include "tests/solvers/control/controller_test_util.h"
 #include "tests/solvers/control/wbc_test_util.h"
 
 namespace {
@@ -281,6 +282,109 @@ BENCHMARK(BM_WbcTickBesideSolve)
     ->Arg(2)
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
+
+// BM_LandingTickBesideSolve: what the real loop pays per stance tick. A LandingController
+// (data/controllers/landing.yaml options; a scripted plan source, the physical guess, so that
+// it reaches stance quickly) is driven through airborne → touchdown → stance at 500 Hz
+// on CPU 0, cycle after cycle (Reset between cycles), while a separate PlanWorker runs Ipopt on
+// CPU 1 as in BM_WbcTickBesideSolve (Arg 0: no solve, Arg 1: a solve running all the time).
+// The sample is the falling robot of the controller tests (level, legs at the crouch; at rest
+// after touchdown; 300 ticks per cycle, all inside the plan's stance). Every Tick after
+// touchdown that ends in the stance phase is timed (plan tracking: observer, plan sample, WBC):
+// stance_wall/cpu p50/p99; other_phase counts timed ticks that ended elsewhere (not in the
+// percentiles), not_ok ticks whose status was not kOk (both should be 0).
+void BM_LandingTickBesideSolve(benchmark::State& state) {
+  using namespace landkit::solvers;
+  ::setenv("OMP_NUM_THREADS", "1", 0);
+  const int mode = static_cast<int>(state.range(0));
+  constexpr int kStanceTicks = 2000;  // timed stance ticks to collect
+  constexpr int kTicksAfterTouchdown = 300;  // per cycle (the plan's stance lasts longer)
+  constexpr double kPeriodUs = 2000.0;
+  const RobotModel model = landkit::solvers::testing::WbcTestModel();
+  const LandingControllerConfig cfg =
+      LoadLandingControllerConfig(LANDKIT_SOURCE_DIR "/data/controllers/landing.yaml");
+  PinCurrentThread(1);
+  PlanWorker worker(std::make_unique<IpoptPlanSource>(model, cfg.planner), PlanWorkerOptions{});
+  LandingController controller(model, cfg.controller,
+                               std::make_unique<landkit::solvers::testing::GuessSource>(model));
+  PinCurrentThread(0);
+  PlanResponse response;
+  response.result.plan = MakePlanBuffer(worker.NumKnots());
+
+  for (auto _ : state) {
+    int request = 0;
+    if (mode == 1) worker.Request(0.0, Fall(request++));
+    const double load0 = LoadAverage1();
+    const int solves0 = worker.SolvesCompleted();
+    std::vector<double> stance_wall, stance_cpu;
+    stance_wall.reserve(kStanceTicks);
+    stance_cpu.reserve(kStanceTicks);
+    long not_ok = 0, cycles = 0, no_touchdown = 0, other_phase = 0;
+    double t_worker = 0.0;
+    timespec next{};
+    clock_gettime(CLOCK_MONOTONIC, &next);
+    auto wait_period = [&] {
+      next.tv_nsec += static_cast<long>(kPeriodUs * 1000.0);
+      while (next.tv_nsec >= 1000000000L) {
+        next.tv_nsec -= 1000000000L;
+        ++next.tv_sec;
+      }
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+      t_worker += 0.002;
+      if (worker.Poll(t_worker, &response) && mode == 1) worker.Request(t_worker, Fall(request++));
+    };
+    while (static_cast<int>(stance_wall.size()) < kStanceTicks && cycles < 200) {
+      ++cycles;
+      landkit::plant::ControllerInput in = landkit::solvers::testing::FallingInput(0.0);
+      controller.Reset(in);
+      int i = 0;
+      // Airborne until the plan is in and the touchdown detector is armed.
+      for (; i < 500 && !(controller.HasPlan() && 0.002 * i > 0.05); ++i) {
+        wait_period();
+        in = landkit::solvers::testing::FallingInput(0.002 * i);
+        benchmark::DoNotOptimize(controller.Tick(in).command.tau_ff.data());
+      }
+      for (int k = 0; k < kTicksAfterTouchdown; ++k, ++i) {
+        wait_period();
+        in = landkit::solvers::testing::FallingInput(0.002 * i);
+        in.body.v_W.setZero();
+        if (k == 0) in.qd(5) = 15.0;  // the joint-velocity touchdown of the controller tests
+        const double w0 = WallUs(), c0 = ThreadCpuUs();
+        const landkit::plant::ControllerOutput out = controller.Tick(in);
+        const double c1 = ThreadCpuUs(), w1 = WallUs();
+        benchmark::DoNotOptimize(out.command.tau_ff.data());
+        if (controller.Phase() == LandingPhase::kAirborne) {
+          ++no_touchdown;
+          break;
+        }
+        if (out.status != landkit::plant::ControllerStatus::kOk) ++not_ok;
+        if (controller.Phase() == LandingPhase::kStance) {
+          if (static_cast<int>(stance_wall.size()) < kStanceTicks) {
+            stance_wall.push_back(w1 - w0);
+            stance_cpu.push_back(c1 - c0);
+          }
+        } else {
+          ++other_phase;
+        }
+      }
+    }
+    PercentileCounters(state, "stance_wall", stance_wall, {0.5, 0.99, 1.0});
+    PercentileCounters(state, "stance_cpu", stance_cpu, {0.5, 0.99});
+    state.counters["stance_ticks"] = static_cast<double>(stance_wall.size());
+    state.counters["other_phase"] = static_cast<double>(other_phase);
+    state.counters["not_ok"] = static_cast<double>(not_ok);
+    state.counters["cycles"] = static_cast<double>(cycles);
+    state.counters["no_touchdown"] = static_cast<double>(no_touchdown);
+    state.counters["solves"] = worker.SolvesCompleted() - solves0;
+    state.counters["load1_before"] = load0;
+    state.counters["load1_after"] = LoadAverage1();
+    if (stance_wall.empty()) state.SkipWithError("the controller never reached stance");
+    worker.Abandon();
+    worker.WaitForCompletion(std::numeric_limits<double>::infinity());
+  }
+  UnpinCurrentThread();
+}
+BENCHMARK(BM_LandingTickBesideSolve)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
