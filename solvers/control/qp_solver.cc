@@ -142,6 +142,26 @@ class GoldfarbIdnani {
     double max_diag = 0.0;
     for (int i = 0; i < n_; ++i) max_diag = std::max(max_diag, std::abs(G_(i, i)));
     const double min_pivot = opt_.pd_tolerance * max_diag;
+    // A diagonal G (the WBC's weights) gives L = diag(√G_jj): the loops below would only
+    // subtract exact zeros, so skipping them produces the same bits.
+    diagonal_ = true;
+    for (int j = 0; j < n_ && diagonal_; ++j) {
+      for (int i = j + 1; i < n_; ++i) {
+        if (G_(i, j) != 0.0) {
+          diagonal_ = false;
+          break;
+        }
+      }
+    }
+    if (diagonal_) {
+      for (int j = 0; j < n_; ++j) {
+        const double pivot = G_(j, j);
+        if (!(pivot > min_pivot) || !(pivot > 0.0)) return false;
+        L(j, j) = std::sqrt(pivot);
+        for (int i = j + 1; i < n_; ++i) L(i, j) = 0.0;
+      }
+      return true;
+    }
     for (int j = 0; j < n_; ++j) {
       double pivot = G_(j, j);
       for (int k = 0; k < j; ++k) pivot -= L(j, k) * L(j, k);
@@ -161,8 +181,13 @@ class GoldfarbIdnani {
   void InitUnconstrained() {
     const Eigen::MatrixXd& L = ws_.L_;
     Eigen::MatrixXd& J = ws_.J_;
-    // Row c of J is column c of L⁻¹, found by forward substitution on L x = e_c.
-    for (int c = 0; c < n_; ++c) {
+    // Row c of J is column c of L⁻¹, found by forward substitution on L x = e_c (for a
+    // diagonal L the substitution adds only exact zeros: J = diag(1 / L_cc)).
+    for (int c = 0; c < n_ && diagonal_; ++c) {
+      for (int i = 0; i < n_; ++i) J(c, i) = 0.0;
+      J(c, c) = 1.0 / L(c, c);
+    }
+    for (int c = 0; c < n_ && !diagonal_; ++c) {
       for (int i = 0; i < c; ++i) J(c, i) = 0.0;
       J(c, c) = 1.0 / L(c, c);
       for (int i = c + 1; i < n_; ++i) {
@@ -439,6 +464,7 @@ class GoldfarbIdnani {
   const int m_in_;
   int q_ = 0;        // active set size
   int q_eq_ = 0;     // active equalities (positions 0..q_eq_−1), fixed after the eq phase
+  bool diagonal_ = false;  // G has no non-zero below its diagonal (Factor)
   double z_inf_ = 0.0;
 };
 
