@@ -219,8 +219,19 @@ bool WholeBodyController::FullRankPinv(const Eigen::Matrix<double, R, kNv>& J,
   const Square a = J.lazyProduct(J.transpose());
   const Eigen::LLT<Square> llt(a);
   if (llt.info() != Eigen::Success) return false;
-  Square a_inv = Square::Identity();
-  llt.solveInPlace(a_inv);
+  // (J Jᵀ)⁻¹ = L⁻ᵀ L⁻¹ with L⁻¹ by forward substitution (small fixed loops; Eigen's
+  // triangular solve with a matrix right-hand side goes through its blocked GEMM kernels).
+  const Square& l = llt.matrixLLT();  // lower triangle = L
+  Square l_inv = Square::Zero();
+  for (int c = 0; c < R; ++c) {
+    l_inv(c, c) = 1.0 / l(c, c);
+    for (int i = c + 1; i < R; ++i) {
+      double v = 0.0;
+      for (int k = c; k < i; ++k) v -= l(i, k) * l_inv(k, c);
+      l_inv(i, c) = v / l(i, i);
+    }
+  }
+  const Square a_inv = l_inv.transpose().lazyProduct(l_inv);
   // λ_min(J Jᵀ) = 1 / λ_max((J Jᵀ)⁻¹) ≥ 1 / ‖(J Jᵀ)⁻¹‖∞ (every induced norm bounds the
   // spectral radius). Taking this path only when that bound exceeds kFullRankMargin times the
   // threshold λ_min = pinv_threshold² keeps the thresholding semantics: the eigen path would
