@@ -16,6 +16,21 @@
 //       3·4 + 6 = 18 = n_v rows; away from singularities they determine v̇_cmd uniquely and
 //       the choice of weighting does not change it (it only matters for rank-deficient,
 //       thresholded directions). The QP below corrects the floating base in any case.
+//       How it is computed (the result is the one of the formulas above up to rounding;
+//       tests/solvers/control/wbc_reference_test.cc checks it against a plain SVD version):
+//       - each task runs on fixed-size matrices of its row count (3, 6, 9 or 12);
+//       - the pseudo-inverse is J_pre⁺ = J_preᵀ (J_pre J_preᵀ)⁻¹ from a Cholesky factorization
+//         whenever 1/‖(J_pre J_preᵀ)⁻¹‖∞, a lower bound on the smallest eigenvalue σ_min²,
+//         exceeds kFullRankMargin · pinv_threshold² (σ_min > 2 · pinv_threshold): then the
+//         thresholded pseudo-inverse drops nothing and equals that inverse exactly. Otherwise
+//         (a nearly singular task, e.g. straight legs; Cholesky failure; non-finite values)
+//         the eigen-decomposition of J_pre J_preᵀ drops the eigenvalues ≤ pinv_threshold², as
+//         before. So the thresholding semantics are unchanged; pinv_fallbacks() counts the
+//         second path;
+//       - structure: the first task uses N = I (no product); a leg's rows of J are non-zero
+//         only in the 6 base and that leg's 3 joint columns, the body tasks only in 3 columns,
+//         so J N and J x use those columns; N ← N − (N J_pre⁺) J_pre (18 × r × 18) instead of
+//         forming the 18 × 18 projector; the null space after the last task is not formed.
 //   (2) WBIC QP over z = [δ_fb (6), δ_f (3 per stance foot)], cost ½ zᵀ diag(w_fb·1₆,
 //       w_f·1₃ₙ) z, equality: the six floating-base rows of
 //         M (v̇_cmd + [δ_fb; 0]) + b = J_cᵀ (f_plan + δ_f),
@@ -32,10 +47,15 @@
 // and acceleration in W, foot positions/velocities/accelerations in W, forces on the robot in
 // W (N). Orientation error: log(R_des R_WBᵀ) (rotation vector in W).
 //
+// Dynamics terms: Compute evaluates plant::ForwardKinematics, MassMatrix and BiasForces at the
+// measured state through Dynamics(state), which keeps them for a bitwise identical state; a
+// caller that needs M and b at the same state (the landing controller's momentum observer)
+// can take them from Dynamics() and save one evaluation per tick.
+//
 // Allocation and exceptions: the constructor allocates every buffer (and throws ConfigError
 // for invalid options); Compute() neither allocates (fixed-size Eigen objects with compile-time
 // maxima plus dynamic QP buffers sized at construction, one QpResult per stance count —
-// checked by tests/solvers/wbc_no_alloc_test.cc, which counts malloc calls) nor throws.
+// checked by tests/solvers/control/wbc_no_alloc_test.cc, which counts malloc calls) nor throws.
 // Non-finite inputs give status kInvalidInput and a safe output: zero τ and a PD hold at the
 // measured joint angles (the model's nominal angles if those are not finite). The output is
 // finite for every input. One controller per thread.

@@ -1,5 +1,7 @@
 // WholeBodyController::Compute cost (target: ≤ 100 µs per call, the QP ≤ 20 µs of it), alone
-// (BM_WbcCompute) and as a 500 Hz tick beside a running Ipopt solve (BM_WbcTickBesideSolve).
+// (BM_WbcCompute), as a 500 Hz tick beside a running Ipopt solve (BM_WbcTickBesideSolve;
+// requirement: tick median ≤ 50 µs, p99 ≤ 100 µs with the solve running), and the whole
+// LandingController::Tick in the stance phase beside a solve (BM_LandingTickBesideSolve).
 //
 // Each iteration runs Compute on the next of 64 seeded (state, command) pairs near a standing
 // pose. Besides Google Benchmark's mean, the p50/p90/p99 of the per-call total, kinematics
