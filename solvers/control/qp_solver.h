@@ -16,9 +16,9 @@
 // is J = L⁻ᵀ Q and R with L⁻¹ N_A = Q [R; 0] (N_A the active constraint normals), updated by
 // Givens rotations when a constraint enters or leaves (a diagonal G, the WBC's case, is
 // recognized and factored and inverted directly: the same numbers without the O(n³) loops).
-// Equalities are added first and never leave. Why this method: the WBC QP is small (≈ 18 variables, 6 equalities, 24
-// inequalities), strictly convex, and solved at 500 Hz–1 kHz; a dual active-set method needs
-// no feasible starting point, finishes in a handful of cheap rank-one updates and gives exact
+// Equalities are added first and never leave. Why this method: the WBC QP is small
+// (≈ 18 variables, 6 equalities, 24 inequalities), strictly convex, and solved at 500 Hz–1 kHz;
+// a dual active-set method needs no feasible starting point, finishes in a handful of cheap rank-one updates and gives exact
 // multipliers, where ALGLIB's dense interior point takes ≈ 0.5 ms (measured on the same QPs).
 //
 // Multipliers: at an optimum, G z + g = A_eqᵀ λ_eq + A_inᵀ λ_in with λ_in ≥ 0 and
