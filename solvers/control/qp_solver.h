@@ -18,8 +18,9 @@
 // recognized and factored and inverted directly: the same numbers without the O(n³) loops).
 // Equalities are added first and never leave. Why this method: the WBC QP is small
 // (≈ 18 variables, 6 equalities, 24 inequalities), strictly convex, and solved at 500 Hz–1 kHz;
-// a dual active-set method needs no feasible starting point, finishes in a handful of cheap rank-one updates and gives exact
-// multipliers, where ALGLIB's dense interior point takes ≈ 0.5 ms (measured on the same QPs).
+// a dual active-set method needs no feasible starting point, finishes in a handful of cheap
+// rank-one updates and gives exact multipliers, where ALGLIB's dense interior point takes
+// ≈ 0.5 ms (measured on the same QPs).
 //
 // Multipliers: at an optimum, G z + g = A_eqᵀ λ_eq + A_inᵀ λ_in with λ_in ≥ 0 and
 // λ_in,i (A_in,i z − b_in,i) = 0, i.e. the Lagrangian is
