@@ -67,11 +67,18 @@ struct WbcPool {
   std::vector<WbcCommand> commands;
 };
 
-WbcPool MakeWbcPool(const RobotModel& model, RobotData& data, const StanceMask& mask) {
+// straight_knees: every knee angle set to 0 after drawing the state (hip and knee axes parallel,
+// the foot on their plane: each leg's Jacobian loses rank, the 4-foot contact task has rank
+// 11 and the WBC takes its thresholded eigen path instead of the Cholesky one, wbc.h).
+WbcPool MakeWbcPool(const RobotModel& model, RobotData& data, const StanceMask& mask,
+                    bool straight_knees = false) {
   std::mt19937_64 rng(2024);
   WbcPool pool;
   for (int i = 0; i < kPoolSize; ++i) {
     pool.states.push_back(landkit::solvers::testing::RandomState(model, data, rng));
+    if (straight_knees) {
+      for (int leg = 0; leg < landkit::plant::kNumLegs; ++leg) pool.states.back().q(3 * leg + 2) = 0.0;
+    }
     pool.commands.push_back(
         landkit::solvers::testing::RandomCommand(model, data, pool.states.back(), mask, rng));
   }
@@ -104,8 +111,7 @@ void PercentileCounters(benchmark::State& state, const std::string& name, std::v
   }
 }
 
-// state.range(0): number of stance feet (4: standing, 2: diagonal pair FR + HL, 0: flight).
-void BM_WbcCompute(benchmark::State& state) {
+void RunWbcCompute(benchmark::State& state, bool straight_knees) {
   const RobotModel model = landkit::solvers::testing::WbcTestModel();
   RobotData data(model);
   WholeBodyController wbc(model, WbcOptions{});
@@ -113,7 +119,7 @@ void BM_WbcCompute(benchmark::State& state) {
   StanceMask mask{false, false, false, false};
   if (n_stance == 4) mask = {true, true, true, true};
   if (n_stance == 2) mask = {true, false, false, true};
-  const WbcPool pool = MakeWbcPool(model, data, mask);
+  const WbcPool pool = MakeWbcPool(model, data, mask, straight_knees);
   const std::vector<MultibodyState>& states = pool.states;
   const std::vector<WbcCommand>& commands = pool.commands;
   std::vector<double> total, kin, qp, cpu;
@@ -168,8 +174,16 @@ void BM_WbcCompute(benchmark::State& state) {
   PercentileCounters(state, "qp", qp, {0.5, 0.99});
   state.counters["qp_iters"] = calls > 0 ? static_cast<double>(iterations_sum) / calls : 0.0;
   state.counters["failures"] = static_cast<double>(failures);
+  // Task pseudo-inverses that took the eigen path (wbc.h), per call.
+  state.counters["pinv_fallbacks"] =
+      calls > 0 ? static_cast<double>(wbc.pinv_fallbacks()) / calls : 0.0;
 }
+// state.range(0): number of stance feet (4: standing, 2: diagonal pair FR + HL, 0: flight).
+void BM_WbcCompute(benchmark::State& state) { RunWbcCompute(state, false); }
 BENCHMARK(BM_WbcCompute)->Arg(4)->Arg(2)->Arg(0)->Unit(benchmark::kMicrosecond);
+// The same pool with straight knees (MakeWbcPool): the rank-deficient worst case.
+void BM_WbcComputeStraightKnees(benchmark::State& state) { RunWbcCompute(state, true); }
+BENCHMARK(BM_WbcComputeStraightKnees)->Arg(4)->Unit(benchmark::kMicrosecond);
 
 double LoadAverage1() {
   double l[1] = {0.0};
