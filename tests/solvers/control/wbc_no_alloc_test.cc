@@ -47,6 +47,8 @@ TEST(WbcNoAllocTest, ComputeDoesNotAllocate) {
                               {false, true, false, false}};
   // Inputs prepared outside the counted region; stance counts change between calls so the
   // per-count QP results are all exercised, plus a NaN input and an infeasible force plan.
+  // Calls 40..59 have straight knees (rank-deficient leg Jacobians): the task priority's
+  // eigen-decomposition path (wbc.h) is exercised too.
   constexpr int kCalls = 60;
   std::vector<plant::MultibodyState> states;
   std::vector<WbcCommand> commands;
@@ -54,6 +56,9 @@ TEST(WbcNoAllocTest, ComputeDoesNotAllocate) {
   for (int i = 0; i < kCalls; ++i) {
     const StanceMask& m = masks[i % 5];
     states.push_back(testing::RandomState(model, data, rng));
+    if (i >= 40) {
+      for (int leg = 0; leg < plant::kNumLegs; ++leg) states.back().q(3 * leg + 2) = 0.0;
+    }
     commands.push_back(testing::RandomCommand(model, data, states.back(), m, rng));
     stances.push_back(m);
   }
@@ -69,6 +74,7 @@ TEST(WbcNoAllocTest, ComputeDoesNotAllocate) {
   test::t_counting = false;
   EXPECT_EQ(test::g_heap_calls.load(), 0);
   EXPECT_EQ(ok, kCalls - 1);
+  EXPECT_GT(wbc.pinv_fallbacks(), 0) << "the eigen path was not exercised";
 }
 
 }  // namespace
