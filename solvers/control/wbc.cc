@@ -213,10 +213,9 @@ void WholeBodyController::ThresholdedPinv(const TaskJacobian& J, TaskPinv* out) 
 }
 
 template <int R>
-bool WholeBodyController::FullRankPinv(const Eigen::Matrix<double, R, kNv>& J,
-                                       Eigen::Matrix<double, kNv, R>* out) const {
+bool WholeBodyController::FullRankInverse(const Eigen::Matrix<double, R, R>& a,
+                                          Eigen::Matrix<double, R, R>* a_inv) const {
   using Square = Eigen::Matrix<double, R, R>;
-  const Square a = J.lazyProduct(J.transpose());
   const Eigen::LLT<Square> llt(a);
   if (llt.info() != Eigen::Success) return false;
   // (J Jᵀ)⁻¹ = L⁻ᵀ L⁻¹ with L⁻¹ by forward substitution (small fixed loops; Eigen's
@@ -231,15 +230,24 @@ bool WholeBodyController::FullRankPinv(const Eigen::Matrix<double, R, kNv>& J,
       l_inv(i, c) = v / l(i, i);
     }
   }
-  const Square a_inv = l_inv.transpose().lazyProduct(l_inv);
+  a_inv->noalias() = l_inv.transpose().lazyProduct(l_inv);
   // λ_min(J Jᵀ) = 1 / λ_max((J Jᵀ)⁻¹) ≥ 1 / ‖(J Jᵀ)⁻¹‖∞ (every induced norm bounds the
   // spectral radius). Taking this path only when that bound exceeds kFullRankMargin times the
   // threshold λ_min = pinv_threshold² keeps the thresholding semantics: the eigen path would
   // drop nothing, so J⁺ = Jᵀ (J Jᵀ)⁻¹ exactly (the margin covers the rounding of both paths).
   // NaN fails the comparison and goes to the eigen path as well.
-  const double inv_norm = a_inv.cwiseAbs().rowwise().sum().maxCoeff();
+  const double inv_norm = a_inv->cwiseAbs().rowwise().sum().maxCoeff();
   const double lambda_min = options_.pinv_threshold * options_.pinv_threshold;
-  if (!(inv_norm * kFullRankMargin * lambda_min < 1.0)) return false;
+  return inv_norm * kFullRankMargin * lambda_min < 1.0;
+}
+
+template <int R>
+bool WholeBodyController::FullRankPinv(const Eigen::Matrix<double, R, kNv>& J,
+                                       Eigen::Matrix<double, kNv, R>* out) const {
+  using Square = Eigen::Matrix<double, R, R>;
+  const Square a = J.lazyProduct(J.transpose());
+  Square a_inv;
+  if (!FullRankInverse<R>(a, &a_inv)) return false;
   out->noalias() = J.transpose().lazyProduct(a_inv);
   return true;
 }
@@ -273,8 +281,51 @@ void WholeBodyController::ProjectedStep(const Eigen::Matrix<double, R, kNv>& J_p
 }
 
 template <int R>
+bool WholeBodyController::FirstLegTaskStep(const int* legs, const TaskVector& dx,
+                                           const TaskVector& xd, const TaskVector& xdd,
+                                           bool last) {
+  // N = I, Δq = q̇ = v̇ = 0: J_pre = J = [A | B] with A the base columns and B block diagonal
+  // (leg i's 3×3 block B_i in its own columns). J Jᵀ = A Aᵀ + diag(B_i B_iᵀ),
+  // J⁺ = [Aᵀ; B_iᵀ rows] (J Jᵀ)⁻¹ (zero rows for the other legs' joints), J⁺ J has columns
+  // J⁺ A and J⁺_{:,leg i} B_i. The same numbers as the dense products, which only add zeros.
+  using Square = Eigen::Matrix<double, R, R>;
+  const Eigen::Matrix<double, R, 6> A = task_j_.topLeftCorner<R, 6>();
+  Square a;
+  a.noalias() = A.lazyProduct(A.transpose());
+  for (int i = 0; i < R / 3; ++i) {
+    const auto B = task_j_.block<3, 3>(3 * i, 6 + 3 * legs[i]);
+    a.template block<3, 3>(3 * i, 3 * i).noalias() += B.lazyProduct(B.transpose());
+  }
+  Square a_inv;
+  if (!FullRankInverse<R>(a, &a_inv)) return false;
+  Eigen::Matrix<double, kNv, R> pinv = Eigen::Matrix<double, kNv, R>::Zero();
+  pinv.template topRows<6>().noalias() = A.transpose().lazyProduct(a_inv);
+  for (int i = 0; i < R / 3; ++i) {
+    const auto B = task_j_.block<3, 3>(3 * i, 6 + 3 * legs[i]);
+    pinv.template middleRows<3>(6 + 3 * legs[i]).noalias() =
+        B.transpose().lazyProduct(a_inv.template middleRows<3>(3 * i));
+  }
+  const Eigen::Matrix<double, R, 1> e_dx = dx.head<R>(), e_xd = xd.head<R>(), e_xdd = xdd.head<R>();
+  delta_q_.noalias() += pinv * e_dx;
+  qd_task_.noalias() += pinv * e_xd;
+  vdot_task_.noalias() += pinv * e_xdd;
+  if (last) return true;
+  null_space_.setZero();
+  null_space_.leftCols<6>().noalias() = -pinv.lazyProduct(A);
+  for (int i = 0; i < R / 3; ++i) {
+    const auto B = task_j_.block<3, 3>(3 * i, 6 + 3 * legs[i]);
+    null_space_.middleCols<3>(6 + 3 * legs[i]).noalias() =
+        -pinv.template middleCols<3>(3 * i).lazyProduct(B);
+  }
+  null_space_.diagonal().array() += 1.0;
+  null_space_is_identity_ = false;
+  return true;
+}
+
+template <int R>
 void WholeBodyController::LegTaskStep(const int* legs, const TaskVector& dx, const TaskVector& xd,
                                       const TaskVector& xdd, bool last) {
+  if (null_space_is_identity_ && FirstLegTaskStep<R>(legs, dx, xd, xdd, last)) return;
   // Rows 3i..3i+2 belong to leg legs[i]: non-zero only in the 6 base columns and that leg's 3
   // joint columns (ContactJacobian), so J x and J N take 9 columns per row block.
   Eigen::Matrix<double, R, kNv> j_pre;

@@ -280,6 +280,16 @@ class WholeBodyController {
   // A body task: J = R_WB in columns col..col+2 (0: position, 3: orientation), zero elsewhere.
   void BodyTask(const Eigen::Matrix3d& R, int col, const Eigen::Vector3d& dx,
                 const Eigen::Vector3d& xd, const Eigen::Vector3d& xdd, bool last);
+  // The first task when it is a leg task (N = I): J Jᵀ, J⁺ and the new null space from the
+  // leg block structure. False (nothing changed) when FullRankInverse fails; the caller then
+  // takes the general path, which falls back to ThresholdedPinv.
+  template <int R>
+  bool FirstLegTaskStep(const int* legs, const TaskVector& dx, const TaskVector& xd,
+                        const TaskVector& xdd, bool last);
+  // a_inv = a⁻¹ for a = J Jᵀ (R × R) by Cholesky; true only if 1/‖a⁻¹‖∞ proves
+  // λ_min(a) > kFullRankMargin · pinv_threshold² (see FullRankPinv).
+  template <int R>
+  bool FullRankInverse(const Eigen::Matrix<double, R, R>& a, Eigen::Matrix<double, R, R>* a_inv) const;
   // out = J⁺ = Jᵀ (J Jᵀ)⁻¹ by Cholesky when a bound proves every singular value of J is above
   // √kFullRankMargin · pinv_threshold (ThresholdedPinv would then drop none); false otherwise.
   template <int R>
