@@ -256,9 +256,10 @@ template <int R>
 void WholeBodyController::ProjectedStep(const Eigen::Matrix<double, R, kNv>& J_pre,
                                         const Eigen::Matrix<double, R, 1>& e_dx,
                                         const Eigen::Matrix<double, R, 1>& e_xd,
-                                        const Eigen::Matrix<double, R, 1>& e_xdd, bool last) {
+                                        const Eigen::Matrix<double, R, 1>& e_xdd, bool last,
+                                        bool try_full_rank) {
   Eigen::Matrix<double, kNv, R> pinv;
-  if (!FullRankPinv<R>(J_pre, &pinv)) {
+  if (!try_full_rank || !FullRankPinv<R>(J_pre, &pinv)) {
     ++pinv_fallbacks_;
     task_j_pre_ = J_pre;
     ThresholdedPinv(task_j_pre_, &task_pinv_);
@@ -325,7 +326,9 @@ bool WholeBodyController::FirstLegTaskStep(const int* legs, const TaskVector& dx
 template <int R>
 void WholeBodyController::LegTaskStep(const int* legs, const TaskVector& dx, const TaskVector& xd,
                                       const TaskVector& xdd, bool last) {
-  if (null_space_is_identity_ && FirstLegTaskStep<R>(legs, dx, xd, xdd, last)) return;
+  // A failed FirstLegTaskStep already showed that the Cholesky path does not apply.
+  const bool first = null_space_is_identity_;
+  if (first && FirstLegTaskStep<R>(legs, dx, xd, xdd, last)) return;
   // Rows 3i..3i+2 belong to leg legs[i]: non-zero only in the 6 base columns and that leg's 3
   // joint columns (ContactJacobian), so J x and J N take 9 columns per row block.
   Eigen::Matrix<double, R, kNv> j_pre;
@@ -348,7 +351,7 @@ void WholeBodyController::LegTaskStep(const int* legs, const TaskVector& dx, con
     e_xdd.template segment<3>(3 * i) = xdd.segment<3>(3 * i) - j_base * vdot_task_.head<6>() -
                                        j_leg * vdot_task_.segment<3>(col);
   }
-  ProjectedStep<R>(j_pre, e_dx, e_xd, e_xdd, last);
+  ProjectedStep<R>(j_pre, e_dx, e_xd, e_xdd, last, !first);
 }
 
 void WholeBodyController::LegTask(const int* legs, int n, const TaskVector& dx,
@@ -376,7 +379,7 @@ void WholeBodyController::BodyTask(const Eigen::Matrix3d& R, int col, const Eige
   const Eigen::Vector3d e_dx = dx - R * delta_q_.segment<3>(col);
   const Eigen::Vector3d e_xd = xd - R * qd_task_.segment<3>(col);
   const Eigen::Vector3d e_xdd = xdd - R * vdot_task_.segment<3>(col);
-  ProjectedStep<3>(j_pre, e_dx, e_xd, e_xdd, last);
+  ProjectedStep<3>(j_pre, e_dx, e_xd, e_xdd, last, true);
 }
 
 namespace {

@@ -266,10 +266,12 @@ class WholeBodyController {
 
   // One prioritized task, given J_pre = J N (N the current null space) and the residuals
   // e = target − J·(current Δq, q̇, v̇): updates Δq, q̇, v̇ and, unless `last`, the null space.
+  // try_full_rank false: straight to ThresholdedPinv (the caller already saw FullRankInverse
+  // fail on this J_pre J_preᵀ).
   template <int R>
   void ProjectedStep(const Eigen::Matrix<double, R, plant::kNv>& J_pre,
                      const Eigen::Matrix<double, R, 1>& e_dx, const Eigen::Matrix<double, R, 1>& e_xd,
-                     const Eigen::Matrix<double, R, 1>& e_xdd, bool last);
+                     const Eigen::Matrix<double, R, 1>& e_xdd, bool last, bool try_full_rank);
   // A task of R = 3n rows, 3 per leg legs[0..n) (task_j_ holds J, whose row block of a leg is
   // non-zero only in the base and that leg's columns); dx, xd, xdd the task targets.
   template <int R>
