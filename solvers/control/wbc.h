@@ -270,7 +270,8 @@ class WholeBodyController {
   // fail on this J_pre J_preᵀ).
   template <int R>
   void ProjectedStep(const Eigen::Matrix<double, R, plant::kNv>& J_pre,
-                     const Eigen::Matrix<double, R, 1>& e_dx, const Eigen::Matrix<double, R, 1>& e_xd,
+                     const Eigen::Matrix<double, R, 1>& e_dx,
+                     const Eigen::Matrix<double, R, 1>& e_xd,
                      const Eigen::Matrix<double, R, 1>& e_xdd, bool last, bool try_full_rank);
   // A task of R = 3n rows, 3 per leg legs[0..n) (task_j_ holds J, whose row block of a leg is
   // non-zero only in the base and that leg's columns); dx, xd, xdd the task targets.
@@ -291,7 +292,8 @@ class WholeBodyController {
   // a_inv = a⁻¹ for a = J Jᵀ (R × R) by Cholesky; true only if 1/‖a⁻¹‖∞ proves
   // λ_min(a) > kFullRankMargin · pinv_threshold² (see FullRankPinv).
   template <int R>
-  bool FullRankInverse(const Eigen::Matrix<double, R, R>& a, Eigen::Matrix<double, R, R>* a_inv) const;
+  bool FullRankInverse(const Eigen::Matrix<double, R, R>& a,
+                       Eigen::Matrix<double, R, R>* a_inv) const;
   // out = J⁺ = Jᵀ (J Jᵀ)⁻¹ by Cholesky when a bound proves every singular value of J is above
   // √kFullRankMargin · pinv_threshold (ThresholdedPinv would then drop none); false otherwise.
   template <int R>

@@ -77,7 +77,9 @@ WbcPool MakeWbcPool(const RobotModel& model, RobotData& data, const StanceMask& 
   for (int i = 0; i < kPoolSize; ++i) {
     pool.states.push_back(landkit::solvers::testing::RandomState(model, data, rng));
     if (straight_knees) {
-      for (int leg = 0; leg < landkit::plant::kNumLegs; ++leg) pool.states.back().q(3 * leg + 2) = 0.0;
+      for (int leg = 0; leg < landkit::plant::kNumLegs; ++leg) {
+        pool.states.back().q(3 * leg + 2) = 0.0;
+      }
     }
     pool.commands.push_back(
         landkit::solvers::testing::RandomCommand(model, data, pool.states.back(), mask, rng));

@@ -135,8 +135,8 @@ Reference ReferenceCompute(const plant::RobotModel& model, const WbcOptions& o,
     for (size_t i = 0; i < swing_legs.size(); ++i) {
       const int leg = swing_legs[i];
       const MatrixXd jf = foot_jacobian(leg);
-      const Vector3d e_f =
-          c.p_W_foot[leg] - plant::ContactPosition(data, plant::ContactIndex(leg, plant::ContactKind::kFoot));
+      const int ci = plant::ContactIndex(leg, plant::ContactKind::kFoot);
+      const Vector3d e_f = c.p_W_foot[leg] - plant::ContactPosition(data, ci);
       t.J.middleRows(3 * i, 3) = jf;
       t.dx.segment(3 * i, 3) = e_f;
       t.xd.segment(3 * i, 3) = c.v_W_foot[leg];
