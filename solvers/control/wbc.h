@@ -321,7 +321,7 @@ class WholeBodyController {
   plant::VelocityVector delta_q_, qd_task_, vdot_task_;
   TaskJacobian task_j_, task_j_pre_;
   TaskPinv task_pinv_;
-  TaskVector task_dx_, task_xd_, task_xdd_, task_tmp_;
+  TaskVector task_dx_, task_xd_, task_xdd_;
   TaskSquare jjt_, jjt_inv_;
   Eigen::SelfAdjointEigenSolver<TaskSquare> eigen_;
   Eigen::Matrix<double, 3 * plant::kNumLegs, plant::kNv> contact_j_;  // stance rows first
