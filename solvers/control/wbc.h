@@ -29,7 +29,8 @@
 //         second path;
 //       - structure: the first task uses N = I (no product); a leg's rows of J are non-zero
 //         only in the 6 base and that leg's 3 joint columns, the body tasks only in 3 columns,
-//         so J N and J x use those columns; N ← N − (N J_pre⁺) J_pre (18 × r × 18) instead of
+//         so J N and J x use those columns; for the stance task (first, J = [A | diag(B_i)])
+//         J Jᵀ = A Aᵀ + diag(B_i B_iᵀ), J⁺ and J⁺ J are formed block by block; N ← N − (N J_pre⁺) J_pre (18 × r × 18) instead of
 //         forming the 18 × 18 projector; the null space after the last task is not formed.
 //   (2) WBIC QP over z = [δ_fb (6), δ_f (3 per stance foot)], cost ½ zᵀ diag(w_fb·1₆,
 //       w_f·1₃ₙ) z, equality: the six floating-base rows of
