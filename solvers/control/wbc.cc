@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <string>
 
 #include <Eigen/Cholesky>
@@ -211,22 +212,195 @@ void WholeBodyController::ThresholdedPinv(const TaskJacobian& J, TaskPinv* out) 
   out->noalias() = J.transpose() * jjt_inv_;
 }
 
-void WholeBodyController::PriorityStep(const TaskJacobian& J, const TaskVector& dx,
-                                       const TaskVector& xd, const TaskVector& xdd) {
-  const int r = static_cast<int>(J.rows());
-  task_j_pre_.resize(r, kNv);
-  task_j_pre_.noalias() = J * null_space_;
-  ThresholdedPinv(task_j_pre_, &task_pinv_);
-  task_tmp_.resize(r);
-  task_tmp_.noalias() = dx - J * delta_q_;
-  delta_q_.noalias() += task_pinv_ * task_tmp_;
-  task_tmp_.noalias() = xd - J * qd_task_;
-  qd_task_.noalias() += task_pinv_ * task_tmp_;
-  task_tmp_.noalias() = xdd - J * vdot_task_;
-  vdot_task_.noalias() += task_pinv_ * task_tmp_;
-  // N ← N (I − J_pre⁺ J_pre).
-  const plant::MassMatrixType projector = task_pinv_ * task_j_pre_;
-  null_space_ -= null_space_ * projector;
+template <int R>
+bool WholeBodyController::FullRankInverse(const Eigen::Matrix<double, R, R>& a,
+                                          Eigen::Matrix<double, R, R>* a_inv) const {
+  using Square = Eigen::Matrix<double, R, R>;
+  const Eigen::LLT<Square> llt(a);
+  if (llt.info() != Eigen::Success) return false;
+  // (J Jᵀ)⁻¹ = L⁻ᵀ L⁻¹ with L⁻¹ by forward substitution (small fixed loops; Eigen's
+  // triangular solve with a matrix right-hand side goes through its blocked GEMM kernels).
+  const Square& l = llt.matrixLLT();  // lower triangle = L
+  Square l_inv = Square::Zero();
+  for (int c = 0; c < R; ++c) {
+    l_inv(c, c) = 1.0 / l(c, c);
+    for (int i = c + 1; i < R; ++i) {
+      double v = 0.0;
+      for (int k = c; k < i; ++k) v -= l(i, k) * l_inv(k, c);
+      l_inv(i, c) = v / l(i, i);
+    }
+  }
+  a_inv->noalias() = l_inv.transpose().lazyProduct(l_inv);
+  // λ_min(J Jᵀ) = 1 / λ_max((J Jᵀ)⁻¹) ≥ 1 / ‖(J Jᵀ)⁻¹‖∞ (every induced norm bounds the
+  // spectral radius). Taking this path only when that bound exceeds kFullRankMargin times the
+  // threshold λ_min = pinv_threshold² keeps the thresholding semantics: the eigen path would
+  // drop nothing, so J⁺ = Jᵀ (J Jᵀ)⁻¹ exactly (the margin covers the rounding of both paths).
+  // NaN fails the comparison and goes to the eigen path as well.
+  const double inv_norm = a_inv->cwiseAbs().rowwise().sum().maxCoeff();
+  const double lambda_min = options_.pinv_threshold * options_.pinv_threshold;
+  return inv_norm * kFullRankMargin * lambda_min < 1.0;
+}
+
+template <int R>
+bool WholeBodyController::FullRankPinv(const Eigen::Matrix<double, R, kNv>& J,
+                                       Eigen::Matrix<double, kNv, R>* out) const {
+  using Square = Eigen::Matrix<double, R, R>;
+  const Square a = J.lazyProduct(J.transpose());
+  Square a_inv;
+  if (!FullRankInverse<R>(a, &a_inv)) return false;
+  out->noalias() = J.transpose().lazyProduct(a_inv);
+  return true;
+}
+
+template <int R>
+void WholeBodyController::ProjectedStep(const Eigen::Matrix<double, R, kNv>& J_pre,
+                                        const Eigen::Matrix<double, R, 1>& e_dx,
+                                        const Eigen::Matrix<double, R, 1>& e_xd,
+                                        const Eigen::Matrix<double, R, 1>& e_xdd, bool last,
+                                        bool try_full_rank) {
+  Eigen::Matrix<double, kNv, R> pinv;
+  if (!try_full_rank || !FullRankPinv<R>(J_pre, &pinv)) {
+    ++pinv_fallbacks_;
+    task_j_pre_ = J_pre;
+    ThresholdedPinv(task_j_pre_, &task_pinv_);
+    pinv = task_pinv_;
+  }
+  delta_q_.noalias() += pinv * e_dx;
+  qd_task_.noalias() += pinv * e_xd;
+  vdot_task_.noalias() += pinv * e_xdd;
+  if (last) return;  // no later task reads the null space
+  // N ← N (I − J_pre⁺ J_pre), evaluated as N − (N J_pre⁺) J_pre (18 × R × 18 twice instead
+  // of an 18 × 18 × 18 product; the same matrix up to rounding).
+  if (null_space_is_identity_) {
+    null_space_.noalias() = -pinv.lazyProduct(J_pre);
+    null_space_.diagonal().array() += 1.0;
+  } else {
+    const Eigen::Matrix<double, kNv, R> n_pinv = null_space_.lazyProduct(pinv);
+    null_space_.noalias() -= n_pinv.lazyProduct(J_pre);
+  }
+  null_space_is_identity_ = false;
+}
+
+template <int R>
+bool WholeBodyController::FirstLegTaskStep(const int* legs, const TaskVector& dx,
+                                           const TaskVector& xd, const TaskVector& xdd,
+                                           bool last) {
+  // N = I, Δq = q̇ = v̇ = 0: J_pre = J = [A | B] with A the base columns and B block diagonal
+  // (leg i's 3×3 block B_i in its own columns). J Jᵀ = A Aᵀ + diag(B_i B_iᵀ),
+  // J⁺ = [Aᵀ; B_iᵀ rows] (J Jᵀ)⁻¹ (zero rows for the other legs' joints), J⁺ J has columns
+  // J⁺ A and J⁺_{:,leg i} B_i. The same numbers as the dense products, which only add zeros.
+  using Square = Eigen::Matrix<double, R, R>;
+  const Eigen::Matrix<double, R, 6> A = task_j_.topLeftCorner<R, 6>();
+  Square a;
+  a.noalias() = A.lazyProduct(A.transpose());
+  for (int i = 0; i < R / 3; ++i) {
+    const auto B = task_j_.block<3, 3>(3 * i, 6 + 3 * legs[i]);
+    a.template block<3, 3>(3 * i, 3 * i).noalias() += B.lazyProduct(B.transpose());
+  }
+  Square a_inv;
+  if (!FullRankInverse<R>(a, &a_inv)) return false;
+  Eigen::Matrix<double, kNv, R> pinv = Eigen::Matrix<double, kNv, R>::Zero();
+  pinv.template topRows<6>().noalias() = A.transpose().lazyProduct(a_inv);
+  for (int i = 0; i < R / 3; ++i) {
+    const auto B = task_j_.block<3, 3>(3 * i, 6 + 3 * legs[i]);
+    pinv.template middleRows<3>(6 + 3 * legs[i]).noalias() =
+        B.transpose().lazyProduct(a_inv.template middleRows<3>(3 * i));
+  }
+  const Eigen::Matrix<double, R, 1> e_dx = dx.head<R>(), e_xd = xd.head<R>(), e_xdd = xdd.head<R>();
+  delta_q_.noalias() += pinv * e_dx;
+  qd_task_.noalias() += pinv * e_xd;
+  vdot_task_.noalias() += pinv * e_xdd;
+  if (last) return true;
+  null_space_.setZero();
+  null_space_.leftCols<6>().noalias() = -pinv.lazyProduct(A);
+  for (int i = 0; i < R / 3; ++i) {
+    const auto B = task_j_.block<3, 3>(3 * i, 6 + 3 * legs[i]);
+    null_space_.middleCols<3>(6 + 3 * legs[i]).noalias() =
+        -pinv.template middleCols<3>(3 * i).lazyProduct(B);
+  }
+  null_space_.diagonal().array() += 1.0;
+  null_space_is_identity_ = false;
+  return true;
+}
+
+template <int R>
+void WholeBodyController::LegTaskStep(const int* legs, const TaskVector& dx, const TaskVector& xd,
+                                      const TaskVector& xdd, bool last) {
+  // A failed FirstLegTaskStep already showed that the Cholesky path does not apply.
+  const bool first = null_space_is_identity_;
+  if (first && FirstLegTaskStep<R>(legs, dx, xd, xdd, last)) return;
+  // Rows 3i..3i+2 belong to leg legs[i]: non-zero only in the 6 base columns and that leg's 3
+  // joint columns (ContactJacobian), so J x and J N take 9 columns per row block.
+  Eigen::Matrix<double, R, kNv> j_pre;
+  Eigen::Matrix<double, R, 1> e_dx, e_xd, e_xdd;
+  for (int i = 0; i < R / 3; ++i) {
+    const int col = 6 + 3 * legs[i];
+    const auto j_base = task_j_.block<3, 6>(3 * i, 0);
+    const auto j_leg = task_j_.block<3, 3>(3 * i, col);
+    if (null_space_is_identity_) {
+      j_pre.template middleRows<3>(3 * i) = task_j_.middleRows<3>(3 * i);
+    } else {
+      j_pre.template middleRows<3>(3 * i).noalias() =
+          j_base.lazyProduct(null_space_.topRows<6>()) +
+          j_leg.lazyProduct(null_space_.middleRows<3>(col));
+    }
+    e_dx.template segment<3>(3 * i) = dx.segment<3>(3 * i) - j_base * delta_q_.head<6>() -
+                                      j_leg * delta_q_.segment<3>(col);
+    e_xd.template segment<3>(3 * i) = xd.segment<3>(3 * i) - j_base * qd_task_.head<6>() -
+                                      j_leg * qd_task_.segment<3>(col);
+    e_xdd.template segment<3>(3 * i) = xdd.segment<3>(3 * i) - j_base * vdot_task_.head<6>() -
+                                       j_leg * vdot_task_.segment<3>(col);
+  }
+  ProjectedStep<R>(j_pre, e_dx, e_xd, e_xdd, last, !first);
+}
+
+void WholeBodyController::LegTask(const int* legs, int n, const TaskVector& dx,
+                                  const TaskVector& xd, const TaskVector& xdd, bool last) {
+  switch (n) {
+    case 1: LegTaskStep<3>(legs, dx, xd, xdd, last); break;
+    case 2: LegTaskStep<6>(legs, dx, xd, xdd, last); break;
+    case 3: LegTaskStep<9>(legs, dx, xd, xdd, last); break;
+    case 4: LegTaskStep<12>(legs, dx, xd, xdd, last); break;
+    default: break;
+  }
+}
+
+void WholeBodyController::BodyTask(const Eigen::Matrix3d& R, int col, const Eigen::Vector3d& dx,
+                                   const Eigen::Vector3d& xd, const Eigen::Vector3d& xdd,
+                                   bool last) {
+  // J = R in columns col..col+2 and zero elsewhere: J N = R N[col:col+3, :], J x = R x[col:].
+  Eigen::Matrix<double, 3, kNv> j_pre;
+  if (null_space_is_identity_) {
+    j_pre.setZero();
+    j_pre.block<3, 3>(0, col) = R;
+  } else {
+    j_pre.noalias() = R * null_space_.middleRows<3>(col);
+  }
+  const Eigen::Vector3d e_dx = dx - R * delta_q_.segment<3>(col);
+  const Eigen::Vector3d e_xd = xd - R * qd_task_.segment<3>(col);
+  const Eigen::Vector3d e_xdd = xdd - R * vdot_task_.segment<3>(col);
+  ProjectedStep<3>(j_pre, e_dx, e_xd, e_xdd, last, true);
+}
+
+namespace {
+template <typename Derived>
+bool SameBits(const Eigen::DenseBase<Derived>& a, const Eigen::DenseBase<Derived>& b) {
+  return std::memcmp(a.derived().data(), b.derived().data(), sizeof(double) * a.size()) == 0;
+}
+}  // namespace
+
+const plant::RobotData& WholeBodyController::Dynamics(const plant::MultibodyState& state) noexcept {
+  const bool same = dynamics_valid_ && SameBits(state.p_W, dynamics_state_.p_W) &&
+                    SameBits(state.quat_WB.coeffs(), dynamics_state_.quat_WB.coeffs()) &&
+                    SameBits(state.q, dynamics_state_.q) && SameBits(state.v, dynamics_state_.v);
+  if (!same) {
+    plant::ForwardKinematics(model_, data_, state);
+    plant::MassMatrix(model_, data_);
+    plant::BiasForces(model_, data_);
+    dynamics_state_ = state;
+    dynamics_valid_ = true;
+  }
+  return data_;
 }
 
 bool WholeBodyController::InputsFinite(const plant::MultibodyState& state,
@@ -280,9 +454,9 @@ WbcOutput WholeBodyController::Compute(const plant::MultibodyState& state, const
   }
 
   // ---- Dynamics terms and kinematics at the measured state.
-  plant::ForwardKinematics(model_, data_, state);
-  const plant::MassMatrixType& M = plant::MassMatrix(model_, data_);
-  const plant::VelocityVector& b = plant::BiasForces(model_, data_);
+  Dynamics(state);
+  const plant::MassMatrixType& M = data_.mass_matrix;
+  const plant::VelocityVector& b = data_.bias;
   const Eigen::Matrix3d R = plant::RotationWB(state);
   const Eigen::Vector3d v_B = state.v.head<3>();
   const Eigen::Vector3d omega_B = state.v.segment<3>(3);
@@ -298,7 +472,7 @@ WbcOutput WholeBodyController::Compute(const plant::MultibodyState& state, const
     }
   }
 
-  null_space_.setIdentity();
+  null_space_is_identity_ = true;  // N = I: the first task uses J itself (null_space_ unread)
   delta_q_.setZero();
   qd_task_.setZero();
   vdot_task_.setZero();
@@ -317,34 +491,27 @@ WbcOutput WholeBodyController::Compute(const plant::MultibodyState& state, const
       task_j_.middleRows<3>(3 * i) = jc;
       task_xdd_.segment<3>(3 * i) = -plant::ContactJdotV(data_, c);
     }
-    PriorityStep(task_j_, task_dx_, task_xd_, task_xdd_);
+    LegTask(stance_legs, n_stance, task_dx_, task_xd_, task_xdd_, false);
   }
 
   // Task 2: body orientation. ω_W = R ω_B, so J = [0 R 0] and ω̇_W = R ω̇_B (J̇v = 0).
   {
-    task_j_.setZero(3, kNv);
-    task_j_.block<3, 3>(0, 3) = R;
     const Eigen::AngleAxisd err(command.R_WB * R.transpose());
     const Eigen::Vector3d e_R = err.angle() * err.axis();
     const Eigen::Vector3d omega_W = R * omega_B;
-    task_dx_ = e_R;
-    task_xd_ = command.omega_W;
-    task_xdd_ = command.omegadot_W + options_.body_orientation.kp * e_R +
-                options_.body_orientation.kd * (command.omega_W - omega_W);
-    PriorityStep(task_j_, task_dx_, task_xd_, task_xdd_);
+    const Eigen::Vector3d xdd = command.omegadot_W + options_.body_orientation.kp * e_R +
+                                options_.body_orientation.kd * (command.omega_W - omega_W);
+    BodyTask(R, 3, e_R, command.omega_W, xdd, false);
   }
 
   // Task 3: body position. ṗ_W = R v_B: J = [R 0 0], p̈_W = R v̇_B + R (ω_B × v_B).
   {
-    task_j_.setZero(3, kNv);
-    task_j_.block<3, 3>(0, 0) = R;
     const Eigen::Vector3d e_p = command.p_W - state.p_W;
     const Eigen::Vector3d v_W = R * v_B;
-    task_dx_ = e_p;
-    task_xd_ = command.v_W;
-    task_xdd_ = command.a_W + options_.body_position.kp * e_p +
-                options_.body_position.kd * (command.v_W - v_W) - R * omega_B.cross(v_B);
-    PriorityStep(task_j_, task_dx_, task_xd_, task_xdd_);
+    const Eigen::Vector3d xdd = command.a_W + options_.body_position.kp * e_p +
+                                options_.body_position.kd * (command.v_W - v_W) -
+                                R * omega_B.cross(v_B);
+    BodyTask(R, 0, e_p, command.v_W, xdd, n_swing == 0);
   }
 
   // Task 4: swing feet, stacked.
@@ -367,7 +534,7 @@ WbcOutput WholeBodyController::Compute(const plant::MultibodyState& state, const
                                     options_.swing_foot.kd * (command.v_W_foot[leg] - v_f) -
                                     plant::ContactJdotV(data_, c);
     }
-    PriorityStep(task_j_, task_dx_, task_xd_, task_xdd_);
+    LegTask(swing_legs, n_swing, task_dx_, task_xd_, task_xdd_, true);
   }
 
   out.vdot_cmd = vdot_task_;

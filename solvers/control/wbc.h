@@ -16,6 +16,22 @@
 //       3·4 + 6 = 18 = n_v rows; away from singularities they determine v̇_cmd uniquely and
 //       the choice of weighting does not change it (it only matters for rank-deficient,
 //       thresholded directions). The QP below corrects the floating base in any case.
+//       How it is computed (the result is the one of the formulas above up to rounding;
+//       tests/solvers/control/wbc_reference_test.cc checks it against a plain SVD version):
+//       - each task runs on fixed-size matrices of its row count (3, 6, 9 or 12);
+//       - the pseudo-inverse is J_pre⁺ = J_preᵀ (J_pre J_preᵀ)⁻¹ from a Cholesky factorization
+//         whenever 1/‖(J_pre J_preᵀ)⁻¹‖∞, a lower bound on the smallest eigenvalue σ_min²,
+//         exceeds kFullRankMargin · pinv_threshold² (σ_min > 2 · pinv_threshold): then the
+//         thresholded pseudo-inverse drops nothing and equals that inverse exactly. Otherwise
+//         (a nearly singular task, e.g. straight legs; Cholesky failure; non-finite values)
+//         the eigen-decomposition of J_pre J_preᵀ drops the eigenvalues ≤ pinv_threshold², as
+//         before. So the thresholding semantics are unchanged; pinv_fallbacks() counts the
+//         second path;
+//       - structure: the first task uses N = I (no product); a leg's rows of J are non-zero
+//         only in the 6 base and that leg's 3 joint columns, the body tasks only in 3 columns,
+//         so J N and J x use those columns; for the stance task (first, J = [A | diag(B_i)])
+//         J Jᵀ = A Aᵀ + diag(B_i B_iᵀ), J⁺ and J⁺ J are formed block by block; N ← N − (N J_pre⁺) J_pre (18 × r × 18) instead of
+//         forming the 18 × 18 projector; the null space after the last task is not formed.
 //   (2) WBIC QP over z = [δ_fb (6), δ_f (3 per stance foot)], cost ½ zᵀ diag(w_fb·1₆,
 //       w_f·1₃ₙ) z, equality: the six floating-base rows of
 //         M (v̇_cmd + [δ_fb; 0]) + b = J_cᵀ (f_plan + δ_f),
@@ -32,10 +48,15 @@
 // and acceleration in W, foot positions/velocities/accelerations in W, forces on the robot in
 // W (N). Orientation error: log(R_des R_WBᵀ) (rotation vector in W).
 //
+// Dynamics terms: Compute evaluates plant::ForwardKinematics, MassMatrix and BiasForces at the
+// measured state through Dynamics(state), which keeps them for a bitwise identical state; a
+// caller that needs M and b at the same state (the landing controller's momentum observer)
+// can take them from Dynamics() and save one evaluation per tick.
+//
 // Allocation and exceptions: the constructor allocates every buffer (and throws ConfigError
 // for invalid options); Compute() neither allocates (fixed-size Eigen objects with compile-time
 // maxima plus dynamic QP buffers sized at construction, one QpResult per stance count —
-// checked by tests/solvers/wbc_no_alloc_test.cc, which counts malloc calls) nor throws.
+// checked by tests/solvers/control/wbc_no_alloc_test.cc, which counts malloc calls) nor throws.
 // Non-finite inputs give status kInvalidInput and a safe output: zero τ and a PD hold at the
 // measured joint angles (the model's nominal angles if those are not finite). The output is
 // finite for every input. One controller per thread.
@@ -217,6 +238,24 @@ class WholeBodyController {
 
   const WbcOptions& options() const { return options_; }
 
+  // The dynamics terms at `state`: plant::ForwardKinematics, MassMatrix and BiasForces into
+  // the controller's RobotData (data.mass_matrix, data.bias, and the kinematics that
+  // ContactJacobian / ContactPosition / ContactJdotV read). When `state` is bitwise identical
+  // to the one of the previous Dynamics or Compute call, the stored terms are returned without
+  // recomputation; Compute goes through the same cache. So a caller that needs M and b at the
+  // state it is about to pass to Compute (the landing controller's momentum observer) can take
+  // them from here and Compute does not compute them a second time. The reference stays valid
+  // until the next Dynamics or Compute call. No allocation, no throw.
+  const plant::RobotData& Dynamics(const plant::MultibodyState& state) noexcept;
+
+  // How many task pseudo-inverses since construction took the eigen-decomposition path
+  // (ThresholdedPinv) because the Cholesky path could not prove full rank; for tests and
+  // benchmarks.
+  long pinv_fallbacks() const { return pinv_fallbacks_; }
+
+  // FullRankPinv is used when λ_min(J Jᵀ) > kFullRankMargin · pinv_threshold² is proven.
+  static constexpr double kFullRankMargin = 4.0;
+
  private:
   using TaskJacobian =
       Eigen::Matrix<double, Eigen::Dynamic, plant::kNv, Eigen::ColMajor, kMaxTaskRows, plant::kNv>;
@@ -226,12 +265,43 @@ class WholeBodyController {
   using TaskSquare = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor,
                                    kMaxTaskRows, kMaxTaskRows>;
 
-  // One prioritized task: projects J into the current null space, updates Δq, q̇, v̇ and the
-  // null space. dx: position error, xd: desired velocity, xdd: desired acceleration − J̇v.
-  void PriorityStep(const TaskJacobian& J, const TaskVector& dx, const TaskVector& xd,
-                    const TaskVector& xdd);
+  // One prioritized task, given J_pre = J N (N the current null space) and the residuals
+  // e = target − J·(current Δq, q̇, v̇): updates Δq, q̇, v̇ and, unless `last`, the null space.
+  // try_full_rank false: straight to ThresholdedPinv (the caller already saw FullRankInverse
+  // fail on this J_pre J_preᵀ).
+  template <int R>
+  void ProjectedStep(const Eigen::Matrix<double, R, plant::kNv>& J_pre,
+                     const Eigen::Matrix<double, R, 1>& e_dx,
+                     const Eigen::Matrix<double, R, 1>& e_xd,
+                     const Eigen::Matrix<double, R, 1>& e_xdd, bool last, bool try_full_rank);
+  // A task of R = 3n rows, 3 per leg legs[0..n) (task_j_ holds J, whose row block of a leg is
+  // non-zero only in the base and that leg's columns); dx, xd, xdd the task targets.
+  template <int R>
+  void LegTaskStep(const int* legs, const TaskVector& dx, const TaskVector& xd,
+                   const TaskVector& xdd, bool last);
+  void LegTask(const int* legs, int n, const TaskVector& dx, const TaskVector& xd,
+               const TaskVector& xdd, bool last);
+  // A body task: J = R_WB in columns col..col+2 (0: position, 3: orientation), zero elsewhere.
+  void BodyTask(const Eigen::Matrix3d& R, int col, const Eigen::Vector3d& dx,
+                const Eigen::Vector3d& xd, const Eigen::Vector3d& xdd, bool last);
+  // The first task when it is a leg task (N = I): J Jᵀ, J⁺ and the new null space from the
+  // leg block structure. False (nothing changed) when FullRankInverse fails; the caller then
+  // takes the general path, which falls back to ThresholdedPinv.
+  template <int R>
+  bool FirstLegTaskStep(const int* legs, const TaskVector& dx, const TaskVector& xd,
+                        const TaskVector& xdd, bool last);
+  // a_inv = a⁻¹ for a = J Jᵀ (R × R) by Cholesky; true only if 1/‖a⁻¹‖∞ proves
+  // λ_min(a) > kFullRankMargin · pinv_threshold² (see FullRankPinv).
+  template <int R>
+  bool FullRankInverse(const Eigen::Matrix<double, R, R>& a,
+                       Eigen::Matrix<double, R, R>* a_inv) const;
+  // out = J⁺ = Jᵀ (J Jᵀ)⁻¹ by Cholesky when a bound proves every singular value of J is above
+  // √kFullRankMargin · pinv_threshold (ThresholdedPinv would then drop none); false otherwise.
+  template <int R>
+  bool FullRankPinv(const Eigen::Matrix<double, R, plant::kNv>& J,
+                    Eigen::Matrix<double, plant::kNv, R>* out) const;
   // out = J⁺ with singular values < pinv_threshold dropped (via the eigen-decomposition of
-  // J Jᵀ, whose size is at most kMaxTaskRows).
+  // J Jᵀ, whose size is at most kMaxTaskRows). The path for (nearly) rank-deficient tasks.
   void ThresholdedPinv(const TaskJacobian& J, TaskPinv* out);
   void SafeOutput(const plant::MultibodyState& state, WbcStatus status, const char* message,
                   WbcOutput* out) const;
@@ -241,14 +311,18 @@ class WholeBodyController {
   WbcOptions options_;
   double mu_pyramid_;
   plant::RobotData data_;
+  plant::MultibodyState dynamics_state_;  // the state data_ holds the dynamics terms of
+  bool dynamics_valid_ = false;
   plant::JointVector joint_kp_, joint_kd_, tau_limit_;
 
   // Task-priority scratch (fixed maxima: no allocation).
   plant::MassMatrixType null_space_;
+  bool null_space_is_identity_ = true;  // no task projected yet: null_space_ is not read
+  long pinv_fallbacks_ = 0;
   plant::VelocityVector delta_q_, qd_task_, vdot_task_;
   TaskJacobian task_j_, task_j_pre_;
   TaskPinv task_pinv_;
-  TaskVector task_dx_, task_xd_, task_xdd_, task_tmp_;
+  TaskVector task_dx_, task_xd_, task_xdd_;
   TaskSquare jjt_, jjt_inv_;
   Eigen::SelfAdjointEigenSolver<TaskSquare> eigen_;
   Eigen::Matrix<double, 3 * plant::kNumLegs, plant::kNv> contact_j_;  // stance rows first

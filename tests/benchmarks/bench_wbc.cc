@@ -1,5 +1,7 @@
 // WholeBodyController::Compute cost (target: ≤ 100 µs per call, the QP ≤ 20 µs of it), alone
-// (BM_WbcCompute) and as a 500 Hz tick beside a running Ipopt solve (BM_WbcTickBesideSolve).
+// (BM_WbcCompute), as a 500 Hz tick beside a running Ipopt solve (BM_WbcTickBesideSolve;
+// requirement: tick median ≤ 50 µs, p99 ≤ 100 µs with the solve running), and the whole
+// LandingController::Tick in the stance phase beside a solve (BM_LandingTickBesideSolve).
 //
 // Each iteration runs Compute on the next of 64 seeded (state, command) pairs near a standing
 // pose. Besides Google Benchmark's mean, the p50/p90/p99 of the per-call total, kinematics
@@ -41,6 +43,7 @@
 #include "solvers/control/landing_controller.h"
 #include "solvers/control/plan_worker.h"
 #include "solvers/control/wbc.h"
+#include "tests/solvers/control/controller_test_util.h"
 #include "tests/solvers/control/wbc_test_util.h"
 
 namespace {
@@ -64,11 +67,20 @@ struct WbcPool {
   std::vector<WbcCommand> commands;
 };
 
-WbcPool MakeWbcPool(const RobotModel& model, RobotData& data, const StanceMask& mask) {
+// straight_knees: every knee angle set to 0 after drawing the state (hip and knee axes parallel,
+// the foot on their plane: each leg's Jacobian loses rank, the 4-foot contact task has rank
+// 11 and the WBC takes its thresholded eigen path instead of the Cholesky one, wbc.h).
+WbcPool MakeWbcPool(const RobotModel& model, RobotData& data, const StanceMask& mask,
+                    bool straight_knees = false) {
   std::mt19937_64 rng(2024);
   WbcPool pool;
   for (int i = 0; i < kPoolSize; ++i) {
     pool.states.push_back(landkit::solvers::testing::RandomState(model, data, rng));
+    if (straight_knees) {
+      for (int leg = 0; leg < landkit::plant::kNumLegs; ++leg) {
+        pool.states.back().q(3 * leg + 2) = 0.0;
+      }
+    }
     pool.commands.push_back(
         landkit::solvers::testing::RandomCommand(model, data, pool.states.back(), mask, rng));
   }
@@ -101,8 +113,7 @@ void PercentileCounters(benchmark::State& state, const std::string& name, std::v
   }
 }
 
-// state.range(0): number of stance feet (4: standing, 2: diagonal pair FR + HL, 0: flight).
-void BM_WbcCompute(benchmark::State& state) {
+void RunWbcCompute(benchmark::State& state, bool straight_knees) {
   const RobotModel model = landkit::solvers::testing::WbcTestModel();
   RobotData data(model);
   WholeBodyController wbc(model, WbcOptions{});
@@ -110,7 +121,7 @@ void BM_WbcCompute(benchmark::State& state) {
   StanceMask mask{false, false, false, false};
   if (n_stance == 4) mask = {true, true, true, true};
   if (n_stance == 2) mask = {true, false, false, true};
-  const WbcPool pool = MakeWbcPool(model, data, mask);
+  const WbcPool pool = MakeWbcPool(model, data, mask, straight_knees);
   const std::vector<MultibodyState>& states = pool.states;
   const std::vector<WbcCommand>& commands = pool.commands;
   std::vector<double> total, kin, qp, cpu;
@@ -165,8 +176,16 @@ void BM_WbcCompute(benchmark::State& state) {
   PercentileCounters(state, "qp", qp, {0.5, 0.99});
   state.counters["qp_iters"] = calls > 0 ? static_cast<double>(iterations_sum) / calls : 0.0;
   state.counters["failures"] = static_cast<double>(failures);
+  // Task pseudo-inverses that took the eigen path (wbc.h), per call.
+  state.counters["pinv_fallbacks"] =
+      calls > 0 ? static_cast<double>(wbc.pinv_fallbacks()) / calls : 0.0;
 }
+// state.range(0): number of stance feet (4: standing, 2: diagonal pair FR + HL, 0: flight).
+void BM_WbcCompute(benchmark::State& state) { RunWbcCompute(state, false); }
 BENCHMARK(BM_WbcCompute)->Arg(4)->Arg(2)->Arg(0)->Unit(benchmark::kMicrosecond);
+// The same pool with straight knees (MakeWbcPool): the rank-deficient worst case.
+void BM_WbcComputeStraightKnees(benchmark::State& state) { RunWbcCompute(state, true); }
+BENCHMARK(BM_WbcComputeStraightKnees)->Arg(4)->Unit(benchmark::kMicrosecond);
 
 double LoadAverage1() {
   double l[1] = {0.0};
@@ -281,6 +300,109 @@ BENCHMARK(BM_WbcTickBesideSolve)
     ->Arg(2)
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
+
+// BM_LandingTickBesideSolve: what the real loop pays per stance tick. A LandingController
+// (data/controllers/landing.yaml options; a scripted plan source, the physical guess, so that
+// it reaches stance quickly) is driven through airborne → touchdown → stance at 500 Hz
+// on CPU 0, cycle after cycle (Reset between cycles), while a separate PlanWorker runs Ipopt on
+// CPU 1 as in BM_WbcTickBesideSolve (Arg 0: no solve, Arg 1: a solve running all the time).
+// The sample is the falling robot of the controller tests (level, legs at the crouch; at rest
+// after touchdown; 300 ticks per cycle, all inside the plan's stance). Every Tick after
+// touchdown that ends in the stance phase is timed (plan tracking: observer, plan sample, WBC):
+// stance_wall/cpu p50/p99; other_phase counts timed ticks that ended elsewhere (not in the
+// percentiles), not_ok ticks whose status was not kOk (both should be 0).
+void BM_LandingTickBesideSolve(benchmark::State& state) {
+  using namespace landkit::solvers;
+  ::setenv("OMP_NUM_THREADS", "1", 0);
+  const int mode = static_cast<int>(state.range(0));
+  constexpr int kStanceTicks = 2000;  // timed stance ticks to collect
+  constexpr int kTicksAfterTouchdown = 300;  // per cycle (the plan's stance lasts longer)
+  constexpr double kPeriodUs = 2000.0;
+  const RobotModel model = landkit::solvers::testing::WbcTestModel();
+  const LandingControllerConfig cfg =
+      LoadLandingControllerConfig(LANDKIT_SOURCE_DIR "/data/controllers/landing.yaml");
+  PinCurrentThread(1);
+  PlanWorker worker(std::make_unique<IpoptPlanSource>(model, cfg.planner), PlanWorkerOptions{});
+  LandingController controller(model, cfg.controller,
+                               std::make_unique<landkit::solvers::testing::GuessSource>(model));
+  PinCurrentThread(0);
+  PlanResponse response;
+  response.result.plan = MakePlanBuffer(worker.NumKnots());
+
+  for (auto _ : state) {
+    int request = 0;
+    if (mode == 1) worker.Request(0.0, Fall(request++));
+    const double load0 = LoadAverage1();
+    const int solves0 = worker.SolvesCompleted();
+    std::vector<double> stance_wall, stance_cpu;
+    stance_wall.reserve(kStanceTicks);
+    stance_cpu.reserve(kStanceTicks);
+    long not_ok = 0, cycles = 0, no_touchdown = 0, other_phase = 0;
+    double t_worker = 0.0;
+    timespec next{};
+    clock_gettime(CLOCK_MONOTONIC, &next);
+    auto wait_period = [&] {
+      next.tv_nsec += static_cast<long>(kPeriodUs * 1000.0);
+      while (next.tv_nsec >= 1000000000L) {
+        next.tv_nsec -= 1000000000L;
+        ++next.tv_sec;
+      }
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+      t_worker += 0.002;
+      if (worker.Poll(t_worker, &response) && mode == 1) worker.Request(t_worker, Fall(request++));
+    };
+    while (static_cast<int>(stance_wall.size()) < kStanceTicks && cycles < 200) {
+      ++cycles;
+      landkit::plant::ControllerInput in = landkit::solvers::testing::FallingInput(0.0);
+      controller.Reset(in);
+      int i = 0;
+      // Airborne until the plan is in and the touchdown detector is armed.
+      for (; i < 500 && !(controller.HasPlan() && 0.002 * i > 0.05); ++i) {
+        wait_period();
+        in = landkit::solvers::testing::FallingInput(0.002 * i);
+        benchmark::DoNotOptimize(controller.Tick(in).command.tau_ff.data());
+      }
+      for (int k = 0; k < kTicksAfterTouchdown; ++k, ++i) {
+        wait_period();
+        in = landkit::solvers::testing::FallingInput(0.002 * i);
+        in.body.v_W.setZero();
+        if (k == 0) in.qd(5) = 15.0;  // the joint-velocity touchdown of the controller tests
+        const double w0 = WallUs(), c0 = ThreadCpuUs();
+        const landkit::plant::ControllerOutput out = controller.Tick(in);
+        const double c1 = ThreadCpuUs(), w1 = WallUs();
+        benchmark::DoNotOptimize(out.command.tau_ff.data());
+        if (controller.Phase() == LandingPhase::kAirborne) {
+          ++no_touchdown;
+          break;
+        }
+        if (out.status != landkit::plant::ControllerStatus::kOk) ++not_ok;
+        if (controller.Phase() == LandingPhase::kStance) {
+          if (static_cast<int>(stance_wall.size()) < kStanceTicks) {
+            stance_wall.push_back(w1 - w0);
+            stance_cpu.push_back(c1 - c0);
+          }
+        } else {
+          ++other_phase;
+        }
+      }
+    }
+    PercentileCounters(state, "stance_wall", stance_wall, {0.5, 0.99, 1.0});
+    PercentileCounters(state, "stance_cpu", stance_cpu, {0.5, 0.99});
+    state.counters["stance_ticks"] = static_cast<double>(stance_wall.size());
+    state.counters["other_phase"] = static_cast<double>(other_phase);
+    state.counters["not_ok"] = static_cast<double>(not_ok);
+    state.counters["cycles"] = static_cast<double>(cycles);
+    state.counters["no_touchdown"] = static_cast<double>(no_touchdown);
+    state.counters["solves"] = worker.SolvesCompleted() - solves0;
+    state.counters["load1_before"] = load0;
+    state.counters["load1_after"] = LoadAverage1();
+    if (stance_wall.empty()) state.SkipWithError("the controller never reached stance");
+    worker.Abandon();
+    worker.WaitForCompletion(std::numeric_limits<double>::infinity());
+  }
+  UnpinCurrentThread();
+}
+BENCHMARK(BM_LandingTickBesideSolve)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
