@@ -341,8 +341,7 @@ LandingController::LandingController(const plant::RobotModel& model,
       srbm_inertia_B_(plant::MakeSrbmParams(model).inertia_B),
       planner_(std::move(channel)),
       wbc_(model_, options.wbc),
-      swing_data_(model_),
-      obs_data_(model_) {
+      swing_data_(model_) {
   if (!planner_) throw common::ConfigError("LandingController", "channel", "must not be null");
   for (int j = 0; j < plant::kNumJoints; ++j) {
     const plant::JointTypeParams& jt = model_.Joint(j);
@@ -737,9 +736,10 @@ void LandingController::ObserverUpdate(const plant::ControllerInput& in) noexcep
     return;
   }
   const plant::MultibodyState ms = MultibodyStateOf(in);
-  plant::ForwardKinematics(model_, obs_data_, ms);
-  const plant::MassMatrixType& m = plant::MassMatrix(model_, obs_data_);
-  const plant::VelocityVector& b = plant::BiasForces(model_, obs_data_);
+  // The WBC keeps these terms for this state: its Compute in this tick reuses them.
+  const plant::RobotData& d = wbc_.Dynamics(ms);
+  const plant::MassMatrixType& m = d.mass_matrix;
+  const plant::VelocityVector& b = d.bias;
   const plant::VelocityVector p = m * ms.v;
   const double dt = in.t - t_prev_;
   if (!obs_ready_ || !obs_cmd_valid_ || !(dt > 0.0) || dt > 0.05) {
@@ -762,7 +762,7 @@ void LandingController::ObserverUpdate(const plant::ControllerInput& in) noexcep
   // world Jacobian w.r.t. the leg's joints), damped least squares near a straight leg.
   for (int leg = 0; leg < plant::kNumLegs; ++leg) {
     const plant::ContactJacobianType jc = plant::ContactJacobian(
-        model_, obs_data_, plant::ContactIndex(leg, plant::ContactKind::kFoot));
+        model_, d, plant::ContactIndex(leg, plant::ContactKind::kFoot));
     const Eigen::Matrix3d j = jc.block<3, 3>(0, 6 + 3 * leg);
     const Eigen::Vector3d r = obs_r_.segment<3>(6 + 3 * leg);
     // f = (J Jᵀ + λ I)⁻¹ J r  (= J⁻ᵀ r for a well-conditioned J).

@@ -479,8 +479,7 @@ class LandingController final : public plant::Controller {
 
   plant::RobotData swing_data_;  // scratch of PredictSwingAttitude
 
-  // Momentum observer.
-  plant::RobotData obs_data_;
+  // Momentum observer (its M, b and contact Jacobians are the WBC's, wbc_.Dynamics).
   bool obs_ready_ = false;         // p̂ initialised from a finite sample
   bool obs_cmd_valid_ = false;     // obs_cmd_ / obs_tau_start_ belong to the previous tick
   plant::VelocityVector obs_p_hat_ = plant::VelocityVector::Zero();
