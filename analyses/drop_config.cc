@@ -234,8 +234,6 @@ nlohmann::json LandingConfigToJson(const solvers::LandingControllerConfig& cfg) 
        {{"stand_height", c.stand_height},
         {"force_feedback", c.stance_force_feedback},
         {"early_contact", c.stance_early_contact},
-        {"wait_for_contact", c.stance_wait_for_contact},
-        {"reach_depth", c.reach_depth},
         {"stand_ramp_time", c.stand_ramp_time},
         {"max_wbc_failures", c.max_wbc_failures},
         {"no_plan_action", solvers::NoPlanActionName(c.no_plan_action)},

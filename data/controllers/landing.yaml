@@ -40,9 +40,6 @@ stance:
                                 # error, distributed (measured: needed for the 30 deg nose-down drop)
   early_contact: false          # true: a leg detected down before the plan's contact for it joins the
                                 # stance (measured worse: reports/closed_loop.md)
-  wait_for_contact: false       # true: a planned stance leg joins only once detected down; until
-                                # then it reaches reach_depth below the ground, its plan force shared
-  reach_depth: 0.03             # m
   max_wbc_failures: 10          # consecutive invalid WBC outputs before the fallback PD
   no_plan_action: stand         # touchdown without a feasible plan: stand (plan-free WBC landing:
                                 # detected feet in stance, stop the fall, level, stand up) | fallback_pd

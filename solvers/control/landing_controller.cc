@@ -179,8 +179,6 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
     o.stand_height = s.PositiveDouble("stand_height");
     o.stance_force_feedback = s.Bool("force_feedback");
     o.stance_early_contact = s.Bool("early_contact");
-    o.stance_wait_for_contact = s.Bool("wait_for_contact");
-    o.reach_depth = s.DoubleInRange("reach_depth", 0.0, 0.2);
     o.stand_ramp_time = s.DoubleInRange("stand_ramp_time", 0.0, 10.0);
     o.max_wbc_failures = s.IntInRange("max_wbc_failures", 1, 1000000);
     o.no_plan_action =
@@ -516,7 +514,7 @@ Eigen::Matrix3d LandingController::PredictSwingAttitude(const plant::ControllerI
     const double d_pitch = std::clamp(WrapAngle(rpy.y() - pitch_base), -0.6, 0.6);
     plant::JointVector goal = base;
     for (int leg = 0; leg < plant::kNumLegs; ++leg) {
-      goal(3 * leg) -= d_roll;      // ab/ad turns about +x like roll
+      goal(3 * leg) -= d_roll;       // ab/ad turns about +x like roll
       goal(3 * leg + 1) += d_pitch;  // the hip about -y, against pitch
     }
     goal = goal.cwiseMax(q_lo_).cwiseMin(q_hi_);
@@ -553,8 +551,10 @@ void LandingController::MaybeRequest(const plant::ControllerInput& in) noexcept 
     c.v_W.z() = vz - g * t_td;
     c.rpy = plant::EulerZYXFromRotation(in.body.R_WB * plant::ExpSO3(c.omega_B * t_td));
   }
-  if (options_.predict_leg_swing)
-    c.rpy = plant::EulerZYXFromRotation(PredictSwingAttitude(in, plant::RotationFromEulerZYX<double>(c.rpy)));
+  if (options_.predict_leg_swing) {
+    const Eigen::Matrix3d r = PredictSwingAttitude(in, plant::RotationFromEulerZYX<double>(c.rpy));
+    c.rpy = plant::EulerZYXFromRotation(r);
+  }
   c.v_W.z() = std::min(c.v_W.z(), 0.0);  // the NLP takes falling conditions only
   if (!(std::abs(c.rpy.y()) < 0.5 * kPi - 1e-6)) return;  // ZYX singularity: not representable
   if (options_.predict_touchdown && has_requested_) {
@@ -894,27 +894,14 @@ bool LandingController::StanceCommand(const plant::ControllerInput& in,
   }
   SamplePlan(plan, tau, &sample_);
   PlanSampleToWbcCommand(sample_, alignment_, &wbc_cmd_);
-  // Planned stance legs not yet detected down (stance_wait_for_contact): their plan force is
-  // shared by the detected ones, and they reach below the ground estimate.
-  Eigen::Vector3d missing_force = Eigen::Vector3d::Zero(), missing_moment = Eigen::Vector3d::Zero();
   for (int leg = 0; leg < plant::kNumLegs; ++leg) {
     const int k = active_.result.first_contact_knot[leg];
-    const bool planned = k >= 0 && sample_.interval >= k;
-    stance_[leg] = planned || (options_.stance_early_contact && leg_touched_[leg]);
-    if (planned && options_.stance_wait_for_contact && !leg_touched_[leg]) {
-      stance_[leg] = false;
-      missing_force += wbc_cmd_.f_plan_W[leg];
-      missing_moment += (wbc_cmd_.p_W_foot[leg] - wbc_cmd_.p_W).cross(wbc_cmd_.f_plan_W[leg]);
-      wbc_cmd_.p_W_foot[leg].z() = ground_z_ - options_.reach_depth;
-      wbc_cmd_.v_W_foot[leg].setZero();
-      wbc_cmd_.f_plan_W[leg].setZero();
-    }
+    stance_[leg] = (k >= 0 && sample_.interval >= k) ||
+                   (options_.stance_early_contact && leg_touched_[leg]);
   }
   if (options_.stance_force_feedback) {
     Eigen::Vector3d force, moment;
     TaskWrench(in, false, &force, &moment);
-    force += missing_force;
-    moment += missing_moment;
     std::array<Eigen::Vector3d, plant::kNumLegs> feet, df;
     for (int leg = 0; leg < plant::kNumLegs; ++leg) feet[leg] = FootWorld(in, leg);
     if (DistributeWrench(in.body.p_W, feet, stance_, force, moment, &df, 0.2, 1e-3, false)) {
@@ -932,7 +919,6 @@ bool LandingController::FinalCommand(const plant::ControllerInput& in,
     stance_[leg] = plan_free_ ? leg_touched_[leg]
                               : active_.result.first_contact_knot[leg] >= 0 ||
                                     (options_.stance_early_contact && leg_touched_[leg]);
-    if (options_.stance_wait_for_contact && !leg_touched_[leg]) stance_[leg] = false;
     n += stance_[leg] ? 1 : 0;
   }
   if (n == 0) {
@@ -969,12 +955,12 @@ bool LandingController::FinalCommand(const plant::ControllerInput& in,
   for (int leg = 0; leg < plant::kNumLegs; ++leg) {
     feet[leg] = FootWorld(in, leg);
     if (!stance_[leg]) {
-      if (plan_free_ || options_.stance_wait_for_contact) {
+      if (plan_free_) {
         // Reach for the ground under the hip: the crouch foot of a level body at the touchdown
         // yaw, on the ground estimate.
         Eigen::Vector3d p = in.body.p_W + rz * plant::FootPositionInBody<double>(
                                                    model_.legs, leg, airborne_goal_.segment<3>(3 * leg));
-        p.z() = ground_z_ - (options_.stance_wait_for_contact ? options_.reach_depth : 0.0);
+        p.z() = ground_z_;
         wbc_cmd_.p_W_foot[leg] = p;
       } else {
         wbc_cmd_.p_W_foot[leg] = feet[leg];

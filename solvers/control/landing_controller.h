@@ -6,13 +6,19 @@
 //   kAirborne  joint PD (MIT jump-landing gains Kp 25, Kd 1.5) toward the landing crouch, then,
 //              once a feasible plan was released, toward the plan's joint angles at its first
 //              contact interval (plan_pose_blend, roll_compensation and pitch_compensation below
-//              change that goal; their defaults keep the plan's pose). The PD target moves along a velocity- and acceleration-limited
-//              profile (q_des, qd_des) so that the joints track it with a small velocity error:
-//              the joint-velocity touchdown rule watches that error. Plans are requested every
-//              replan_period (≈10 Hz) from the current estimate (FallCondition = rpy, ω_B, v_W;
-//              an upward v_z is requested as 0, the NLP only takes falling conditions) through a
-//              PlanChannel (plan_worker.h) that is only ever polled; a request not answered
-//              within request_timeout is abandoned (its solve cancelled) and a new one issued.
+//              change that goal; their defaults keep the plan's pose). The PD target moves
+//              along a velocity- and acceleration-limited profile (q_des, qd_des) so that the
+//              joints track it with a small velocity error: the joint-velocity touchdown rule
+//              watches that error. Plans are requested
+//              (FallCondition = rpy, ω_B, v_W; an upward v_z is requested as 0, the NLP only takes
+//              falling conditions) through a PlanChannel (plan_worker.h) that is only ever polled;
+//              a request not answered within request_timeout is abandoned (its solve cancelled)
+//              and a new one issued. The NLP takes its condition as the state at its first knot,
+//              just above the ground, so the shipped controller file turns on predict_touchdown
+//              and predict_leg_swing (the struct defaults are the paper's): a request is for the
+//              estimate carried ballistically to the lowest foot's touchdown, with the trunk
+//              turned by the legs' swing to their touchdown pose, re-requested when that
+//              prediction moves. Off: the estimate now, every replan_period (≈10 Hz).
 //   kStance    entered at the detected touchdown with a feasible plan: the plan is time-aligned
 //              (its first-contact knot ↔ the detection time, plus detection_delay) and placed
 //              in the world (below), sampled every tick (SamplePlan) and tracked by the WBC with
@@ -174,11 +180,14 @@ struct LandingControllerOptions {
   double target_max_acceleration = 100.0;        // rad/s^2
   // Planning.
   double replan_period = 0.1;    // s between requests while airborne
-  // Condition of a request. false (the paper's): the current estimate (rpy, ω_B, v_W). true:
-  // the estimate propagated ballistically to the predicted touchdown of the lowest foot on
-  // the ground at ground_height (v_W + g t_td, attitude rotated by ω_B t_td, ω_B kept), and a
-  // re-plan only when that prediction moved by more than replan_tolerance since the last
-  // request (a free fall is predictable: one plan, instead of one per replan_period).
+  // Condition of a request. false (the paper's): the current estimate (rpy, ω_B, v_W), which a
+  // plan takes as the state just before touchdown (a request at release from rest asks for a
+  // landing at ≈0.5 m/s). true: the estimate propagated ballistically to the predicted
+  // touchdown of the lowest foot on the ground at ground_height (v_W + g t_td, attitude
+  // rotated by ω_B t_td, ω_B kept), and a re-plan only when that prediction moved by more than
+  // replan_tolerance since the last request (a free fall is predictable: few plans, and the
+  // warm re-plans of a nearly unchanged condition take 7-12 iterations instead of 54-66).
+  // data/controllers/landing.yaml: true.
   bool predict_touchdown = false;
   double replan_tolerance = 0.05;  // max |Δv_W| (m/s), |Δrpy| (rad), |Δω_B| (rad/s) to skip
   // Once a plan is in use, no re-plan is requested whose release (request + the latency of the
@@ -195,6 +204,7 @@ struct LandingControllerOptions {
   // (plant::StillJointsAngularVelocity): a rate the swing itself induces ends with the swing. A single-rigid-body plan otherwise
   // assumes the attitude of the request at touchdown while the swing rolls a 0.45 rad trunk to
   // ≈0.64 rad. False: the measured (or ballistically predicted) attitude.
+  // data/controllers/landing.yaml: true.
   bool predict_leg_swing = false;
   double request_timeout = 0.3;  // s, an unanswered request is abandoned and re-issued
   PlanWorkerOptions worker;      // failure injection (tests)
@@ -221,15 +231,6 @@ struct LandingControllerOptions {
   // reports/closed_loop.md): on, pitch -1.0 ended knee_contact instead of success and the
   // knees came lower at -0.8; no condition improved. Kept for further experiments.
   bool stance_early_contact = false;
-  // Stance / final: a leg the plan has in contact joins the stance only once the touchdown
-  // detector saw it land. Until then it reaches for the ground: a swing task toward the plan's
-  // foot point (in kFinal: under its hip, as in the plan-free landing) reach_depth below the
-  // ground estimate, and the plan's force on it is added to the wrench the detected stance feet
-  // share (stance_force_feedback). Off: the plan's contact sequence alone, so a planned stance
-  // foot still in the air (the trunk rolled further than the plan, its leg short of the ground)
-  // is held by the contact task where it is and given forces it cannot exert.
-  bool stance_wait_for_contact = false;
-  double reach_depth = 0.03;  // m below the ground estimate (stance_wait_for_contact)
   double stand_ramp_time = 0.5;   // s to move from the plan's final height to stand_height
   // Touchdown without a feasible plan (kFinal / kFallback doc above).
   NoPlanAction no_plan_action = NoPlanAction::kStand;
