@@ -201,6 +201,7 @@ nlohmann::json LandingConfigToJson(const solvers::LandingControllerConfig& cfg) 
                                      {"nlp_file_value", cfg.nlp_file_knee_min_height},
                                      {"controller_value", p.nlp.knee_min_height}};
   nlp["mu_override"] = {{"nlp_file_value", cfg.nlp_file_mu}, {"controller_value", p.nlp.mu}};
+  nlp["knee_angle_min"] = p.knee_angle_min;
   const solvers::LandingWarmStart ws;  // the pushes MakeReplanWarmStart leaves at their defaults
   return {
       {"control_rate", c.control_rate},

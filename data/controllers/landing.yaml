@@ -68,6 +68,9 @@ planner:
                                 # centre; the world's knee sphere is KR, so KR + ~2 cm;
                                 # measured: 0.0 let a hind knee touch in the 30 deg nose-down drop)
   # (the bound acts only with the NLP file's knee_constraint: true)
+  knee_angle_min: 0.5           # rad, lower knee bound of the plans (raises the robot's 0 = straight;
+                                # measured: 0 let a 2.5 m drop land on straight hind legs and flip;
+                                # Table 1 at touchdown, 200 drops: 0 / 0.35 / 0.5 / 0.65 -> 58 / 71 / 84 / 77 ok)
   mu: 0.5                       # friction coefficient of the plans, replaces the NLP file's 0.75 (the
                                 # ground's): plans at the 0.75 pyramid limit slid on landing (1 m drop,
                                 # v_y 1 m/s: 5.0 cm vs 0.7 cm; the v_y axis 12/31 vs 26/31 ok)

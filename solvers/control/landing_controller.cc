@@ -219,6 +219,7 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
     // The friction coefficient the plans use (the NLP file's is the ground's).
     cfg.nlp_file_mu = cfg.planner.nlp.mu;
     cfg.planner.nlp.mu = p.DoubleInRange("mu", 0.05, 2.0);
+    cfg.planner.knee_angle_min = p.DoubleInRange("knee_angle_min", 0.0, 2.0);
     cfg.planner.cold_start = ParseStartKind(p.String("cold_start"));
     cfg.planner.warm_start = p.Bool("warm_start");
     cfg.planner.cold_retry_after_warm_failure = p.Bool("cold_retry_after_warm_failure");

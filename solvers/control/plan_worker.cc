@@ -59,6 +59,9 @@ LandingPlan MakePlanBuffer(int num_knots) {
 void IpoptPlanSourceOptions::Validate() const {
   nlp.Validate();
   ipopt.Validate();
+  if (!std::isfinite(knee_angle_min) || knee_angle_min > 2.0)
+    throw common::ConfigError("IpoptPlanSourceOptions", "knee_angle_min",
+                              "must be finite and <= 2 rad");
   if (cold_start == StartKind::kWarm) {
     throw common::ConfigError("IpoptPlanSourceOptions", "cold_start",
                               "must be cold or two_stage (a warm start needs a plan)");
@@ -67,11 +70,20 @@ void IpoptPlanSourceOptions::Validate() const {
 
 const char* PlanStartName(PlanStart start) { return common::EnumName(kPlanStartNames, start); }
 
+namespace {
+// The model the plans are made with: the knee's optimizer limit raised to knee_angle_min.
+plant::RobotModel PlanModel(const plant::RobotModel& model, const IpoptPlanSourceOptions& o) {
+  plant::RobotModel m = model;
+  m.nlp_q_min[2] = std::max(m.nlp_q_min[2], o.knee_angle_min);
+  return m;
+}
+}  // namespace
+
 IpoptPlanSource::IpoptPlanSource(const plant::RobotModel& model,
                                  const IpoptPlanSourceOptions& options)
     : options_((options.Validate(), options)),
       srbm_(plant::MakeSrbmParams(model)),
-      solver_(model, srbm_, options.nlp, options.ipopt, options.check),
+      solver_(PlanModel(model, options), srbm_, options.nlp, options.ipopt, options.check),
       network_(options.warm_start_network.empty()
                    ? nullptr
                    : std::make_unique<NetworkWarmStart>(options.warm_start_network, options.nlp)) {}

@@ -121,6 +121,11 @@ struct IpoptPlanSourceOptions {
   // prediction instead of cold_start (PlanStart::kNetwork); a failed network start is retried
   // with cold_start like a failed warm one (kColdFallback, if cold_retry_after_warm_failure).
   std::string warm_start_network;
+  // Lower bound of the plans' knee angles (rad): the robot model's optimizer limit
+  // (RobotModel::nlp_q_min, 0 = a straight leg) is raised to it when it is larger. A plan may
+  // otherwise put a leg down nearly straight (the leg-length limit is the straight leg's, and a
+  // force along a straight leg costs no torque), and a straight leg cannot absorb an impact.
+  double knee_angle_min = 0.0;
   void Validate() const;                        // throws common::ConfigError
 };
 

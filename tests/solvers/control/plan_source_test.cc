@@ -4,6 +4,7 @@
 // without multipliers; a failed warm solve followed by a cold one is labelled as such.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include "plant/robot_loader.h"
 #include "solvers/control/landing_controller.h"
 #include "solvers/control/plan_worker.h"
+#include "toolkit/common/error.h"
 
 namespace landkit::solvers {
 namespace {
@@ -122,6 +124,36 @@ TEST(IpoptPlanSource, FailedWarmSolveFollowedByAColdOneIsLabelled) {
   const PlanSourceResult d = SolveOnce(src2, Later(), &broken);
   EXPECT_FALSE(d.ok);
   EXPECT_EQ(d.start, PlanStart::kWarmPrimal);
+}
+
+// knee_angle_min raises the plans' knee bound: a hard nose-up landing (6 m/s down, 0.5 m/s
+// forward) planned with the robot's limit (0 = straight) brings a knee to 0.28 rad; with the
+// controller's bound every planned knee angle stays at or above it. A non-finite value is refused.
+TEST(IpoptPlanSource, KneeAngleMinBoundsThePlannedKnees) {
+  Fixture f;
+  FallCondition c;
+  c.rpy = Eigen::Vector3d(0.0, -0.4, 0.0);
+  c.v_W = Eigen::Vector3d(0.5, 0.0, -6.0);
+  auto min_knee = [](const PlanSourceResult& r) {
+    double m = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < r.plan.q.cols(); ++k)
+      for (int leg = 0; leg < 4; ++leg) m = std::min(m, r.plan.q(3 * leg + 2, k));
+    return m;
+  };
+  IpoptPlanSourceOptions free = f.cfg.planner;
+  free.knee_angle_min = 0.0;
+  IpoptPlanSource src_free(f.model, free);
+  const PlanSourceResult r_free = SolveOnce(src_free, c);
+  ASSERT_TRUE(r_free.ok) << r_free.message;
+  EXPECT_LT(min_knee(r_free), 0.45);
+  IpoptPlanSourceOptions bounded = f.cfg.planner;
+  bounded.knee_angle_min = 0.5;
+  IpoptPlanSource src(f.model, bounded);
+  const PlanSourceResult r = SolveOnce(src, c);
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_GE(min_knee(r), 0.5 - 1e-6);
+  bounded.knee_angle_min = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(IpoptPlanSource(f.model, bounded), common::ConfigError);
 }
 
 TEST(PlanStart, SpellingsAreSnakeCaseAndComplete) {
