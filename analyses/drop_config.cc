@@ -259,6 +259,8 @@ nlohmann::json LandingConfigToJson(const solvers::LandingControllerConfig& cfg) 
        {{"cold_start", solvers::StartKindName(p.cold_start)},
         {"warm_start", p.warm_start},
         {"cold_retry_after_warm_failure", p.cold_retry_after_warm_failure},
+        {"warm_start_network", p.warm_start_network},
+        {"warm_start_network_use", p.network_after_cold_failure ? "after_cold_failure" : "first"},
         {"replan_warm_start",
          {{"source", "MakeReplanWarmStart, shift 0 (previous plan re-anchored, its multipliers)"},
           {"warm_start_bound_push", ws.bound_push},

@@ -77,10 +77,13 @@ planner:
   cold_start: two_stage         # without a previous plan (the measured reliable recipe)
   warm_start: true              # re-plans warm-start from the last released plan
   cold_retry_after_warm_failure: true
-  warm_start_network: ""        # weights file (relative to this file) whose prediction starts
-                                # the first plan of a fall instead of cold_start, e.g.
-                                # ../warmstart/warmstart.mlp; "" = none (a failed network start
-                                # is retried with cold_start)
+  warm_start_network: ../warmstart/warmstart.mlp  # weights file (relative to this file) of the
+                                # warm-start network; "" = none
+  warm_start_network_use: after_cold_failure  # it retries a first plan whose cold_start failed
+                                # (measured: Table 1 at touchdown 215/500 ok, 37 drops without a plan,
+                                # against 209/500 and 48 without it); first: it starts the first plan
+                                # of a fall instead of cold_start (a failed network start is retried
+                                # with cold_start; not better on Table 1)
   # Per solve call. With a simulated fixed or CPU-time latency the wall budget must not bind: a
   # solve cut by the wall clock is not reproducible (max_iter is). Measured on a loaded 2-core
   # machine: cold two-stage solves took 1.0-2.0 s wall and one hit a 2 s budget. On hardware

@@ -228,6 +228,11 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
     {
       const std::string net = p.String("warm_start_network");
       cfg.planner.warm_start_network = net.empty() ? "" : (dir / net).string();
+      const std::string use = p.String("warm_start_network_use");
+      if (use != "first" && use != "after_cold_failure")
+        throw common::ConfigError(yaml_path, "planner.warm_start_network_use",
+                                  "'" + use + "' is not one of first, after_cold_failure");
+      cfg.planner.network_after_cold_failure = use == "after_cold_failure";
     }
     cfg.planner.ipopt = LandingIpoptDefaults();
     cfg.planner.ipopt.wall_time_budget = p.PositiveDouble("wall_time_budget");

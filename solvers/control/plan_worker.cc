@@ -144,7 +144,8 @@ void IpoptPlanSource::Solve(const FallCondition& condition, const LandingPlan* w
     const LandingWarmStart ws =
         MakeReplanWarmStart(srbm_, options_.nlp, *previous, condition, /*shift=*/0.0);
     solve_warm(ws, ws.lambda.empty() ? PlanStart::kWarmPrimal : PlanStart::kWarm);
-  } else if (network_ != nullptr && network_->Covers(condition)) {
+  } else if (network_ != nullptr && !options_.network_after_cold_failure &&
+             network_->Covers(condition)) {
     // The first request of a fall: the network's prediction as a primal start.
     solve_warm(network_->MakeWarmStart(condition), PlanStart::kNetwork);
   }
@@ -156,11 +157,22 @@ void IpoptPlanSource::Solve(const FallCondition& condition, const LandingPlan* w
     out->iterations += r.iterations;
     out->start = retry ? PlanStart::kColdFallback : PlanStart::kCold;
   }
+  // A request without a warm plan whose cold recipe failed: retried from the network.
+  bool network_fallback = false;
+  if (!tried_warm && !r.Ok() && network_ != nullptr && options_.network_after_cold_failure &&
+      !cancel.load(std::memory_order_relaxed) && network_->Covers(condition)) {
+    solve_warm(network_->MakeWarmStart(condition), PlanStart::kNetworkFallback);
+    network_fallback = true;
+  }
   solver_.SetCancelFlag(nullptr);
   out->status = r.status;
   out->ok = r.Ok();
   if (cancel.load(std::memory_order_relaxed) && !out->ok) {
     out->message = "cancelled";
+  } else if (network_fallback) {
+    out->message = warm_ok ? "cold failed, network ok"
+                   : r.status == SolveStatus::kConverged ? "cold failed, network: plan check failed"
+                                                         : "cold failed, network did not converge";
   } else if (tried_warm && !retry && out->start == PlanStart::kNetwork) {
     out->message = warm_ok ? "ok (network)"
                    : r.status == SolveStatus::kConverged ? "network start: plan check failed"

@@ -66,6 +66,7 @@ enum class PlanStart {
   kWarmPrimal,    // previous plan re-anchored, without multipliers (none known for that plan)
   kColdFallback,  // the warm solve failed; the answer is the cold retry's
   kNetwork,       // no warm plan: a primal start from the warm-start network's prediction
+  kNetworkFallback,  // no warm plan, the cold recipe failed; the answer is the network start's
 };
 inline constexpr common::EnumSpelling<PlanStart> kPlanStartNames[] = {
     {PlanStart::kNone, "none"},
@@ -74,6 +75,7 @@ inline constexpr common::EnumSpelling<PlanStart> kPlanStartNames[] = {
     {PlanStart::kWarmPrimal, "warm_primal"},
     {PlanStart::kColdFallback, "cold_fallback"},
     {PlanStart::kNetwork, "network"},
+    {PlanStart::kNetworkFallback, "network_fallback"},
 };
 const char* PlanStartName(PlanStart start);  // kPlanStartNames
 
@@ -121,6 +123,9 @@ struct IpoptPlanSourceOptions {
   // prediction instead of cold_start (PlanStart::kNetwork); a failed network start is retried
   // with cold_start like a failed warm one (kColdFallback, if cold_retry_after_warm_failure).
   std::string warm_start_network;
+  // true: the network is not the first start but the retry of a request without a warm plan
+  // whose cold_start solve failed (PlanStart::kNetworkFallback), so it only adds plans.
+  bool network_after_cold_failure = false;
   // Lower bound of the plans' knee angles (rad): the robot model's optimizer limit
   // (RobotModel::nlp_q_min, 0 = a straight leg) is raised to it when it is larger. A plan may
   // otherwise put a leg down nearly straight (the leg-length limit is the straight leg's, and a

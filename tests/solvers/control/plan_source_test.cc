@@ -156,9 +156,34 @@ TEST(IpoptPlanSource, KneeAngleMinBoundsThePlannedKnees) {
   EXPECT_THROW(IpoptPlanSource(f.model, bounded), common::ConfigError);
 }
 
+// The controller file's network use (after_cold_failure): a first request whose cold recipe
+// fails (a nose-up touchdown at pitch -0.85 and 5.4 m/s, infeasible from the two-stage start with
+// the controller's bounds) is retried from the shipped network and answered with its plan.
+TEST(IpoptPlanSource, FailedColdFirstPlanIsRetriedFromTheNetwork) {
+  Fixture f;
+  ASSERT_TRUE(f.cfg.planner.network_after_cold_failure);
+  ASSERT_FALSE(f.cfg.planner.warm_start_network.empty());
+  FallCondition c;
+  c.rpy = Eigen::Vector3d(0.0, -0.85, 0.0);
+  c.v_W = Eigen::Vector3d(0.0, 0.0, -5.425);
+  IpoptPlanSourceOptions no_network = f.cfg.planner;
+  no_network.warm_start_network.clear();
+  IpoptPlanSource cold_only(f.model, no_network);
+  const PlanSourceResult r_cold = SolveOnce(cold_only, c);
+  EXPECT_FALSE(r_cold.ok) << "the cold recipe must fail here for the test to mean anything";
+  EXPECT_EQ(r_cold.start, PlanStart::kCold);
+  IpoptPlanSource src(f.model, f.cfg.planner);
+  const PlanSourceResult r = SolveOnce(src, c);
+  EXPECT_EQ(r.start, PlanStart::kNetworkFallback) << PlanStartName(r.start) << ": " << r.message;
+  EXPECT_TRUE(r.ok) << r.message;
+  EXPECT_STREQ(r.message, "cold failed, network ok");
+  EXPECT_GT(r.iterations, r.warm_iterations);  // both solves counted
+}
+
 TEST(PlanStart, SpellingsAreSnakeCaseAndComplete) {
   for (PlanStart s : {PlanStart::kNone, PlanStart::kCold, PlanStart::kWarm,
-                      PlanStart::kWarmPrimal, PlanStart::kColdFallback, PlanStart::kNetwork}) {
+                      PlanStart::kWarmPrimal, PlanStart::kColdFallback, PlanStart::kNetwork,
+                      PlanStart::kNetworkFallback}) {
     const std::string name = PlanStartName(s);
     EXPECT_NE(name, "unknown");
     EXPECT_EQ(common::ParseEnum(kPlanStartNames, name, "start"), s);

@@ -180,6 +180,7 @@ TEST(NetworkWarmStart, PlanSourceStartsTheFirstPlanFromTheNetwork) {
       LoadLandingControllerConfig(LANDKIT_SOURCE_DIR "/data/controllers/landing.yaml");
   cfg.planner.warm_start_network =
       WriteConstantNetwork("source", ref.y, cfg.planner.nlp, /*ranges=*/true);
+  cfg.planner.network_after_cold_failure = false;  // the network first
   IpoptPlanSource src(testing::MiniCheetahModel(), cfg.planner);
   const std::atomic<bool> no_cancel{false};
   PlanSourceResult r;
