@@ -15,7 +15,12 @@ Eigen::Vector3d StillJointsAngularVelocity(const RobotModel& model, RobotData& d
   MultibodyState ms;
   ms.q = q;
   ForwardKinematics(model, data, ms);
-  const MassMatrixType& m = MassMatrix(model, data);
+  return StillJointsAngularVelocity(MassMatrix(model, data), v_base, qd);
+}
+
+Eigen::Vector3d StillJointsAngularVelocity(const MassMatrixType& m,
+                                           const Eigen::Matrix<double, 6, 1>& v_base,
+                                           const JointVector& qd) {
   const Eigen::Matrix<double, 6, 6> m_bb = m.topLeftCorner<6, 6>();
   const Eigen::Matrix<double, 6, 1> rhs = m.topRightCorner<6, kNumJoints>() * qd;
   return (v_base + m_bb.ldlt().solve(rhs)).tail<3>();

@@ -35,6 +35,10 @@ Eigen::Vector3d StillJointsAngularVelocity(const RobotModel& model, RobotData& d
                                            const JointVector& q,
                                            const Eigen::Matrix<double, 6, 1>& v_base,
                                            const JointVector& qd);
+// The same from the mass matrix at q (e.g. one already computed for this state).
+Eigen::Vector3d StillJointsAngularVelocity(const MassMatrixType& m,
+                                           const Eigen::Matrix<double, 6, 1>& v_base,
+                                           const JointVector& qd);
 
 Eigen::Matrix3d FlightSwingRotation(const RobotModel& model, RobotData& data, const JointVector& q0,
                                     const JointVector& q1, int steps = 4);

@@ -537,9 +537,11 @@ void LandingController::MaybeRequest(const plant::ControllerInput& in) noexcept 
   c.v_W = in.body.v_W;
   if (options_.predict_leg_swing) {
     // The rate the trunk keeps once the legs stop: a rate the current swing induces ends with it.
+    // M(q) is the one this tick's observer update already had the WBC compute (cached).
     Eigen::Matrix<double, 6, 1> v_base;
     v_base << in.body.R_WB.transpose() * in.body.v_W, in.body.omega_B;
-    c.omega_B = plant::StillJointsAngularVelocity(model_, swing_data_, in.q, v_base, in.qd);
+    const plant::MassMatrixType& m = wbc_.Dynamics(MultibodyStateOf(in)).mass_matrix;
+    c.omega_B = plant::StillJointsAngularVelocity(m, v_base, in.qd);
   }
   // Lowest foot sphere above the ground; time until it reaches it in free fall.
   double h = std::numeric_limits<double>::infinity();
