@@ -117,6 +117,9 @@ void LandingControllerProbe::DrainEvents(std::vector<LoopEvent>* out) {
         e.type = "no_plan_landing";
         no_plan_ = true;
         break;
+      case T::kMpcFailure:
+        e.type = "mpc_failure";
+        break;
     }
     out->push_back(std::move(e));
   }

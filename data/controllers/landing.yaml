@@ -40,12 +40,34 @@ stance:
                                 # error, distributed (measured: needed for the 30 deg nose-down drop)
   early_contact: false          # true: a leg detected down before the plan's contact for it joins the
                                 # stance (measured worse: reports/closed_loop.md)
+  reacquire_contact: false      # true: a stance leg lifted off the ground (foot > reacquire_height above the
+                                # ground estimate, no observed force) reaches down for it again (measured
+                                # worse: table1_touchdown 168 / 500 ok against 190, with the MPC 150 against 201)
+  reacquire_height: 0.02        # m
   max_wbc_failures: 10          # consecutive invalid WBC outputs before the fallback PD
   no_plan_action: stand         # touchdown without a feasible plan: stand (plan-free WBC landing:
                                 # detected feet in stance, stop the fall, level, stand up) | fallback_pd
   stop_height: 0.17             # m, body above the ground estimate where the plan-free stop ends
   stop_min_time: 0.08           # s, shortest plan-free stop
   ignore_plan_at_touchdown: false  # experiment: every touchdown lands plan-free
+  mpc:                          # stance / final forces from a short-horizon convex MPC (stance_mpc.h)
+    enabled: false              # false: plan forces + the split PD feedback wrench (the paper's), and the
+                                # final phase's wrench split. Measured (table1_touchdown, 500, solve_cpu):
+                                # off 190 / 195 ok (two runs), on 201, on in the final phase only 197;
+                                # on during the plan, the 1 m roll 0.3 drop ends body_contact (reports/closed_loop.md)
+    during_plan: true           # also while tracking the plan (false: final phase / plan-free landing only)
+    period: 0.01                # s between solves
+    horizon_steps: 10           # steps of dt
+    dt: 0.03                    # s
+    blocks: 3                   # force blocks over the horizon (first block = first step)
+    weight_attitude: [20.0, 20.0, 5.0]          # rotation vector, per world axis
+    weight_position: [10.0, 10.0, 50.0]         # m
+    weight_angular_velocity: [1.0, 1.0, 0.5]    # rad/s
+    weight_velocity: [2.0, 2.0, 2.0]            # m/s
+    force_weight: 1.0e-5        # 1/N^2, pull towards the plan's forces (final: m g shared)
+    mu: 0.5                     # friction pyramid of the MPC's forces (the plans' margin)
+    fz_min: 0.0                 # N
+    fz_max: 1000.0              # N per foot
 wbc:                            # solvers/wbc.h WbcOptions (Cheetah-Software WBIC values)
   body_position: {kp: 100.0, kd: 10.0}
   body_orientation: {kp: 100.0, kd: 10.0}

@@ -5,6 +5,7 @@ find_package(Threads REQUIRED)
 add_library(landkit_control STATIC
   qp_solver.cc
   wbc.cc
+  stance_mpc.cc
   landing_controller.cc
   plan_worker.cc
 )

@@ -121,6 +121,9 @@ void LandingControllerOptions::Validate() const {
   RequireNonNegative("touchdown_arm_time", touchdown_arm_time);
   RequireNonNegative("detection_delay", detection_delay);
   wbc.Validate();
+  mpc.Validate();
+  RequirePositive("stance_mpc_period", stance_mpc_period);
+  RequirePositive("reacquire_height", reacquire_height);
   RequirePositive("stand_height", stand_height);
   RequireNonNegative("stand_ramp_time", stand_ramp_time);
   RequirePositive("stop_height", stop_height);
@@ -179,6 +182,8 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
     o.stand_height = s.PositiveDouble("stand_height");
     o.stance_force_feedback = s.Bool("force_feedback");
     o.stance_early_contact = s.Bool("early_contact");
+    o.stance_reacquire = s.Bool("reacquire_contact");
+    o.reacquire_height = s.DoubleInRange("reacquire_height", 0.001, 0.5);
     o.stand_ramp_time = s.DoubleInRange("stand_ramp_time", 0.0, 10.0);
     o.max_wbc_failures = s.IntInRange("max_wbc_failures", 1, 1000000);
     o.no_plan_action =
@@ -186,6 +191,27 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
     o.stop_height = s.DoubleInRange("stop_height", 0.01, 1.0);
     o.stop_min_time = s.DoubleInRange("stop_min_time", 0.001, 2.0);
     o.ignore_plan_at_touchdown = s.Bool("ignore_plan_at_touchdown");
+    common::YamlReader m = s.Child("mpc");
+    o.stance_mpc = m.Bool("enabled");
+    o.stance_mpc_during_plan = m.Bool("during_plan");
+    o.stance_mpc_period = m.PositiveDouble("period");
+    o.mpc.horizon_steps = m.IntInRange("horizon_steps", 1, StanceMpc::kMaxSteps);
+    o.mpc.dt = m.PositiveDouble("dt");
+    o.mpc.blocks = m.IntInRange("blocks", 1, StanceMpc::kMaxBlocks);
+    const std::array<double, 3> wt = m.DoubleArray<3>("weight_attitude"),
+                                wp = m.DoubleArray<3>("weight_position"),
+                                ww = m.DoubleArray<3>("weight_angular_velocity"),
+                                wv = m.DoubleArray<3>("weight_velocity");
+    for (int j = 0; j < 3; ++j) {
+      o.mpc.weights[j] = wt[j];
+      o.mpc.weights[3 + j] = wp[j];
+      o.mpc.weights[6 + j] = ww[j];
+      o.mpc.weights[9 + j] = wv[j];
+    }
+    o.mpc.force_weight = m.PositiveDouble("force_weight");
+    o.mpc.mu = m.PositiveDouble("mu");
+    o.mpc.fz_min = m.DoubleInRange("fz_min", 0.0, 1e6);
+    o.mpc.fz_max = m.PositiveDouble("fz_max");
   }
   {
     common::YamlReader w = r.Child("wbc");
@@ -345,7 +371,8 @@ LandingController::LandingController(const plant::RobotModel& model,
       srbm_inertia_B_(plant::MakeSrbmParams(model).inertia_B),
       planner_(std::move(channel)),
       wbc_(model_, options.wbc),
-      swing_data_(model_) {
+      swing_data_(model_),
+      mpc_(mass_, srbm_inertia_B_, model_.gravity, options_.mpc) {
   if (!planner_) throw common::ConfigError("LandingController", "channel", "must not be null");
   for (int j = 0; j < plant::kNumJoints; ++j) {
     const plant::JointTypeParams& jt = model_.Joint(j);
@@ -396,6 +423,7 @@ long LandingController::DrainEvents(std::vector<ControllerEvent>* out) {
 
 void LandingController::SetPhase(double t, LandingPhase to, const char* why) noexcept {
   if (to == phase_) return;
+  mpc_valid_ = false;  // a new phase has a new reference: the next MPC tick solves
   ControllerEvent e;
   e.type = ControllerEventType::kPhaseChange;
   e.t = t;
@@ -433,6 +461,10 @@ void LandingController::Reset(const plant::ControllerInput& first) {
   wbc_failures_ = 0;
   wbc_failures_total_ = 0;
   faults_total_ = 0;
+  mpc_valid_ = false;
+  lifted_.fill(false);
+  mpc_solves_ = 0;
+  mpc_failures_ = 0;
   last_latency_ = 0.0;
   has_requested_ = false;
   invalid_streak_ = false;
@@ -907,6 +939,23 @@ bool LandingController::StanceCommand(const plant::ControllerInput& in,
     stance_[leg] = (k >= 0 && sample_.interval >= k) ||
                    (options_.stance_early_contact && leg_touched_[leg]);
   }
+  ReacquireContacts(in);
+  ReachTargets(in);
+  if (options_.stance_mpc && options_.stance_mpc_during_plan &&
+      MpcForces(in, [&](int n, double dt) {
+        for (int k = 0; k < n; ++k) {
+          SamplePlan(plan, tau + (k + 1) * dt, &mpc_sample_);
+          PlanSampleToWbcCommand(mpc_sample_, alignment_, &mpc_cmd_);
+          StanceMpcState& r = mpc_ref_[k];
+          r.R_WB = mpc_cmd_.R_WB;
+          r.p_W = mpc_cmd_.p_W;
+          r.omega_W = mpc_cmd_.omega_W;
+          r.v_W = mpc_cmd_.v_W;
+          mpc_f_ref_[k] = mpc_cmd_.f_plan_W;
+        }
+      })) {
+    return RunWbc(in, cmd);
+  }
   if (options_.stance_force_feedback) {
     Eigen::Vector3d force, moment;
     TaskWrench(in, false, &force, &moment);
@@ -933,23 +982,10 @@ bool LandingController::FinalCommand(const plant::ControllerInput& in,
     stance_.fill(true);
     n = plant::kNumLegs;
   }
-  const double z_goal = ground_z_ + options_.stand_height;
-  const double ramp = options_.stand_ramp_time;
-  const double t_rel = in.t - t_final_;
-  if (t_rel < final_t_stop_) {
-    // Plan-free landing: stopping the fall (final_t_stop_ > 0 only there).
-    const Eigen::Vector3d a = -final_v0_ / final_t_stop_;
-    wbc_cmd_.p_W = final_p0_ + t_rel * final_v0_ + 0.5 * t_rel * t_rel * a;
-    wbc_cmd_.v_W = final_v0_ + t_rel * a;
-    wbc_cmd_.a_W = a;
-  } else {
-    const double t_ramp = t_rel - final_t_stop_;
-    const double r = ramp > 0.0 ? std::clamp(t_ramp / ramp, 0.0, 1.0) : 1.0;
-    wbc_cmd_.p_W = Eigen::Vector3d(final_xy_.x(), final_xy_.y(),
-                                   final_z_start_ + r * (z_goal - final_z_start_));
-    wbc_cmd_.v_W = Eigen::Vector3d(0.0, 0.0, r < 1.0 ? (z_goal - final_z_start_) / ramp : 0.0);
-    wbc_cmd_.a_W.setZero();
-  }
+  ReacquireContacts(in);
+  n = 0;
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) n += stance_[leg] ? 1 : 0;
+  FinalTarget(in.t - t_final_, &wbc_cmd_.p_W, &wbc_cmd_.v_W, &wbc_cmd_.a_W);
   wbc_cmd_.SetOrientationRpy(Eigen::Vector3d(0.0, 0.0, final_yaw_));
   wbc_cmd_.omega_W.setZero();
   wbc_cmd_.omegadot_W.setZero();
@@ -977,14 +1013,113 @@ bool LandingController::FinalCommand(const plant::ControllerInput& in,
       wbc_cmd_.a_W_foot[leg].setZero();
     }
   }
+  ReachTargets(in);
+  if (options_.stance_mpc &&
+      MpcForces(in, [&](int steps, double dt) {
+        const double fz = n > 0 ? mass_ * model_.gravity / n : 0.0;
+        for (int k = 0; k < steps; ++k) {
+          StanceMpcState& r = mpc_ref_[k];
+          Eigen::Vector3d a;
+          FinalTarget(in.t - t_final_ + (k + 1) * dt, &r.p_W, &r.v_W, &a);
+          r.R_WB = wbc_cmd_.R_WB;
+          r.omega_W.setZero();
+          for (int leg = 0; leg < plant::kNumLegs; ++leg)
+            mpc_f_ref_[k][leg] = Eigen::Vector3d(0.0, 0.0, stance_[leg] ? fz : 0.0);
+        }
+      })) {
+    return RunWbc(in, cmd);
+  }
   Eigen::Vector3d force, moment;
   TaskWrench(in, true, &force, &moment);
   if (!DistributeWrench(in.body.p_W, feet, stance_, force, moment, &wbc_cmd_.f_plan_W)) {
-    const double fz = mass_ * model_.gravity / n;
+    const double fz = n > 0 ? mass_ * model_.gravity / n : 0.0;
     for (int leg = 0; leg < plant::kNumLegs; ++leg)
       wbc_cmd_.f_plan_W[leg] = Eigen::Vector3d(0.0, 0.0, stance_[leg] ? fz : 0.0);
   }
   return RunWbc(in, cmd);
+}
+
+void LandingController::FinalTarget(double t_rel, Eigen::Vector3d* p, Eigen::Vector3d* v,
+                                    Eigen::Vector3d* a) const noexcept {
+  if (t_rel < final_t_stop_) {
+    // Plan-free landing: stopping the fall (final_t_stop_ > 0 only there).
+    *a = -final_v0_ / final_t_stop_;
+    *p = final_p0_ + t_rel * final_v0_ + 0.5 * t_rel * t_rel * *a;
+    *v = final_v0_ + t_rel * *a;
+    return;
+  }
+  const double z_goal = ground_z_ + options_.stand_height;
+  const double ramp = options_.stand_ramp_time;
+  const double t_ramp = t_rel - final_t_stop_;
+  const double r = ramp > 0.0 ? std::clamp(t_ramp / ramp, 0.0, 1.0) : 1.0;
+  *p = Eigen::Vector3d(final_xy_.x(), final_xy_.y(), final_z_start_ + r * (z_goal - final_z_start_));
+  *v = Eigen::Vector3d(0.0, 0.0, r < 1.0 ? (z_goal - final_z_start_) / ramp : 0.0);
+  a->setZero();
+}
+
+template <typename Fill>
+bool LandingController::MpcForces(const plant::ControllerInput& in, Fill fill) noexcept {
+  const bool due = !mpc_valid_ || mpc_stance_ != stance_ ||
+                   in.t - mpc_t_ >= options_.stance_mpc_period - 1e-9;
+  if (due) {
+    const int n = options_.mpc.horizon_steps;
+    fill(n, options_.mpc.dt);
+    StanceMpcState x0;
+    x0.R_WB = in.body.R_WB;
+    x0.p_W = in.body.p_W;
+    x0.omega_W = in.body.R_WB * in.body.omega_B;
+    x0.v_W = in.body.v_W;
+    std::array<Eigen::Vector3d, plant::kNumLegs> feet;
+    for (int leg = 0; leg < plant::kNumLegs; ++leg) feet[leg] = FootWorld(in, leg);
+    ++mpc_solves_;
+    const StanceMpcStatus st =
+        mpc_.Solve(x0, feet, stance_, mpc_ref_.data(), mpc_f_ref_.data(), &mpc_forces_);
+    mpc_valid_ = st == StanceMpcStatus::kOk || st == StanceMpcStatus::kNoContact;
+    mpc_t_ = in.t;
+    mpc_stance_ = stance_;
+    if (!mpc_valid_) {
+      ++mpc_failures_;
+      ControllerEvent e;
+      e.type = ControllerEventType::kMpcFailure;
+      e.t = in.t;
+      e.message = st == StanceMpcStatus::kInvalidInput ? "stance MPC: non-finite input"
+                                                       : "stance MPC: QP failed";
+      Push(e);
+      return false;
+    }
+  }
+  for (int leg = 0; leg < plant::kNumLegs; ++leg)
+    wbc_cmd_.f_plan_W[leg] = stance_[leg] ? mpc_forces_[leg] : Eigen::Vector3d::Zero();
+  return true;
+}
+
+void LandingController::ReacquireContacts(const plant::ControllerInput& in) noexcept {
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+    if (!options_.stance_reacquire || !stance_[leg]) {
+      lifted_[leg] = false;
+      continue;
+    }
+    const double h = FootWorld(in, leg).z() - ground_z_;
+    const bool loaded = obs_force_[leg].z() > options_.touchdown_force_threshold;
+    if (lifted_[leg]) {
+      lifted_[leg] = !(h < 0.005 || loaded);
+    } else {
+      lifted_[leg] = h > options_.reacquire_height && !loaded;
+    }
+    if (lifted_[leg]) stance_[leg] = false;
+  }
+}
+
+void LandingController::ReachTargets(const plant::ControllerInput& in) noexcept {
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+    if (!lifted_[leg]) continue;
+    // Straight down to 2 cm below the ground estimate, so that the swing task keeps pressing
+    // until the contact is seen.
+    const Eigen::Vector3d foot = FootWorld(in, leg);
+    wbc_cmd_.p_W_foot[leg] = Eigen::Vector3d(foot.x(), foot.y(), ground_z_ - 0.02);
+    wbc_cmd_.v_W_foot[leg].setZero();
+    wbc_cmd_.a_W_foot[leg].setZero();
+  }
 }
 
 void LandingController::TaskWrench(const plant::ControllerInput& in, bool with_feedforward,

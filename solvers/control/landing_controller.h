@@ -116,6 +116,7 @@
 #include "solvers/planning/ipopt_solver.h"
 #include "solvers/planning/landing_nlp.h"
 #include "solvers/control/plan_worker.h"
+#include "solvers/control/stance_mpc.h"
 #include "solvers/control/wbc.h"
 #include "toolkit/common/enum_names.h"
 
@@ -231,6 +232,34 @@ struct LandingControllerOptions {
   // reports/closed_loop.md): on, pitch -1.0 ended knee_contact instead of success and the
   // knees came lower at -0.8; no condition improved. Kept for further experiments.
   bool stance_early_contact = false;
+  // Stance / final: the stance feet's forces (the WBC's f_plan) from the short-horizon convex
+  // MPC of stance_mpc.h, solved every stance_mpc_period from the measured trunk state and the
+  // measured feet of the stance legs. Its reference is the plan placed in the world, sampled at
+  // the horizon's steps (stance), or the final phase's target (the plan-free stop profile, the
+  // height ramp, level); its force reference the plan's forces (stance) or m g shared evenly
+  // (final). It replaces the feedback wrench's pseudo-inverse split (stance_force_feedback)
+  // and the final phase's DistributeWrench, which after a large touchdown error ask for pulling
+  // forces. A failed MPC solve is a kMpcFailure event, counted (MpcFailures()); its safe
+  // action is that tick's split wrench. Off (the paper's): plan forces + the split feedback.
+  // Measured not better on the Table 1 sample (reports/closed_loop.md); off in
+  // data/controllers/landing.yaml.
+  bool stance_mpc = false;
+  // Stance / final: a stance leg whose foot (estimate + forward kinematics) is more than
+  // reacquire_height above the ground estimate while the momentum observer sees less than
+  // touchdown_force_threshold on it has lost its contact (the trunk rolled or pitched away from
+  // it): it becomes a swing leg reaching straight down for the ground estimate, and a stance
+  // leg again once its foot is within 5 mm of the ground estimate or the observer sees the
+  // force. Off: a planned stance leg stays a contact constraint in the air, holding its pose
+  // relative to the trunk. Measured worse on the Table 1 sample (reports/closed_loop.md); off in
+  // data/controllers/landing.yaml.
+  bool stance_reacquire = false;
+  double reacquire_height = 0.02;  // m
+  // With stance_mpc: also while the plan is tracked (kStance); false: the final phase only
+  // (after the plan's horizon, and the plan-free landing), the plan's stance keeping its own
+  // forces + the split feedback.
+  bool stance_mpc_during_plan = true;
+  StanceMpcOptions mpc;
+  double stance_mpc_period = 0.01;  // s between MPC solves (the forces are held between)
   double stand_ramp_time = 0.5;   // s to move from the plan's final height to stand_height
   // Touchdown without a feasible plan (kFinal / kFallback doc above).
   NoPlanAction no_plan_action = NoPlanAction::kStand;
@@ -312,6 +341,7 @@ enum class ControllerEventType {
   kInvalidEstimate,  // invalid body estimate or non-finite encoders (once per streak)
   kFault,         // a non-finite command was replaced by the damping hold
   kNoPlanLanding, // touchdown without a feasible plan: the plan-free landing (no_plan_action)
+  kMpcFailure,    // the stance MPC did not solve (message: why); its safe action is used
 };
 inline constexpr common::EnumSpelling<ControllerEventType> kControllerEventTypeNames[] = {
     {ControllerEventType::kPhaseChange, "phase_change"},
@@ -323,6 +353,7 @@ inline constexpr common::EnumSpelling<ControllerEventType> kControllerEventTypeN
     {ControllerEventType::kInvalidEstimate, "invalid_estimate"},
     {ControllerEventType::kFault, "fault"},
     {ControllerEventType::kNoPlanLanding, "no_plan_landing"},
+    {ControllerEventType::kMpcFailure, "mpc_failure"},
 };
 const char* ControllerEventTypeName(ControllerEventType type);  // kControllerEventTypeNames
 
@@ -403,6 +434,9 @@ class LandingController final : public plant::Controller {
   // with status kFault.
   long WbcFailures() const noexcept { return wbc_failures_total_; }
   long Faults() const noexcept { return faults_total_; }
+  // Stance-MPC solves since Reset, and those that failed (each also a kMpcFailure event).
+  long MpcSolves() const noexcept { return mpc_solves_; }
+  long MpcFailures() const noexcept { return mpc_failures_; }
 
  private:
   void Push(const ControllerEvent& e) noexcept;
@@ -434,6 +468,19 @@ class LandingController final : public plant::Controller {
   void TaskWrench(const plant::ControllerInput& in, bool with_feedforward, Eigen::Vector3d* force,
                   Eigen::Vector3d* moment) const noexcept;
   bool RunWbc(const plant::ControllerInput& in, plant::JointCommand* cmd) noexcept;
+  // The final phase's body target at t_rel after t_final_ (stop profile, then height ramp).
+  void FinalTarget(double t_rel, Eigen::Vector3d* p, Eigen::Vector3d* v,
+                   Eigen::Vector3d* a) const noexcept;
+  // Stance MPC (options_.stance_mpc): solves when due (or when the stance set changed) with
+  // mpc_ref_ / mpc_f_ref_ filled by the caller through `fill` (called only when solving), and
+  // writes the held forces to wbc_cmd_.f_plan_W. False when the MPC failed this tick (a
+  // kMpcFailure event): f_plan_W is then untouched.
+  template <typename Fill>
+  bool MpcForces(const plant::ControllerInput& in, Fill fill) noexcept;
+  // stance_reacquire: takes the legs that lost their contact out of stance_ (lifted_), and
+  // ReachTargets gives them their swing targets (after the phase's own targets are set).
+  void ReacquireContacts(const plant::ControllerInput& in) noexcept;
+  void ReachTargets(const plant::ControllerInput& in) noexcept;
   void Sanitize(plant::JointCommand* cmd) const noexcept;
   Eigen::Vector3d FootWorld(const plant::ControllerInput& in, int leg) const noexcept;
 
@@ -491,6 +538,19 @@ class LandingController final : public plant::Controller {
   plant::JointVector obs_tau_start_ = plant::JointVector::Zero();
   plant::JointCommand obs_cmd_;
   std::array<Eigen::Vector3d, plant::kNumLegs> obs_force_{};
+
+  // Stance MPC state and scratch.
+  StanceMpc mpc_;
+  std::array<StanceMpcState, StanceMpc::kMaxSteps> mpc_ref_{};
+  std::array<std::array<Eigen::Vector3d, plant::kNumLegs>, StanceMpc::kMaxSteps> mpc_f_ref_{};
+  std::array<Eigen::Vector3d, plant::kNumLegs> mpc_forces_{};
+  std::array<bool, plant::kNumLegs> lifted_{};  // stance_reacquire: lost contact, reaching
+  bool mpc_valid_ = false;     // mpc_forces_ hold a solve for mpc_stance_
+  double mpc_t_ = 0.0;         // time of that solve
+  StanceMask mpc_stance_{};
+  long mpc_solves_ = 0, mpc_failures_ = 0;
+  PlanSample mpc_sample_;
+  WbcCommand mpc_cmd_;
 
   PlanSample sample_;
   WbcCommand wbc_cmd_;

@@ -1,7 +1,8 @@
 // WholeBodyController::Compute cost (target: ≤ 100 µs per call, the QP ≤ 20 µs of it), alone
 // (BM_WbcCompute), as a 500 Hz tick beside a running Ipopt solve (BM_WbcTickBesideSolve;
 // requirement: tick median ≤ 50 µs, p99 ≤ 100 µs with the solve running), and the whole
-// LandingController::Tick in the stance phase beside a solve (BM_LandingTickBesideSolve).
+// LandingController::Tick in the stance phase beside a solve (BM_LandingTickBesideSolve), and
+// the stance MPC's solve alone (BM_StanceMpcSolve).
 //
 // Each iteration runs Compute on the next of 64 seeded (state, command) pairs near a standing
 // pose. Besides Google Benchmark's mean, the p50/p90/p99 of the per-call total, kinematics
@@ -39,6 +40,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <Eigen/Geometry>
 
 #include "solvers/control/landing_controller.h"
 #include "solvers/control/plan_worker.h"
@@ -403,6 +406,62 @@ void BM_LandingTickBesideSolve(benchmark::State& state) {
   UnpinCurrentThread();
 }
 BENCHMARK(BM_LandingTickBesideSolve)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+// BM_StanceMpcSolve: one StanceMpc::Solve (stance_mpc.h) of the stance forces, four feet down,
+// the options of data/controllers/landing.yaml with Arg(0) force blocks and Arg(1) horizon
+// steps; the state is a rolled, falling trunk after touchdown (64 seeded variants), the
+// reference level at rest. Counter qp_iterations: mean active-set changes.
+void BM_StanceMpcSolve(benchmark::State& state) {
+  using namespace landkit::solvers;
+  const LandingControllerConfig cfg =
+      LoadLandingControllerConfig(LANDKIT_SOURCE_DIR "/data/controllers/landing.yaml");
+  StanceMpcOptions o = cfg.controller.mpc;
+  o.blocks = static_cast<int>(state.range(0));
+  o.horizon_steps = static_cast<int>(state.range(1));
+  const Eigen::Matrix3d inertia = Eigen::Vector3d(0.07, 0.26, 0.24).asDiagonal();
+  StanceMpc mpc(9.0, inertia, 9.81, o);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  struct Case {
+    StanceMpcState x0;
+    std::array<Eigen::Vector3d, 4> feet;
+  };
+  std::vector<Case> cases(64);
+  for (Case& c : cases) {
+    c.x0.R_WB = Eigen::AngleAxisd(0.4 * u(rng), Eigen::Vector3d(u(rng), u(rng), 0.2).normalized())
+                    .toRotationMatrix();
+    c.x0.p_W = Eigen::Vector3d(0.0, 0.0, 0.25);
+    c.x0.omega_W = Eigen::Vector3d(u(rng), u(rng), 0.3 * u(rng));
+    c.x0.v_W = Eigen::Vector3d(u(rng), u(rng), -2.0 + u(rng));
+    const double x[] = {0.19, 0.19, -0.19, -0.19}, y[] = {-0.11, 0.11, -0.11, 0.11};
+    for (int i = 0; i < 4; ++i) c.feet[i] = Eigen::Vector3d(x[i] + 0.03 * u(rng), y[i], 0.0);
+  }
+  std::vector<StanceMpcState> ref(o.horizon_steps);
+  for (auto& r : ref) r.p_W = Eigen::Vector3d(0.0, 0.0, 0.25);
+  std::vector<std::array<Eigen::Vector3d, 4>> f_ref(o.horizon_steps);
+  for (auto& f : f_ref) f.fill(Eigen::Vector3d(0.0, 0.0, 22.0));
+  const StanceMask all{true, true, true, true};
+  std::array<Eigen::Vector3d, 4> out;
+  long iterations = 0, solves = 0, failed = 0;
+  size_t i = 0;
+  for (auto _ : state) {
+    const Case& c = cases[i++ % cases.size()];
+    failed += mpc.Solve(c.x0, c.feet, all, ref.data(), f_ref.data(), &out) == StanceMpcStatus::kOk
+                  ? 0 : 1;
+    benchmark::DoNotOptimize(out[0].data());
+    iterations += mpc.qp_iterations();
+    ++solves;
+  }
+  state.counters["qp_iterations"] = static_cast<double>(iterations) / std::max(1L, solves);
+  state.counters["failed"] = static_cast<double>(failed);
+}
+BENCHMARK(BM_StanceMpcSolve)
+    ->Args({3, 10})
+    ->Args({2, 10})
+    ->Args({1, 10})
+    ->Args({5, 10})
+    ->Args({3, 6})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -1,6 +1,6 @@
 // LandingController::Tick does not touch the heap once the controller is built and reset,
 // through every phase: airborne ticks with plan requests and releases (the plan copies),
-// touchdown, stance (WBC), final, and non-finite inputs.
+// touchdown, stance (WBC), final, and non-finite inputs; with and without the stance MPC.
 //
 // How it is checked: this executable replaces malloc, calloc, realloc and the aligned
 // allocators with counting wrappers around glibc's __libc_* entry points. Only the calling
@@ -37,8 +37,10 @@ TEST(LandingControllerNoAlloc, TickDoesNotAllocateInAnyPhase) {
   GTEST_SKIP() << "malloc counting disabled under AddressSanitizer";
 #endif
   const plant::RobotModel model = testing::ControllerTestModel();
-  for (bool fail : {false, true}) {
+  for (int variant = 0; variant < 4; ++variant) {
+    const bool fail = variant % 2 == 1;
     LandingControllerOptions o;
+    o.stance_mpc = variant >= 2;  // stance / final forces from the stance MPC
     LandingController c(model, o,
                         testing::FixedLatency(std::make_unique<testing::GuessSource>(model, 0.0, fail)));
     // Inputs prepared outside the counted region.
@@ -67,6 +69,11 @@ TEST(LandingControllerNoAlloc, TickDoesNotAllocateInAnyPhase) {
       fallback |= c.Phase() == LandingPhase::kFallback;
     }
     EXPECT_EQ(heap, 0);
+    if (o.stance_mpc) {
+      EXPECT_GT(c.MpcSolves(), 10) << "the MPC must run in the counted ticks";
+    } else {
+      EXPECT_EQ(c.MpcSolves(), 0);
+    }
     if (fail) {
       EXPECT_TRUE(final_phase) << "plan-free landing";
       EXPECT_TRUE(c.PlanFreeLanding());

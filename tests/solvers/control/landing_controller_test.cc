@@ -4,6 +4,8 @@
 // Ipopt; tests of the controller's timing logic use the fixed-latency test channel there.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <chrono>
 #include <cmath>
 #include <thread>
@@ -544,6 +546,110 @@ TEST(LandingController, TouchdownWithoutAPlanLandsPlanFree) {
   // Later ticks stay in the plan-free landing.
   c.Tick(FallingInput(0.302));
   EXPECT_EQ(c.Phase(), LandingPhase::kFinal);
+}
+
+// After a touchdown the trunk is rolled 0.4 rad and rolling on at 3 rad/s while the plan is
+// level. The split PD feedback wrench then asks a stance foot to pull (f_z < 0), which the
+// WBC's QP can only clip; the stance MPC's forces stay inside its friction pyramid with
+// f_z >= 0, and it solves without failure.
+TEST(LandingController, StanceMpcNeverAsksAFootToPull) {
+  const plant::RobotModel model = ControllerTestModel();
+  double min_fz[2] = {0.0, 0.0};
+  for (int mpc = 0; mpc < 2; ++mpc) {
+    LandingControllerOptions o = FastOptions();
+    o.stance_mpc = mpc == 1;
+    auto cp = Fixed(model, o, std::make_unique<GuessSource>(model, 0.0));
+    LandingController& c = *cp;
+    c.Reset(FallingInput(0.0));
+    TickFalling(c, 0.0, 0.3, 0.002);
+    c.Tick(SpikeInput(0.3));
+    ASSERT_EQ(c.Phase(), LandingPhase::kStance);
+    min_fz[mpc] = std::numeric_limits<double>::infinity();
+    int stance_ticks = 0;
+    for (int i = 1; i <= 20; ++i) {
+      plant::ControllerInput in = FallingInput(0.3 + 0.002 * i);
+      in.body.v_W.setZero();
+      in.body.R_WB = plant::RotX<double>(0.4);
+      in.body.omega_B = Eigen::Vector3d(3.0, 0.0, 0.0);
+      const plant::ControllerOutput out = c.Tick(in);
+      ASSERT_NE(out.status, plant::ControllerStatus::kFault) << out.message;
+      std::array<Eigen::Vector3d, plant::kNumLegs> f;
+      if (!c.DesiredForces(&f)) continue;
+      for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+        if (!c.Stance()[leg]) continue;
+        ++stance_ticks;
+        min_fz[mpc] = std::min(min_fz[mpc], f[leg].z());
+        if (mpc == 1) {
+          EXPECT_LE(std::abs(f[leg].x()), o.mpc.mu * f[leg].z() + 1e-9) << leg;
+          EXPECT_LE(std::abs(f[leg].y()), o.mpc.mu * f[leg].z() + 1e-9) << leg;
+        }
+      }
+    }
+    ASSERT_GT(stance_ticks, 20);
+    if (mpc == 1) {
+      EXPECT_GE(c.MpcSolves(), 2);
+      EXPECT_EQ(c.MpcFailures(), 0);
+    } else {
+      EXPECT_EQ(c.MpcSolves(), 0);
+    }
+  }
+  EXPECT_LT(min_fz[0], -1.0) << "premise: the split feedback wrench asks a foot to pull";
+  EXPECT_GE(min_fz[1], -1e-9);
+}
+
+// stance_reacquire: with the trunk 5 cm above where it touched down, every stance foot is
+// more than reacquire_height above the ground estimate, so each becomes a swing leg reaching
+// below the ground estimate; back at the touchdown height they are stance legs again. (The
+// observer's force rule is switched off here with a huge threshold: the scripted inputs do not
+// move as the commanded torques would.)
+TEST(LandingController, LiftedStanceLegsReachForTheGround) {
+  const plant::RobotModel model = ControllerTestModel();
+  LandingControllerOptions o = FastOptions();
+  o.stance_reacquire = true;
+  o.touchdown_detection = TouchdownDetection::kJointVelocity;
+  o.touchdown_force_threshold = 1e9;
+  auto cp = Fixed(model, o, std::make_unique<GuessSource>(model, 0.0));
+  LandingController& c = *cp;
+  c.Reset(FallingInput(0.0));
+  TickFalling(c, 0.0, 0.3, 0.002);
+  c.Tick(SpikeInput(0.3));
+  ASSERT_EQ(c.Phase(), LandingPhase::kStance);
+  auto input = [&](double t, double dz) {
+    plant::ControllerInput in = FallingInput(t);
+    in.body.v_W.setZero();
+    in.body.p_W.z() += dz;
+    return in;
+  };
+  // Ticks at the touchdown height until the plan has legs in stance.
+  double t = 0.302;
+  StanceMask planned{};
+  for (; t < 0.5; t += 0.002) {
+    c.Tick(input(t, 0.0));
+    planned = c.Stance();
+    if (std::count(planned.begin(), planned.end(), true) > 0) break;
+  }
+  ASSERT_GT(std::count(planned.begin(), planned.end(), true), 0);
+  const plant::ControllerInput raised = input(t + 0.002, 0.05);
+  c.Tick(raised);
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+    EXPECT_FALSE(c.Stance()[leg]) << leg;
+    if (planned[leg]) {
+      // The foot is 5 cm above the ground estimate (the feet at touchdown); the target is 2 cm
+      // below that estimate.
+      const double foot_z =
+          raised.body.p_W.z() +
+          (raised.body.R_WB * plant::FootPositionInBody<double>(model.legs, leg,
+                                                                raised.q.segment<3>(3 * leg)))
+              .z();
+      EXPECT_NEAR(c.LastWbcCommand().p_W_foot[leg].z(), foot_z - 0.07, 0.01) << leg;
+    }
+  }
+  c.Tick(input(t + 0.004, 0.0));
+  for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+    if (planned[leg]) {
+      EXPECT_TRUE(c.Stance()[leg]) << leg;
+    }
+  }
 }
 
 // A body estimate whose orientation is not a rotation (a zero matrix, all entries finite) is an

@@ -13,3 +13,9 @@ landkit_add_test(wbc_reference_test
   SOURCES wbc_reference_test.cc
   LIBS landkit_solvers
   LABELS unit)
+# Stance-force MPC: optimality against a step-by-step simulation of its model, bounds, no
+# allocation (this executable interposes malloc).
+landkit_add_test(stance_mpc_test
+  SOURCES stance_mpc_test.cc
+  LIBS landkit_solvers
+  LABELS unit)
