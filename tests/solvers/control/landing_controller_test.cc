@@ -548,6 +548,13 @@ TEST(LandingController, TouchdownWithoutAPlanLandsPlanFree) {
   EXPECT_EQ(c.Phase(), LandingPhase::kFinal);
 }
 
+// Reset, 0.3 s of falling at 500 Hz, then the joint-velocity spike of a touchdown.
+void FallThenTouchDown(LandingController& c) {
+  c.Reset(FallingInput(0.0));
+  TickFalling(c, 0.0, 0.3, 0.002);
+  c.Tick(SpikeInput(0.3));
+}
+
 // After a touchdown the trunk is rolled 0.4 rad and rolling on at 3 rad/s while the plan is
 // level. The split PD feedback wrench then asks a stance foot to pull (f_z < 0), which the
 // WBC's QP can only clip; the stance MPC's forces stay inside its friction pyramid with
@@ -560,9 +567,7 @@ TEST(LandingController, StanceMpcNeverAsksAFootToPull) {
     o.stance_mpc = mpc == 1;
     auto cp = Fixed(model, o, std::make_unique<GuessSource>(model, 0.0));
     LandingController& c = *cp;
-    c.Reset(FallingInput(0.0));
-    TickFalling(c, 0.0, 0.3, 0.002);
-    c.Tick(SpikeInput(0.3));
+    FallThenTouchDown(c);
     ASSERT_EQ(c.Phase(), LandingPhase::kStance);
     min_fz[mpc] = std::numeric_limits<double>::infinity();
     int stance_ticks = 0;
@@ -610,9 +615,7 @@ TEST(LandingController, LiftedStanceLegsReachForTheGround) {
   o.touchdown_force_threshold = 1e9;
   auto cp = Fixed(model, o, std::make_unique<GuessSource>(model, 0.0));
   LandingController& c = *cp;
-  c.Reset(FallingInput(0.0));
-  TickFalling(c, 0.0, 0.3, 0.002);
-  c.Tick(SpikeInput(0.3));
+  FallThenTouchDown(c);
   ASSERT_EQ(c.Phase(), LandingPhase::kStance);
   auto input = [&](double t, double dz) {
     plant::ControllerInput in = FallingInput(t);
