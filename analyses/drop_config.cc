@@ -261,6 +261,7 @@ nlohmann::json LandingConfigToJson(const solvers::LandingControllerConfig& cfg) 
         {"cold_retry_after_warm_failure", p.cold_retry_after_warm_failure},
         {"warm_start_network", p.warm_start_network},
         {"warm_start_network_use", p.network_after_cold_failure ? "after_cold_failure" : "first"},
+        {"first_attempt_max_iter", p.first_attempt_max_iter},
         {"replan_warm_start",
          {{"source", "MakeReplanWarmStart, shift 0 (previous plan re-anchored, its multipliers)"},
           {"warm_start_bound_push", ws.bound_push},

@@ -84,6 +84,8 @@ planner:
                                 # against 209/500 and 48 without it); first: it starts the first plan
                                 # of a fall instead of cold_start (a failed network start is retried
                                 # with cold_start; not better on Table 1)
+  first_attempt_max_iter: 0     # Ipopt max_iter per stage of a first plan's first start when a second
+                                # (the network's or cold_start) follows its failure; 0 = no cap
   # Per solve call. With a simulated fixed or CPU-time latency the wall budget must not bind: a
   # solve cut by the wall clock is not reproducible (max_iter is). Measured on a loaded 2-core
   # machine: cold two-stage solves took 1.0-2.0 s wall and one hit a 2 s budget. On hardware

@@ -233,6 +233,7 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
         throw common::ConfigError(yaml_path, "planner.warm_start_network_use",
                                   "'" + use + "' is not one of first, after_cold_failure");
       cfg.planner.network_after_cold_failure = use == "after_cold_failure";
+      cfg.planner.first_attempt_max_iter = p.IntInRange("first_attempt_max_iter", 0, 100000);
     }
     cfg.planner.ipopt = LandingIpoptDefaults();
     cfg.planner.ipopt.wall_time_budget = p.PositiveDouble("wall_time_budget");

@@ -62,6 +62,9 @@ void IpoptPlanSourceOptions::Validate() const {
   if (!std::isfinite(knee_angle_min) || knee_angle_min > 2.0)
     throw common::ConfigError("IpoptPlanSourceOptions", "knee_angle_min",
                               "must be finite and <= 2 rad");
+  if (first_attempt_max_iter < 0)
+    throw common::ConfigError("IpoptPlanSourceOptions", "first_attempt_max_iter",
+                              "must be >= 0 (0 = no cap: ipopt.max_iter)");
   if (cold_start == StartKind::kWarm) {
     throw common::ConfigError("IpoptPlanSourceOptions", "cold_start",
                               "must be cold or two_stage (a warm start needs a plan)");
@@ -86,7 +89,18 @@ IpoptPlanSource::IpoptPlanSource(const plant::RobotModel& model,
       solver_(PlanModel(model, options), srbm_, options.nlp, options.ipopt, options.check),
       network_(options.warm_start_network.empty()
                    ? nullptr
-                   : std::make_unique<NetworkWarmStart>(options.warm_start_network, options.nlp)) {}
+                   : std::make_unique<NetworkWarmStart>(options.warm_start_network, options.nlp)) {
+  // The capped solver exists only where a second start can follow the first one's failure.
+  const bool second_start =
+      options.network_after_cold_failure || options.cold_retry_after_warm_failure;
+  if (network_ != nullptr && second_start && options.first_attempt_max_iter > 0 &&
+      options.first_attempt_max_iter < options.ipopt.max_iter) {
+    IpoptOptions capped = options.ipopt;
+    capped.max_iter = options.first_attempt_max_iter;
+    capped_ = std::make_unique<LandingSolver>(PlanModel(model, options), srbm_, options.nlp,
+                                              capped, options.check);
+  }
+}
 
 const IpoptPlanSource::CachedSolve* IpoptPlanSource::FindCached(const LandingPlan& plan) const {
   for (const CachedSolve& c : cache_) {
@@ -115,12 +129,18 @@ void IpoptPlanSource::Solve(const FallCondition& condition, const LandingPlan* w
     return;
   }
   solver_.SetCancelFlag(&cancel);
+  if (capped_) capped_->SetCancelFlag(&cancel);
+  // A request without a warm plan whose condition the network covers has two starts (cold_start
+  // and the network's); the first of them runs on the capped solver when there is one.
+  const bool has_warm_plan = options_.warm_start && warm != nullptr;
+  const bool two_starts = !has_warm_plan && network_ != nullptr && network_->Covers(condition);
+  LandingSolver& first_solver = two_starts && capped_ ? *capped_ : solver_;
   LandingSolveResult r;
   bool tried_warm = false, warm_ok = false;
   // A warm-started solve (from the previous plan or the network): its result and counts.
-  auto solve_warm = [&](const LandingWarmStart& ws, PlanStart start) {
+  auto solve_warm = [&](LandingSolver& solver, const LandingWarmStart& ws, PlanStart start) {
     out->start = start;
-    r = solver_.Solve(condition, StartKind::kWarm, &ws);
+    r = solver.Solve(condition, StartKind::kWarm, &ws);
     out->iterations += r.iterations;
     out->warm_iterations = r.iterations;
     out->warm_started = true;
@@ -143,28 +163,31 @@ void IpoptPlanSource::Solve(const FallCondition& condition, const LandingPlan* w
     }
     const LandingWarmStart ws =
         MakeReplanWarmStart(srbm_, options_.nlp, *previous, condition, /*shift=*/0.0);
-    solve_warm(ws, ws.lambda.empty() ? PlanStart::kWarmPrimal : PlanStart::kWarm);
-  } else if (network_ != nullptr && !options_.network_after_cold_failure &&
-             network_->Covers(condition)) {
+    solve_warm(solver_, ws, ws.lambda.empty() ? PlanStart::kWarmPrimal : PlanStart::kWarm);
+  } else if (two_starts && !options_.network_after_cold_failure) {
     // The first request of a fall: the network's prediction as a primal start.
-    solve_warm(network_->MakeWarmStart(condition), PlanStart::kNetwork);
+    LandingSolver& s = options_.cold_retry_after_warm_failure ? first_solver : solver_;
+    solve_warm(s, network_->MakeWarmStart(condition), PlanStart::kNetwork);
   }
   const bool network_start = out->start == PlanStart::kNetwork;
   const bool retry = tried_warm && !warm_ok && options_.cold_retry_after_warm_failure &&
                      !cancel.load(std::memory_order_relaxed);
   if (!tried_warm || retry) {
-    r = solver_.Solve(condition, options_.cold_start);
+    // The cold recipe is the first start only in after_cold_failure with the network covering.
+    LandingSolver& s = !retry && options_.network_after_cold_failure ? first_solver : solver_;
+    r = s.Solve(condition, options_.cold_start);
     out->iterations += r.iterations;
     out->start = retry ? PlanStart::kColdFallback : PlanStart::kCold;
   }
   // A request without a warm plan whose cold recipe failed: retried from the network.
   bool network_fallback = false;
-  if (!tried_warm && !r.Ok() && network_ != nullptr && options_.network_after_cold_failure &&
-      !cancel.load(std::memory_order_relaxed) && network_->Covers(condition)) {
-    solve_warm(network_->MakeWarmStart(condition), PlanStart::kNetworkFallback);
+  if (!tried_warm && !r.Ok() && two_starts && options_.network_after_cold_failure &&
+      !cancel.load(std::memory_order_relaxed)) {
+    solve_warm(solver_, network_->MakeWarmStart(condition), PlanStart::kNetworkFallback);
     network_fallback = true;
   }
   solver_.SetCancelFlag(nullptr);
+  if (capped_) capped_->SetCancelFlag(nullptr);
   out->status = r.status;
   out->ok = r.Ok();
   if (cancel.load(std::memory_order_relaxed) && !out->ok) {

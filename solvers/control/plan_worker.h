@@ -126,6 +126,13 @@ struct IpoptPlanSourceOptions {
   // true: the network is not the first start but the retry of a request without a warm plan
   // whose cold_start solve failed (PlanStart::kNetworkFallback), so it only adds plans.
   bool network_after_cold_failure = false;
+  // Iteration cap of the first of a first plan's two starts, so that the second begins sooner:
+  // with a network that covers the condition and a request without a warm plan, the first
+  // start (cold_start with network_after_cold_failure, else the network's when
+  // cold_retry_after_warm_failure) runs with Ipopt's max_iter = this in each of its stages (two
+  // for two_stage), the second start with ipopt.max_iter. 0 (or >= ipopt.max_iter) = no cap. A
+  // request the network does not cover has one start and is never capped.
+  int first_attempt_max_iter = 0;
   // Lower bound of the plans' knee angles (rad): the robot model's optimizer limit
   // (RobotModel::nlp_q_min, 0 = a straight leg) is raised to it when it is larger. A plan may
   // otherwise put a leg down nearly straight (the leg-length limit is the straight leg's, and a
@@ -163,6 +170,8 @@ class IpoptPlanSource final : public PlanSource {
   plant::SrbmParams srbm_;
   LandingSolver solver_;
   std::unique_ptr<NetworkWarmStart> network_;  // with options.warm_start_network only
+  // options.ipopt with max_iter = first_attempt_max_iter (with a network and a cap only).
+  std::unique_ptr<LandingSolver> capped_;
   std::array<CachedSolve, kMultiplierCache> cache_;
   int cache_next_ = 0;
   LandingSolveResult previous_;  // scratch: a warm plan without cached multipliers

@@ -8,8 +8,12 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <memory>
+#include <sstream>
+#include <string>
 
 #include "plant/robot_loader.h"
 #include "solvers/control/landing_controller.h"
@@ -178,6 +182,100 @@ TEST(IpoptPlanSource, FailedColdFirstPlanIsRetriedFromTheNetwork) {
   EXPECT_TRUE(r.ok) << r.message;
   EXPECT_STREQ(r.message, "cold failed, network ok");
   EXPECT_GT(r.iterations, r.warm_iterations);  // both solves counted
+}
+
+// first_attempt_max_iter: the same first request (the cold recipe fails on it) with the cold
+// attempt cut after the cap reaches the network's plan after fewer iterations, and the cut
+// attempt's own iterations stay within the cap per stage (two_stage: two stages).
+TEST(IpoptPlanSource, CappedColdFirstPlanReachesTheNetworkSooner) {
+  Fixture f;
+  ASSERT_TRUE(f.cfg.planner.network_after_cold_failure);
+  ASSERT_EQ(f.cfg.planner.cold_start, StartKind::kTwoStage);
+  FallCondition c;
+  c.rpy = Eigen::Vector3d(0.0, -0.85, 0.0);
+  c.v_W = Eigen::Vector3d(0.0, 0.0, -5.425);
+  IpoptPlanSourceOptions uncapped = f.cfg.planner;
+  uncapped.first_attempt_max_iter = 0;
+  IpoptPlanSource src_uncapped(f.model, uncapped);
+  const PlanSourceResult r0 = SolveOnce(src_uncapped, c);
+  ASSERT_EQ(r0.start, PlanStart::kNetworkFallback) << r0.message;
+  ASSERT_TRUE(r0.ok) << r0.message;
+  constexpr int kCap = 40;
+  ASSERT_GT(r0.iterations - r0.warm_iterations, 2 * kCap)
+      << "the uncapped cold attempt must take longer than the cap for the test to mean anything";
+  IpoptPlanSourceOptions capped = f.cfg.planner;
+  capped.first_attempt_max_iter = kCap;
+  IpoptPlanSource src_capped(f.model, capped);
+  const PlanSourceResult r1 = SolveOnce(src_capped, c);
+  EXPECT_EQ(r1.start, PlanStart::kNetworkFallback) << PlanStartName(r1.start) << ": " << r1.message;
+  EXPECT_TRUE(r1.ok) << r1.message;
+  EXPECT_STREQ(r1.message, "cold failed, network ok");
+  EXPECT_LE(r1.iterations - r1.warm_iterations, 2 * kCap);
+  EXPECT_LT(r1.iterations, r0.iterations);
+  std::printf("cold then network: %d + %d iterations uncapped, %d + %d with the cap %d\n",
+              r0.iterations - r0.warm_iterations, r0.warm_iterations,
+              r1.iterations - r1.warm_iterations, r1.warm_iterations, kCap);
+}
+
+// The cap acts only where a second start exists: a first request outside the network's
+// training ranges (v_z -1 m/s, trained -6..-2) has the cold recipe alone, which runs uncapped
+// even with a cap of 1 iteration; a source without a network is never capped either.
+TEST(IpoptPlanSource, FirstAttemptCapLeavesASingleStartUncapped) {
+  Fixture f;
+  FallCondition c = First();
+  c.v_W.z() = -1.0;
+  IpoptPlanSourceOptions o = f.cfg.planner;
+  o.first_attempt_max_iter = 1;
+  IpoptPlanSource src(f.model, o);
+  const PlanSourceResult r = SolveOnce(src, c);
+  EXPECT_EQ(r.start, PlanStart::kCold) << PlanStartName(r.start) << ": " << r.message;
+  EXPECT_TRUE(r.ok) << r.message;
+  EXPECT_GT(r.iterations, 2);
+  o.warm_start_network.clear();
+  IpoptPlanSource no_network(f.model, o);
+  const PlanSourceResult r2 = SolveOnce(no_network, First());
+  EXPECT_EQ(r2.start, PlanStart::kCold);
+  EXPECT_TRUE(r2.ok) << r2.message;
+  EXPECT_GT(r2.iterations, 2);
+  o.first_attempt_max_iter = -1;
+  EXPECT_THROW(o.Validate(), common::ConfigError);
+}
+
+// The controller file's planner.first_attempt_max_iter: strict (missing, negative, non-integer
+// or unknown neighbouring keys are one ConfigError naming the file).
+TEST(LandingControllerConfig, FirstAttemptMaxIterIsParsedStrictly) {
+  const std::string src_dir = LANDKIT_SOURCE_DIR;
+  std::ifstream in(src_dir + "/data/controllers/landing.yaml");
+  std::stringstream buf;
+  buf << in.rdbuf();
+  std::string text = buf.str();
+  // Relative paths of the shipped file, made absolute for copies elsewhere.
+  auto replace = [](std::string s, const std::string& from, const std::string& to) {
+    const std::size_t at = s.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) s.replace(at, from.size(), to);
+    return s;
+  };
+  text = replace(text, "nlp: ../nlp/default.yaml", "nlp: " + src_dir + "/data/nlp/default.yaml");
+  text = replace(text, "warm_start_network: ../warmstart/warmstart.mlp",
+                 "warm_start_network: " + src_dir + "/data/warmstart/warmstart.mlp");
+  const std::size_t key = text.find("  first_attempt_max_iter:");
+  ASSERT_NE(key, std::string::npos);
+  const std::size_t eol = text.find('\n', key);
+  const std::string line = text.substr(key, eol - key);
+  const std::string path =
+      (std::filesystem::path(::testing::TempDir()) / "landkit_first_attempt_test.yaml").string();
+  auto load_with = [&](const std::string& replacement) {
+    std::ofstream(path) << replace(text, line, replacement);
+    return LoadLandingControllerConfig(path);
+  };
+  EXPECT_EQ(load_with("  first_attempt_max_iter: 25").planner.first_attempt_max_iter, 25);
+  EXPECT_EQ(load_with("  first_attempt_max_iter: 0").planner.first_attempt_max_iter, 0);
+  for (const char* bad : {"  first_attempt_max_iter: -1", "  first_attempt_max_iter: 2.5",
+                          "  first_attempt_max_iter: many", "  first_attempt_max_iter:",
+                          "  first_attempt_max_itr: 25", ""}) {
+    EXPECT_THROW(load_with(bad), common::ConfigError) << "'" << bad << "'";
+  }
 }
 
 TEST(PlanStart, SpellingsAreSnakeCaseAndComplete) {
