@@ -84,8 +84,12 @@ planner:
                                 # against 209/500 and 48 without it); first: it starts the first plan
                                 # of a fall instead of cold_start (a failed network start is retried
                                 # with cold_start; not better on Table 1)
-  first_attempt_max_iter: 0     # Ipopt max_iter per stage of a first plan's first start when a second
-                                # (the network's or cold_start) follows its failure; 0 = no cap
+  first_attempt_max_iter: 80    # Ipopt max_iter per stage of a first plan's first start when a second
+                                # (the network's or cold_start) follows its failure; 0 = no cap.
+                                # Measured (reports/warmstart.md): no cold first plan that converged
+                                # needed more (100 Table 1 touchdown conditions); a cold recipe that
+                                # fails runs stage 2 to max_iter (~320 iterations, 2.1-2.5 s CPU)
+                                # before the network; capped it hands over after <= 160
   # Per solve call. With a simulated fixed or CPU-time latency the wall budget must not bind: a
   # solve cut by the wall clock is not reproducible (max_iter is). Measured on a loaded 2-core
   # machine: cold two-stage solves took 1.0-2.0 s wall and one hit a 2 s budget. On hardware

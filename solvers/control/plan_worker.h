@@ -152,6 +152,10 @@ class IpoptPlanSource final : public PlanSource {
   // of its last kMultiplierCache ok answers (start kWarm), else without (kWarmPrimal). A warm
   // solve that is not ok is retried cold if enabled (start kColdFallback, iterations summed,
   // warm_iterations the warm part's; the message says "warm failed, cold ok" or names both).
+  // Without a warm plan and with a network that covers the condition, the first of the two
+  // starts (cold_start then the network, kNetworkFallback, or the reverse, kColdFallback) runs
+  // with max_iter options.first_attempt_max_iter when that is set (a second LandingSolver built
+  // with those options); iterations count both starts, warm_iterations the network's.
   // An invalid condition (ValidateCondition) is reported as kFailed. `cancel` stops Ipopt at its
   // next iteration (reported as kFailed, "cancelled").
   void Solve(const FallCondition& condition, const LandingPlan* warm,
