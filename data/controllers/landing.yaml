@@ -83,13 +83,18 @@ planner:
                                 # (measured: Table 1 at touchdown 215/500 ok, 37 drops without a plan,
                                 # against 209/500 and 48 without it); first: it starts the first plan
                                 # of a fall instead of cold_start (a failed network start is retried
-                                # with cold_start; not better on Table 1)
+                                # with cold_start; re-measured: first plans 0.08 against 0.17 s CPU
+                                # median, fewer drops without a plan (33), but 170-182/500 ok
+                                # against 183-196, and with a fixed 0.1 s latency 199 against 240:
+                                # the network's optimum lands worse)
   first_attempt_max_iter: 80    # Ipopt max_iter per stage of a first plan's first start when a second
                                 # (the network's or cold_start) follows its failure; 0 = no cap.
                                 # Measured (reports/warmstart.md): no cold first plan that converged
                                 # needed more (100 Table 1 touchdown conditions); a cold recipe that
-                                # fails runs stage 2 to max_iter (~320 iterations, 2.1-2.5 s CPU)
-                                # before the network; capped it hands over after <= 160
+                                # fails runs stage 2 to max_iter (~320 iterations, 1.4-2.5 s CPU)
+                                # before the network; capped it hands over after <= 160. Table 1 at
+                                # touchdown, 500 drops, solve_cpu: no cap 50, 45 drops without a plan
+                                # (191, 189 ok); 80: 45, 37, 37 (183, 195, 196 ok); 40: 42, 41 (192, 186)
   # Per solve call. With a simulated fixed or CPU-time latency the wall budget must not bind: a
   # solve cut by the wall clock is not reproducible (max_iter is). Measured on a loaded 2-core
   # machine: cold two-stage solves took 1.0-2.0 s wall and one hit a 2 s budget. On hardware
