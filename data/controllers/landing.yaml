@@ -51,10 +51,8 @@ stance:
   stop_min_time: 0.08           # s, shortest plan-free stop
   ignore_plan_at_touchdown: false  # experiment: every touchdown lands plan-free
   mpc:                          # stance / final forces from a short-horizon convex MPC (stance_mpc.h)
-    enabled: false              # false: plan forces + the split PD feedback wrench (the paper's), and the
-                                # final phase's wrench split. Measured (table1_touchdown, 500, solve_cpu):
-                                # off 190 / 195 ok (two runs), on 201, on in the final phase only 197;
-                                # on during the plan, the 1 m roll 0.3 drop ends body_contact (reports/closed_loop.md)
+    enabled: true               # false: plan forces + the split PD feedback wrench (the paper's), and the
+                                # final phase's wrench split (measured: reports/closed_loop.md section 8)
     during_plan: true           # also while tracking the plan (false: final phase / plan-free landing only)
     period: 0.01                # s between solves
     horizon_steps: 10           # steps of dt
@@ -65,7 +63,8 @@ stance:
     weight_angular_velocity: [1.0, 1.0, 0.5]    # rad/s
     weight_velocity: [2.0, 2.0, 2.0]            # m/s
     force_weight: 1.0e-5        # 1/N^2, pull towards the plan's forces (final: m g shared)
-    mu: 0.5                     # friction pyramid of the MPC's forces (the plans' margin)
+    mu: 0.4                     # friction pyramid of the MPC's forces (0.5, the plans' margin, slid more
+                                # and ended the 1 m roll 0.3 drop on the belly)
     fz_min: 0.0                 # N
     fz_max: 1000.0              # N per foot
 wbc:                            # solvers/wbc.h WbcOptions (Cheetah-Software WBIC values)

@@ -241,8 +241,8 @@ struct LandingControllerOptions {
   // and the final phase's DistributeWrench, which after a large touchdown error ask for pulling
   // forces. A failed MPC solve is a kMpcFailure event, counted (MpcFailures()); its safe
   // action is that tick's split wrench. Off (the paper's): plan forces + the split feedback.
-  // Measured not better on the Table 1 sample (reports/closed_loop.md); off in
-  // data/controllers/landing.yaml.
+  // data/controllers/landing.yaml: on, with a friction pyramid of 0.4 (measured on the Table 1
+  // sample: reports/closed_loop.md).
   bool stance_mpc = false;
   // Stance / final: a stance leg whose foot (estimate + forward kinematics) is more than
   // reacquire_height above the ground estimate while the momentum observer sees less than
