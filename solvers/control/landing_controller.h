@@ -25,14 +25,17 @@
 //              the plan's forces as f_plan (with stance_force_feedback, plus the body tasks'
 //              PD wrench on the tracking error distributed over the stance feet: the plan is
 //              open loop, and the QP alone lets its errors go into floating-base acceleration
-//              error). Stance legs are those the plan has in contact at the
-//              sampled time (the plan rejects re-steps, so a leg stays down once it touched).
+//              error; with stance_mpc, the shipped setting, the forces come instead from the
+//              convex MPC of stance_mpc.h over the plan's next 0.3 s). Stance legs are those
+//              the plan has in contact at the sampled time (the plan rejects re-steps, so a leg
+//              stays down once it touched).
 //   kFinal     after the plan's horizon: the WBC holds all legs that touched in stance and
 //              raises / lowers the body to stand_height above the ground estimate over
 //              stand_ramp_time, level, at the plan's final x, y and yaw. f_plan is the body
 //              wrench the WBC's body tasks ask for (m (a_des + g), I ω̇_des from their PD on the
 //              measured pose) distributed over the measured stance feet (DistributeWrench,
-//              wbc.h), so that it is consistent with where the COM is over the feet.
+//              wbc.h), so that it is consistent with where the COM is over the feet; with
+//              stance_mpc the MPC's forces for this target instead.
 //              Also entered straight from kAirborne at a touchdown without a feasible plan
 //              (no_plan_action kStand, the default): the plan-free landing. A kNoPlanLanding
 //              event, counted (NoPlanAtTouchdown()); the legs detected down are the stance legs
