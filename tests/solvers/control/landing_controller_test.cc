@@ -306,10 +306,20 @@ TEST(PlanWorker, PollNeverWaitsAndReleasesWhenTheSolveFinished) {
   }
   EXPECT_LT(worst, 0.01) << "Poll waited";
   ASSERT_TRUE(w.WaitForCompletion(std::numeric_limits<double>::infinity()));
-  ASSERT_TRUE(w.Poll(2.0, &r));
+  // Poll only try-locks: right after the completion the worker thread may still hold the lock
+  // for a moment (seen under ThreadSanitizer), and then the answer comes at one of the next
+  // polls, released at that poll's time.
+  bool released = false;
+  double t_poll = 2.0;
+  for (int i = 0; i < 1000 && !released; ++i) {
+    t_poll = 2.0 + 0.001 * i;
+    released = w.Poll(t_poll, &r);
+    if (!released) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ASSERT_TRUE(released);
   EXPECT_EQ(r.request_id, id);
   EXPECT_DOUBLE_EQ(r.t_request, 1.0);
-  EXPECT_DOUBLE_EQ(r.t_release, 2.0);
+  EXPECT_DOUBLE_EQ(r.t_release, t_poll);
   EXPECT_TRUE(r.result.ok);
   EXPECT_GE(r.solve_wall_time, 0.3);
   EXPECT_LT(r.solve_cpu_time, 0.5 * r.solve_wall_time) << "a sleeping solver uses little CPU";
