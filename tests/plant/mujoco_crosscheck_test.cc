@@ -17,6 +17,8 @@
 #include <sstream>
 #include <string>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
 
@@ -44,7 +46,10 @@ std::string WriteMujocoUrdf(const std::string& urdf_path) {
       "  <joint name=\"floating_base\" type=\"floating\">\n"
       "    <parent link=\"world\"/>\n    <child link=\"trunk\"/>\n  </joint>\n";
   text.insert(at + tag.size(), extra);
-  const std::string out = ::testing::TempDir() + "/landkit_mujoco_crosscheck.urdf";
+  // One file per process: ctest runs this executable's tests as parallel processes, and a
+  // shared name let one test read the file while another was rewriting it (an empty document).
+  const std::string out = ::testing::TempDir() + "/landkit_mujoco_crosscheck_" +
+                          std::to_string(::getpid()) + ".urdf";
   std::ofstream(out) << text;
   return out;
 }
