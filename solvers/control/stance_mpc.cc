@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 
+#include "plant/rotation.h"
 #include "toolkit/common/error.h"
 
 namespace landkit::solvers {
@@ -17,12 +18,6 @@ constexpr int kX = StanceMpc::kStateSize;
 
 void Require(bool ok, const char* key, const std::string& what) {
   if (!ok) throw common::ConfigError("StanceMpcOptions", key, what);
-}
-
-Eigen::Matrix3d Skew(const Eigen::Vector3d& r) {
-  Eigen::Matrix3d s;
-  s << 0.0, -r.z(), r.y(), r.z(), 0.0, -r.x(), -r.y(), r.x(), 0.0;
-  return s;
 }
 
 // Rotation vector of R (world frame), angle in [0, π].
@@ -131,7 +126,7 @@ StanceMpcStatus StanceMpc::Solve(const StanceMpcState& x0,
   Eigen::Matrix<double, kX, 3 * kNumLegs> B;
   B.setZero();
   for (int i = 0; i < nc; ++i) {
-    const Eigen::Matrix3d ang = I_W_inv * Skew(feet_W[legs[i]] - x0.p_W);
+    const Eigen::Matrix3d ang = I_W_inv * plant::Skew<double>(feet_W[legs[i]] - x0.p_W);
     B.block<3, 3>(0, 3 * i) = 0.5 * dt * dt * ang;
     B.block<3, 3>(3, 3 * i) = (0.5 * dt * dt / mass_) * Eigen::Matrix3d::Identity();
     B.block<3, 3>(6, 3 * i) = dt * ang;
