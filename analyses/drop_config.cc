@@ -235,6 +235,8 @@ nlohmann::json LandingConfigToJson(const solvers::LandingControllerConfig& cfg) 
        {{"stand_height", c.stand_height},
         {"force_feedback", c.stance_force_feedback},
         {"early_contact", c.stance_early_contact},
+        {"stand_over_feet", c.stand_over_feet},
+        {"plan_over_feet", c.stance_plan_over_feet},
         {"reacquire_contact", c.stance_reacquire},
         {"reacquire_height", c.reacquire_height},
         {"stand_ramp_time", c.stand_ramp_time},

@@ -40,6 +40,10 @@ stance:
                                 # error, distributed (measured: needed for the 30 deg nose-down drop)
   early_contact: false          # true: a leg detected down before the plan's contact for it joins the
                                 # stance (measured worse: reports/closed_loop.md)
+  stand_over_feet: true         # final phase: the stand target moves over the stance feet's centroid
+                                # (false: it stays at the plan's last body position)
+  plan_over_feet: true          # stance: the plan's body path shifted by the measured feet's mean offset
+                                # from the plan's feet (false: the plan as aligned at touchdown)
   reacquire_contact: false      # true: a stance leg lifted off the ground (foot > reacquire_height above the
                                 # ground estimate, no observed force) reaches down for it again (measured
                                 # worse: table1_touchdown 168 / 500 ok against 190, with the MPC 150 against 201)

@@ -182,6 +182,8 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
     o.stand_height = s.PositiveDouble("stand_height");
     o.stance_force_feedback = s.Bool("force_feedback");
     o.stance_early_contact = s.Bool("early_contact");
+    o.stand_over_feet = s.Bool("stand_over_feet");
+    o.stance_plan_over_feet = s.Bool("plan_over_feet");
     o.stance_reacquire = s.Bool("reacquire_contact");
     o.reacquire_height = s.DoubleInRange("reacquire_height", 0.001, 0.5);
     o.stand_ramp_time = s.DoubleInRange("stand_ramp_time", 0.0, 10.0);
@@ -721,6 +723,7 @@ void LandingController::StartPlanFreeLanding(const plant::ControllerInput& in,
   t_final_ = in.t;
   final_z_start_ = p_stop.z();
   final_xy_ = p_stop;
+  final_feet_xy_ = p_stop.head<2>();
   final_yaw_ = WrapAngle(in.body.rpy.z());
   SetPhase(in.t, LandingPhase::kFinal, why);
 }
@@ -929,6 +932,7 @@ bool LandingController::StanceCommand(const plant::ControllerInput& in,
     t_final_ = in.t;
     final_z_start_ = wbc_cmd_.p_W.z();
     final_xy_ = wbc_cmd_.p_W;
+    final_feet_xy_ = final_xy_.head<2>();
     final_yaw_ = WrapAngle(sample_.rpy.z() + alignment_.yaw);
     SetPhase(in.t, LandingPhase::kFinal, "plan horizon ended");
     return FinalCommand(in, cmd);
@@ -941,6 +945,20 @@ bool LandingController::StanceCommand(const plant::ControllerInput& in,
                    (options_.stance_early_contact && leg_touched_[leg]);
   }
   ReacquireContacts(in);
+  // stance_plan_over_feet: the plan's horizontal body path shifted by how far the measured
+  // stance feet lie from the plan's feet for the same legs (their mean), so the body keeps
+  // the plan's place relative to the feet it actually stands on.
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+  if (options_.stance_plan_over_feet) {
+    int n = 0;
+    for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+      if (!stance_[leg]) continue;
+      shift.head<2>() += (FootWorld(in, leg) - wbc_cmd_.p_W_foot[leg]).head<2>();
+      ++n;
+    }
+    if (n > 0) shift /= n;
+    wbc_cmd_.p_W += shift;
+  }
   ReachTargets(in);
   if (options_.stance_mpc && options_.stance_mpc_during_plan &&
       MpcForces(in, [&](int n, double dt) {
@@ -949,7 +967,7 @@ bool LandingController::StanceCommand(const plant::ControllerInput& in,
           PlanSampleToWbcCommand(mpc_sample_, alignment_, &mpc_cmd_);
           StanceMpcState& r = mpc_ref_[k];
           r.R_WB = mpc_cmd_.R_WB;
-          r.p_W = mpc_cmd_.p_W;
+          r.p_W = mpc_cmd_.p_W + shift;
           r.omega_W = mpc_cmd_.omega_W;
           r.v_W = mpc_cmd_.v_W;
           mpc_f_ref_[k] = mpc_cmd_.f_plan_W;
@@ -986,6 +1004,11 @@ bool LandingController::FinalCommand(const plant::ControllerInput& in,
   ReacquireContacts(in);
   n = 0;
   for (int leg = 0; leg < plant::kNumLegs; ++leg) n += stance_[leg] ? 1 : 0;
+  if (n > 0) {
+    final_feet_xy_.setZero();
+    for (int leg = 0; leg < plant::kNumLegs; ++leg)
+      if (stance_[leg]) final_feet_xy_ += FootWorld(in, leg).head<2>() / n;
+  }
   FinalTarget(in.t - t_final_, &wbc_cmd_.p_W, &wbc_cmd_.v_W, &wbc_cmd_.a_W);
   wbc_cmd_.SetOrientationRpy(Eigen::Vector3d(0.0, 0.0, final_yaw_));
   wbc_cmd_.omega_W.setZero();
@@ -1053,8 +1076,16 @@ void LandingController::FinalTarget(double t_rel, Eigen::Vector3d* p, Eigen::Vec
   const double ramp = options_.stand_ramp_time;
   const double t_ramp = t_rel - final_t_stop_;
   const double r = ramp > 0.0 ? std::clamp(t_ramp / ramp, 0.0, 1.0) : 1.0;
-  *p = Eigen::Vector3d(final_xy_.x(), final_xy_.y(), final_z_start_ + r * (z_goal - final_z_start_));
-  *v = Eigen::Vector3d(0.0, 0.0, r < 1.0 ? (z_goal - final_z_start_) / ramp : 0.0);
+  const double rate = r < 1.0 && ramp > 0.0 ? 1.0 / ramp : 0.0;
+  // Horizontal: where the phase started, or (stand_over_feet) moving with the height ramp to
+  // above the measured stance feet's centroid.
+  Eigen::Vector2d xy = final_xy_.head<2>(), vxy = Eigen::Vector2d::Zero();
+  if (options_.stand_over_feet) {
+    xy += r * (final_feet_xy_ - final_xy_.head<2>());
+    vxy = rate * (final_feet_xy_ - final_xy_.head<2>());
+  }
+  *p = Eigen::Vector3d(xy.x(), xy.y(), final_z_start_ + r * (z_goal - final_z_start_));
+  *v = Eigen::Vector3d(vxy.x(), vxy.y(), rate * (z_goal - final_z_start_));
   a->setZero();
 }
 

@@ -247,6 +247,17 @@ struct LandingControllerOptions {
   // data/controllers/landing.yaml: on, with a friction pyramid of 0.4 (measured on the Table 1
   // sample: reports/closed_loop.md).
   bool stance_mpc = false;
+  // Final phase: the stand target's horizontal position moves, with the height ramp
+  // (stand_ramp_time), from where the phase started (the plan's last body position, or the
+  // plan-free stop's end) to above the centroid of the measured stance feet. Off: it stays
+  // where the phase started, which after a bounce or a slip can lie beyond every foot, and
+  // the MPC then pushes the trunk over its front feet (the 2.5 m, v_x 1 m/s drop).
+  bool stand_over_feet = false;
+  // Stance: the plan's horizontal body path is shifted by the mean offset of the measured
+  // stance feet from the plan's feet for the same legs, so the trunk keeps its planned place
+  // over the feet it stands on rather than over where the plan put them. Off: the plan as
+  // aligned at touchdown.
+  bool stance_plan_over_feet = false;
   // Stance / final: a stance leg whose foot (estimate + forward kinematics) is more than
   // reacquire_height above the ground estimate while the momentum observer sees less than
   // touchdown_force_threshold on it has lost its contact (the trunk rolled or pitched away from
@@ -521,6 +532,7 @@ class LandingController final : public plant::Controller {
   // s = t - t_final_ < final_t_stop_; then the height ramp from final_z_start_.
   double t_final_ = 0.0, final_z_start_ = 0.0, final_yaw_ = 0.0, final_t_stop_ = 0.0;
   Eigen::Vector3d final_xy_ = Eigen::Vector3d::Zero();
+  Eigen::Vector2d final_feet_xy_ = Eigen::Vector2d::Zero();  // stand_over_feet: this tick's
   Eigen::Vector3d final_p0_ = Eigen::Vector3d::Zero(), final_v0_ = Eigen::Vector3d::Zero();
   bool plan_free_ = false;  // kFinal entered at touchdown without tracking a plan
   int wbc_failures_ = 0;             // consecutive

@@ -665,6 +665,87 @@ TEST(LandingController, LiftedStanceLegsReachForTheGround) {
   }
 }
 
+// stand_over_feet: after a plan-free touchdown on the FL foot alone, the stand target's
+// horizontal position ends (after the stop and the height ramp) above that foot; without it
+// the target stays where the stop ended, above the trunk's touchdown position.
+TEST(LandingController, StandTargetMovesOverTheStanceFeet) {
+  const plant::RobotModel model = ControllerTestModel();
+  Eigen::Vector2d end_xy[2];
+  for (int over = 0; over < 2; ++over) {
+    LandingControllerOptions o = FastOptions();
+    o.stand_over_feet = over == 1;
+    auto cp = Fixed(model, o, std::make_unique<GuessSource>(model, 0.0, true));
+    LandingController& c = *cp;
+    FallThenTouchDown(c);
+    ASSERT_TRUE(c.PlanFreeLanding());
+    plant::ControllerInput in;
+    for (double t = 0.302; t < 0.3 + o.stop_min_time + o.stand_ramp_time + 0.2; t += 0.002) {
+      in = FallingInput(t);
+      in.body.v_W.setZero();
+      ASSERT_NE(c.Tick(in).status, plant::ControllerStatus::kFault);
+    }
+    ASSERT_EQ(c.Phase(), LandingPhase::kFinal);
+    for (int leg = 0; leg < plant::kNumLegs; ++leg) ASSERT_EQ(c.Stance()[leg], leg == 1) << leg;
+    end_xy[over] = c.LastWbcCommand().p_W.head<2>();
+    if (over == 1) {
+      const Eigen::Vector3d fl =
+          in.body.p_W + plant::FootPositionInBody<double>(model.legs, 1, in.q.segment<3>(3));
+      EXPECT_NEAR(end_xy[1].x(), fl.x(), 1e-9);
+      EXPECT_NEAR(end_xy[1].y(), fl.y(), 1e-9);
+      EXPECT_GT(fl.head<2>().norm(), 0.1) << "premise: the foot is not under the trunk";
+    }
+  }
+  EXPECT_NEAR(end_xy[0].norm(), 0.0, 1e-9) << "off: above the trunk's touchdown position";
+}
+
+// stance_plan_over_feet: with the stance feet measured away from the plan's feet (the hips
+// swung 0.3 rad from the pose the plan assumed), the body reference moves by the mean offset of
+// the measured stance feet from the plan's, and only in the horizontal.
+TEST(LandingController, PlanBodyPathFollowsTheMeasuredStanceFeet) {
+  const plant::RobotModel model = ControllerTestModel();
+  WbcCommand cmd[2];
+  Eigen::Vector2d offset = Eigen::Vector2d::Zero();
+  for (int over = 0; over < 2; ++over) {
+    LandingControllerOptions o = FastOptions();
+    o.stance_plan_over_feet = over == 1;
+    auto cp = Fixed(model, o, std::make_unique<GuessSource>(model, 0.0));
+    LandingController& c = *cp;
+    FallThenTouchDown(c);
+    ASSERT_EQ(c.Phase(), LandingPhase::kStance);
+    auto input = [](double t) {
+      plant::ControllerInput in = FallingInput(t);
+      in.body.v_W.setZero();
+      for (int leg = 0; leg < plant::kNumLegs; ++leg) in.q(3 * leg + 1) = -0.5;
+      return in;
+    };
+    double t = 0.302;
+    for (; t < 0.5; t += 0.002) {
+      c.Tick(input(t));
+      if (std::count(c.Stance().begin(), c.Stance().end(), true) > 0) break;
+    }
+    ASSERT_GT(std::count(c.Stance().begin(), c.Stance().end(), true), 0);
+    const plant::ControllerInput in = input(t + 0.002);
+    c.Tick(in);
+    cmd[over] = c.LastWbcCommand();
+    if (over == 0) {
+      int n = 0;
+      for (int leg = 0; leg < plant::kNumLegs; ++leg) {
+        if (!c.Stance()[leg]) continue;
+        const Eigen::Vector3d foot =
+            in.body.p_W + in.body.R_WB * plant::FootPositionInBody<double>(
+                                             model.legs, leg, in.q.segment<3>(3 * leg));
+        offset += (foot - cmd[0].p_W_foot[leg]).head<2>();
+        ++n;
+      }
+      offset /= n;
+    }
+  }
+  ASSERT_GT(offset.norm(), 0.01) << "premise: the measured feet are off the plan's";
+  EXPECT_NEAR((cmd[1].p_W - cmd[0].p_W).x(), offset.x(), 1e-9);
+  EXPECT_NEAR((cmd[1].p_W - cmd[0].p_W).y(), offset.y(), 1e-9);
+  EXPECT_NEAR((cmd[1].p_W - cmd[0].p_W).z(), 0.0, 1e-12);
+}
+
 // A body estimate whose orientation is not a rotation (a zero matrix, all entries finite) is an
 // invalid estimate like a non-finite one: one invalid_estimate event for the streak, no plan
 // request, no fault status; the first usable sample requests a plan.
