@@ -42,6 +42,7 @@ stance:
                                 # stance (measured worse: reports/closed_loop.md)
   stand_over_feet: true         # final phase: the stand target moves over the stance feet's centroid
                                 # (false: it stays at the plan's last body position)
+  stand_shift_time: 0.2         # s for that move (a smoothstep)
   plan_over_feet: true          # stance: the plan's body path shifted by the measured feet's mean offset
                                 # from the plan's feet (false: the plan as aligned at touchdown)
   reacquire_contact: false      # true: a stance leg lifted off the ground (foot > reacquire_height above the
@@ -104,14 +105,15 @@ planner:
   cold_retry_after_warm_failure: true
   warm_start_network: ../warmstart/warmstart.mlp  # weights file (relative to this file) of the
                                 # warm-start network; "" = none
-  warm_start_network_use: after_cold_failure  # it retries a first plan whose cold_start failed
-                                # (measured: Table 1 at touchdown 215/500 ok, 37 drops without a plan,
-                                # against 209/500 and 48 without it); first: it starts the first plan
-                                # of a fall instead of cold_start (a failed network start is retried
-                                # with cold_start; re-measured: first plans 0.08 against 0.17 s CPU
-                                # median, fewer drops without a plan (33), but 170-182/500 ok
-                                # against 183-196, and with a fixed 0.1 s latency 199 against 240:
-                                # the network's optimum lands worse)
+  warm_start_network_use: first # the network starts the first plan of a fall (a failed network start is
+                                # retried with cold_start); after_cold_failure: it only retries a first
+                                # plan whose cold_start failed. Measured on Table 1 at touchdown (500
+                                # drops, solve_cpu, reports/closed_loop.md section 9): with the stance
+                                # over the measured feet, first 283 ok against 250 (first plans 0.05
+                                # against 0.21 s wall median); with a 5 ms fixed latency the network's
+                                # optimum still lands fewer (327 against 346), hence cold_after_network
+  cold_after_network: true      # the re-plan after a network-start plan is solved with cold_start first
+                                # (warm from the network's plan only if that fails): 296 against 283 ok
   first_attempt_max_iter: 80    # Ipopt max_iter per stage of a first plan's first start when a second
                                 # (the network's or cold_start) follows its failure; 0 = no cap.
                                 # Measured (reports/warmstart.md): no cold first plan that converged

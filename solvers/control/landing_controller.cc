@@ -124,6 +124,7 @@ void LandingControllerOptions::Validate() const {
   mpc.Validate();
   RequirePositive("stance_mpc_period", stance_mpc_period);
   RequirePositive("reacquire_height", reacquire_height);
+  RequireNonNegative("stand_shift_time", stand_shift_time);
   RequirePositive("stand_height", stand_height);
   RequireNonNegative("stand_ramp_time", stand_ramp_time);
   RequirePositive("stop_height", stop_height);
@@ -183,6 +184,7 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
     o.stance_force_feedback = s.Bool("force_feedback");
     o.stance_early_contact = s.Bool("early_contact");
     o.stand_over_feet = s.Bool("stand_over_feet");
+    o.stand_shift_time = s.DoubleInRange("stand_shift_time", 0.0, 10.0);
     o.stance_plan_over_feet = s.Bool("plan_over_feet");
     o.stance_reacquire = s.Bool("reacquire_contact");
     o.reacquire_height = s.DoubleInRange("reacquire_height", 0.001, 0.5);
@@ -262,6 +264,7 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
                                   "'" + use + "' is not one of first, after_cold_failure");
       cfg.planner.network_after_cold_failure = use == "after_cold_failure";
       cfg.planner.first_attempt_max_iter = p.IntInRange("first_attempt_max_iter", 0, 100000);
+      cfg.planner.cold_after_network = p.Bool("cold_after_network");
     }
     cfg.planner.ipopt = LandingIpoptDefaults();
     cfg.planner.ipopt.wall_time_budget = p.PositiveDouble("wall_time_budget");
@@ -1077,12 +1080,15 @@ void LandingController::FinalTarget(double t_rel, Eigen::Vector3d* p, Eigen::Vec
   const double t_ramp = t_rel - final_t_stop_;
   const double r = ramp > 0.0 ? std::clamp(t_ramp / ramp, 0.0, 1.0) : 1.0;
   const double rate = r < 1.0 && ramp > 0.0 ? 1.0 / ramp : 0.0;
-  // Horizontal: where the phase started, or (stand_over_feet) moving with the height ramp to
-  // above the measured stance feet's centroid.
+  // Horizontal: where the phase started, or (stand_over_feet) moving in stand_shift_time, on a
+  // smoothstep (zero velocity at both ends), to above the measured stance feet's centroid.
   Eigen::Vector2d xy = final_xy_.head<2>(), vxy = Eigen::Vector2d::Zero();
   if (options_.stand_over_feet) {
-    xy += r * (final_feet_xy_ - final_xy_.head<2>());
-    vxy = rate * (final_feet_xy_ - final_xy_.head<2>());
+    const double ts = options_.stand_shift_time;
+    const double u = ts > 0.0 ? std::clamp(t_ramp / ts, 0.0, 1.0) : 1.0;
+    const Eigen::Vector2d d = final_feet_xy_ - final_xy_.head<2>();
+    xy += (u * u * (3.0 - 2.0 * u)) * d;
+    if (ts > 0.0) vxy = (6.0 * u * (1.0 - u) / ts) * d;
   }
   *p = Eigen::Vector3d(xy.x(), xy.y(), final_z_start_ + r * (z_goal - final_z_start_));
   *v = Eigen::Vector3d(vxy.x(), vxy.y(), rate * (z_goal - final_z_start_));

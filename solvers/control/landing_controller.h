@@ -247,12 +247,13 @@ struct LandingControllerOptions {
   // data/controllers/landing.yaml: on, with a friction pyramid of 0.4 (measured on the Table 1
   // sample: reports/closed_loop.md).
   bool stance_mpc = false;
-  // Final phase: the stand target's horizontal position moves, with the height ramp
-  // (stand_ramp_time), from where the phase started (the plan's last body position, or the
-  // plan-free stop's end) to above the centroid of the measured stance feet. Off: it stays
-  // where the phase started, which after a bounce or a slip can lie beyond every foot, and
-  // the MPC then pushes the trunk over its front feet (the 2.5 m, v_x 1 m/s drop).
+  // Final phase: the stand target's horizontal position moves in stand_shift_time (a
+  // smoothstep, at rest at both ends) from where the phase started (the plan's last body
+  // position, or the plan-free stop's end) to above the centroid of the measured stance feet.
+  // Off: it stays where the phase started, which after a bounce or a slip can lie beyond every
+  // foot, and the MPC then pushes the trunk over its front feet (the 2.5 m, v_x 1 m/s drop).
   bool stand_over_feet = false;
+  double stand_shift_time = 0.2;  // s
   // Stance: the plan's horizontal body path is shifted by the mean offset of the measured
   // stance feet from the plan's feet for the same legs, so the trunk keeps its planned place
   // over the feet it stands on rather than over where the plan put them. Off: the plan as

@@ -147,10 +147,23 @@ void IpoptPlanSource::Solve(const FallCondition& condition, const LandingPlan* w
     tried_warm = true;
     warm_ok = r.Ok();
   };
-  if (options_.warm_start && warm != nullptr) {
+  // cold_after_network: the first re-plan after a plan that came from the network's start is
+  // solved with cold_start; only if that fails, warm from the network's plan.
+  const CachedSolve* warm_cached = has_warm_plan ? FindCached(*warm) : nullptr;
+  bool left_network = false;
+  if (options_.cold_after_network && warm_cached != nullptr &&
+      warm_cached->start == PlanStart::kNetwork) {
+    r = solver_.Solve(condition, options_.cold_start);
+    out->iterations += r.iterations;
+    out->start = PlanStart::kCold;
+    left_network = r.Ok() || cancel.load(std::memory_order_relaxed);
+  }
+  if (left_network) {
+    // The cold answer stands (or the request was cancelled).
+  } else if (options_.warm_start && warm != nullptr) {
     // The re-plan start: the released plan re-anchored to this condition (shift 0, see
     // MakeReplanWarmStart), with the multipliers of the solve that produced it when known.
-    const CachedSolve* cached = FindCached(*warm);
+    const CachedSolve* cached = warm_cached;
     const LandingSolveResult* previous = nullptr;
     if (cached != nullptr) {
       previous = &cached->result;
@@ -171,8 +184,8 @@ void IpoptPlanSource::Solve(const FallCondition& condition, const LandingPlan* w
   }
   const bool network_start = out->start == PlanStart::kNetwork;
   const bool retry = tried_warm && !warm_ok && options_.cold_retry_after_warm_failure &&
-                     !cancel.load(std::memory_order_relaxed);
-  if (!tried_warm || retry) {
+                     !cancel.load(std::memory_order_relaxed) && !left_network;
+  if ((!tried_warm && !left_network) || retry) {
     // The cold recipe is the first start only in after_cold_failure with the network covering.
     LandingSolver& s = !retry && options_.network_after_cold_failure ? first_solver : solver_;
     r = s.Solve(condition, options_.cold_start);
@@ -181,7 +194,7 @@ void IpoptPlanSource::Solve(const FallCondition& condition, const LandingPlan* w
   }
   // A request without a warm plan whose cold recipe failed: retried from the network.
   bool network_fallback = false;
-  if (!tried_warm && !r.Ok() && two_starts && options_.network_after_cold_failure &&
+  if (!tried_warm && !left_network && !r.Ok() && two_starts && options_.network_after_cold_failure &&
       !cancel.load(std::memory_order_relaxed)) {
     solve_warm(solver_, network_->MakeWarmStart(condition), PlanStart::kNetworkFallback);
     network_fallback = true;
@@ -192,6 +205,8 @@ void IpoptPlanSource::Solve(const FallCondition& condition, const LandingPlan* w
   out->ok = r.Ok();
   if (cancel.load(std::memory_order_relaxed) && !out->ok) {
     out->message = "cancelled";
+  } else if (left_network) {
+    out->message = "cold after a network plan: ok";
   } else if (network_fallback) {
     out->message = warm_ok ? "cold failed, network ok"
                    : r.status == SolveStatus::kConverged ? "cold failed, network: plan check failed"
@@ -228,6 +243,7 @@ void IpoptPlanSource::Solve(const FallCondition& condition, const LandingPlan* w
     CachedSolve& c = cache_[cache_next_];
     cache_next_ = (cache_next_ + 1) % kMultiplierCache;
     c.result = std::move(r);
+    c.start = out->start;
     c.valid = true;
   }
 }

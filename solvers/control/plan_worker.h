@@ -133,6 +133,12 @@ struct IpoptPlanSourceOptions {
   // for two_stage), the second start with ipopt.max_iter. 0 (or >= ipopt.max_iter) = no cap. A
   // request the network does not cover has one start and is never capped.
   int first_attempt_max_iter = 0;
+  // The request after a plan of this source that came from the network's start (kNetwork) is
+  // solved with cold_start (start kCold, message "cold after a network plan: ok"), and only if
+  // that fails warm from the network's plan as usual: the fast network plan bridges the time
+  // until the cold recipe's plan, whose optimum lands more drops, and later re-plans are warm
+  // from that one.
+  bool cold_after_network = false;
   // Lower bound of the plans' knee angles (rad): the robot model's optimizer limit
   // (RobotModel::nlp_q_min, 0 = a straight leg) is raised to it when it is larger. A plan may
   // otherwise put a leg down nearly straight (the leg-length limit is the straight leg's, and a
@@ -166,6 +172,7 @@ class IpoptPlanSource final : public PlanSource {
   // An ok answer of this source with its primal-dual point (the plan as returned).
   struct CachedSolve {
     bool valid = false;
+    PlanStart start = PlanStart::kNone;
     LandingSolveResult result;
   };
   const CachedSolve* FindCached(const LandingPlan& plan) const;

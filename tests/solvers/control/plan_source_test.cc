@@ -23,11 +23,19 @@
 namespace landkit::solvers {
 namespace {
 
+// The controller file's planner, with the network as the retry of a failed cold first plan
+// (after_cold_failure) and no cold re-plan after a network plan: the recipe most tests here are
+// about. The file itself starts first plans from the network (tested in
+// ReplanAfterANetworkPlanIsSolvedCold and network_warm_start_test.cc).
 struct Fixture {
   plant::RobotModel model =
       plant::LoadRobotModel(LANDKIT_SOURCE_DIR "/data/robots/mini_cheetah");
   LandingControllerConfig cfg =
       LoadLandingControllerConfig(LANDKIT_SOURCE_DIR "/data/controllers/landing.yaml");
+  Fixture() {
+    cfg.planner.network_after_cold_failure = true;
+    cfg.planner.cold_after_network = false;
+  }
 };
 
 // A release at rest from about 1 m, at the first request and 0.1 s later (the controller's
@@ -160,7 +168,7 @@ TEST(IpoptPlanSource, KneeAngleMinBoundsThePlannedKnees) {
   EXPECT_THROW(IpoptPlanSource(f.model, bounded), common::ConfigError);
 }
 
-// The controller file's network use (after_cold_failure): a first request whose cold recipe
+// The network use after_cold_failure: a first request whose cold recipe
 // fails (a nose-up touchdown at pitch -0.85 and 5.4 m/s, infeasible from the two-stage start with
 // the controller's bounds) is retried from the shipped network and answered with its plan.
 TEST(IpoptPlanSource, FailedColdFirstPlanIsRetriedFromTheNetwork) {
@@ -239,6 +247,43 @@ TEST(IpoptPlanSource, FirstAttemptCapLeavesASingleStartUncapped) {
   EXPECT_GT(r2.iterations, 2);
   o.first_attempt_max_iter = -1;
   EXPECT_THROW(o.Validate(), common::ConfigError);
+}
+
+// cold_after_network: with the network first, the first plan starts from the network; the
+// re-plan after it is the cold recipe's (start kCold, its iterations those of a cold solve of
+// that condition), and the one after that is warm from the cold plan again. Without the option
+// the re-plan after the network's plan is warm from it.
+TEST(IpoptPlanSource, ReplanAfterANetworkPlanIsSolvedCold) {
+  Fixture f;
+  IpoptPlanSourceOptions o = f.cfg.planner;
+  o.network_after_cold_failure = false;  // the network first
+  ASSERT_FALSE(o.warm_start_network.empty());
+  o.cold_after_network = true;
+  IpoptPlanSource src(f.model, o);
+  const PlanSourceResult a = SolveOnce(src, First());
+  ASSERT_TRUE(a.ok) << a.message;
+  ASSERT_EQ(a.start, PlanStart::kNetwork) << PlanStartName(a.start) << ": " << a.message;
+  const PlanSourceResult b = SolveOnce(src, Later(), &a.plan);
+  ASSERT_TRUE(b.ok) << b.message;
+  EXPECT_EQ(b.start, PlanStart::kCold) << PlanStartName(b.start);
+  EXPECT_FALSE(b.warm_started);
+  EXPECT_STREQ(b.message, "cold after a network plan: ok");
+  IpoptPlanSource cold(f.model, f.cfg.planner);
+  const PlanSourceResult reference = SolveOnce(cold, Later());
+  ASSERT_TRUE(reference.ok) << reference.message;
+  EXPECT_EQ(b.iterations, reference.iterations) << "the same cold recipe from scratch";
+  FallCondition later2 = Later();
+  later2.v_W.z() -= 0.98;
+  const PlanSourceResult c = SolveOnce(src, later2, &b.plan);
+  ASSERT_TRUE(c.ok) << c.message;
+  EXPECT_EQ(c.start, PlanStart::kWarm) << PlanStartName(c.start);
+
+  o.cold_after_network = false;
+  IpoptPlanSource plain(f.model, o);
+  const PlanSourceResult a2 = SolveOnce(plain, First());
+  ASSERT_EQ(a2.start, PlanStart::kNetwork);
+  const PlanSourceResult b2 = SolveOnce(plain, Later(), &a2.plan);
+  EXPECT_EQ(b2.start, PlanStart::kWarm) << PlanStartName(b2.start);
 }
 
 // The controller file's planner.first_attempt_max_iter: strict (missing, negative, non-integer

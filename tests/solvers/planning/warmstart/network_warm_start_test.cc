@@ -181,6 +181,7 @@ TEST(NetworkWarmStart, PlanSourceStartsTheFirstPlanFromTheNetwork) {
   cfg.planner.warm_start_network =
       WriteConstantNetwork("source", ref.y, cfg.planner.nlp, /*ranges=*/true);
   cfg.planner.network_after_cold_failure = false;  // the network first
+  cfg.planner.cold_after_network = false;          // re-plans warm from the network's plan
   IpoptPlanSource src(testing::MiniCheetahModel(), cfg.planner);
   const std::atomic<bool> no_cancel{false};
   PlanSourceResult r;
