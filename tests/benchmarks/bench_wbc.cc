@@ -408,8 +408,8 @@ void BM_LandingTickBesideSolve(benchmark::State& state) {
 BENCHMARK(BM_LandingTickBesideSolve)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 // BM_StanceMpcSolve: one StanceMpc::Solve (stance_mpc.h) of the stance forces, four feet down,
-// the options of data/controllers/landing.yaml with Arg(0) force blocks and Arg(1) horizon
-// steps; the state is a rolled, falling trunk after touchdown (64 seeded variants), the
+// the options of data/controllers/landing.yaml with Arg(0) force blocks, Arg(1) horizon
+// steps and Arg(2) the step dt in ms; the state is a rolled, falling trunk after touchdown (64 seeded variants), the
 // reference level at rest. Counter qp_iterations: mean active-set changes.
 void BM_StanceMpcSolve(benchmark::State& state) {
   using namespace landkit::solvers;
@@ -418,6 +418,7 @@ void BM_StanceMpcSolve(benchmark::State& state) {
   StanceMpcOptions o = cfg.controller.mpc;
   o.blocks = static_cast<int>(state.range(0));
   o.horizon_steps = static_cast<int>(state.range(1));
+  o.dt = 1e-3 * static_cast<double>(state.range(2));
   const Eigen::Matrix3d inertia = Eigen::Vector3d(0.07, 0.26, 0.24).asDiagonal();
   StanceMpc mpc(9.0, inertia, 9.81, o);
   std::mt19937 rng(3);
@@ -456,11 +457,13 @@ void BM_StanceMpcSolve(benchmark::State& state) {
   state.counters["failed"] = static_cast<double>(failed);
 }
 BENCHMARK(BM_StanceMpcSolve)
-    ->Args({3, 10})
-    ->Args({2, 10})
-    ->Args({1, 10})
-    ->Args({5, 10})
-    ->Args({3, 6})
+    ->Args({3, 30, 10})
+    ->Args({3, 20, 15})
+    ->Args({3, 10, 30})
+    ->Args({2, 10, 30})
+    ->Args({1, 10, 30})
+    ->Args({5, 10, 30})
+    ->Args({3, 6, 30})
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
