@@ -565,6 +565,16 @@ void FallThenTouchDown(LandingController& c) {
   c.Tick(SpikeInput(0.3));
 }
 
+// A controller with options o and scripted plans (GuessSource; `fail`: every solve fails) that
+// has fallen 0.3 s and touched down (FallThenTouchDown).
+std::unique_ptr<LandingController> TouchedDown(const plant::RobotModel& model,
+                                               const LandingControllerOptions& o,
+                                               bool fail = false) {
+  auto c = Fixed(model, o, std::make_unique<GuessSource>(model, 0.0, fail));
+  FallThenTouchDown(*c);
+  return c;
+}
+
 // After a touchdown the trunk is rolled 0.4 rad and rolling on at 3 rad/s while the plan is
 // level. The split PD feedback wrench then asks a stance foot to pull (f_z < 0), which the
 // WBC's QP can only clip; the stance MPC's forces stay inside its friction pyramid with
@@ -575,9 +585,8 @@ TEST(LandingController, StanceMpcNeverAsksAFootToPull) {
   for (int mpc = 0; mpc < 2; ++mpc) {
     LandingControllerOptions o = FastOptions();
     o.stance_mpc = mpc == 1;
-    auto cp = Fixed(model, o, std::make_unique<GuessSource>(model, 0.0));
+    auto cp = TouchedDown(model, o);
     LandingController& c = *cp;
-    FallThenTouchDown(c);
     ASSERT_EQ(c.Phase(), LandingPhase::kStance);
     min_fz[mpc] = std::numeric_limits<double>::infinity();
     int stance_ticks = 0;
@@ -674,9 +683,8 @@ TEST(LandingController, StandTargetMovesOverTheStanceFeet) {
   for (int over = 0; over < 2; ++over) {
     LandingControllerOptions o = FastOptions();
     o.stand_over_feet = over == 1;
-    auto cp = Fixed(model, o, std::make_unique<GuessSource>(model, 0.0, true));
+    auto cp = TouchedDown(model, o, /*fail=*/true);
     LandingController& c = *cp;
-    FallThenTouchDown(c);
     ASSERT_TRUE(c.PlanFreeLanding());
     plant::ControllerInput in;
     for (double t = 0.302; t < 0.3 + o.stop_min_time + o.stand_ramp_time + 0.2; t += 0.002) {
@@ -708,9 +716,8 @@ TEST(LandingController, PlanBodyPathFollowsTheMeasuredStanceFeet) {
   for (int over = 0; over < 2; ++over) {
     LandingControllerOptions o = FastOptions();
     o.stance_plan_over_feet = over == 1;
-    auto cp = Fixed(model, o, std::make_unique<GuessSource>(model, 0.0));
+    auto cp = TouchedDown(model, o);
     LandingController& c = *cp;
-    FallThenTouchDown(c);
     ASSERT_EQ(c.Phase(), LandingPhase::kStance);
     auto input = [](double t) {
       plant::ControllerInput in = FallingInput(t);
