@@ -72,6 +72,11 @@ stance:
                                 # and ended the 1 m roll 0.3 drop on the belly)
     fz_min: 0.0                 # N
     fz_max: 1000.0              # N per foot
+    impact:                     # for `time` s after touchdown a horizon with short first steps (0: off)
+      time: 0.0
+      horizon_steps: 12         # first_steps of first_dt, then steps of dt
+      first_steps: 3
+      first_dt: 0.01            # s
 wbc:                            # solvers/wbc.h WbcOptions (Cheetah-Software WBIC values)
   body_position: {kp: 100.0, kd: 10.0}
   body_orientation: {kp: 100.0, kd: 10.0}

@@ -123,6 +123,8 @@ void LandingControllerOptions::Validate() const {
   wbc.Validate();
   mpc.Validate();
   RequirePositive("stance_mpc_period", stance_mpc_period);
+  RequireNonNegative("mpc_impact_time", mpc_impact_time);
+  mpc_impact.Validate();
   RequirePositive("reacquire_height", reacquire_height);
   RequireNonNegative("stand_shift_time", stand_shift_time);
   RequirePositive("stand_height", stand_height);
@@ -216,6 +218,13 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
     o.mpc.mu = m.PositiveDouble("mu");
     o.mpc.fz_min = m.DoubleInRange("fz_min", 0.0, 1e6);
     o.mpc.fz_max = m.PositiveDouble("fz_max");
+    // The impact MPC: the same options, with its own horizon.
+    common::YamlReader im = m.Child("impact");
+    o.mpc_impact_time = im.DoubleInRange("time", 0.0, 10.0);
+    o.mpc_impact = o.mpc;
+    o.mpc_impact.horizon_steps = im.IntInRange("horizon_steps", 1, StanceMpc::kMaxSteps);
+    o.mpc_impact.first_steps = im.IntInRange("first_steps", 0, StanceMpc::kMaxSteps);
+    o.mpc_impact.first_dt = im.PositiveDouble("first_dt");
   }
   {
     common::YamlReader w = r.Child("wbc");
@@ -378,7 +387,8 @@ LandingController::LandingController(const plant::RobotModel& model,
       planner_(std::move(channel)),
       wbc_(model_, options.wbc),
       swing_data_(model_),
-      mpc_(mass_, srbm_inertia_B_, model_.gravity, options_.mpc) {
+      mpc_(mass_, srbm_inertia_B_, model_.gravity, options_.mpc),
+      mpc_impact_(mass_, srbm_inertia_B_, model_.gravity, options_.mpc_impact) {
   if (!planner_) throw common::ConfigError("LandingController", "channel", "must not be null");
   for (int j = 0; j < plant::kNumJoints; ++j) {
     const plant::JointTypeParams& jt = model_.Joint(j);
@@ -468,6 +478,7 @@ void LandingController::Reset(const plant::ControllerInput& first) {
   wbc_failures_total_ = 0;
   faults_total_ = 0;
   mpc_valid_ = false;
+  mpc_impact_active_ = false;
   lifted_.fill(false);
   mpc_solves_ = 0;
   mpc_failures_ = 0;
@@ -964,9 +975,9 @@ bool LandingController::StanceCommand(const plant::ControllerInput& in,
   }
   ReachTargets(in);
   if (options_.stance_mpc && options_.stance_mpc_during_plan &&
-      MpcForces(in, [&](int n, double dt) {
+      MpcForces(in, [&](int n, const double* t_end) {
         for (int k = 0; k < n; ++k) {
-          SamplePlan(plan, tau + (k + 1) * dt, &mpc_sample_);
+          SamplePlan(plan, tau + t_end[k], &mpc_sample_);
           PlanSampleToWbcCommand(mpc_sample_, alignment_, &mpc_cmd_);
           StanceMpcState& r = mpc_ref_[k];
           r.R_WB = mpc_cmd_.R_WB;
@@ -1042,12 +1053,12 @@ bool LandingController::FinalCommand(const plant::ControllerInput& in,
   }
   ReachTargets(in);
   if (options_.stance_mpc &&
-      MpcForces(in, [&](int steps, double dt) {
+      MpcForces(in, [&](int steps, const double* t_end) {
         const double fz = n > 0 ? mass_ * model_.gravity / n : 0.0;
         for (int k = 0; k < steps; ++k) {
           StanceMpcState& r = mpc_ref_[k];
           Eigen::Vector3d a;
-          FinalTarget(in.t - t_final_ + (k + 1) * dt, &r.p_W, &r.v_W, &a);
+          FinalTarget(in.t - t_final_ + t_end[k], &r.p_W, &r.v_W, &a);
           r.R_WB = wbc_cmd_.R_WB;
           r.omega_W.setZero();
           for (int leg = 0; leg < plant::kNumLegs; ++leg)
@@ -1097,11 +1108,14 @@ void LandingController::FinalTarget(double t_rel, Eigen::Vector3d* p, Eigen::Vec
 
 template <typename Fill>
 bool LandingController::MpcForces(const plant::ControllerInput& in, Fill fill) noexcept {
-  const bool due = !mpc_valid_ || mpc_stance_ != stance_ ||
+  const bool impact = options_.mpc_impact_time > 0.0 && t_touchdown_ >= 0.0 &&
+                      in.t - t_touchdown_ < options_.mpc_impact_time - 1e-9;
+  const bool due = !mpc_valid_ || mpc_stance_ != stance_ || impact != mpc_impact_active_ ||
                    in.t - mpc_t_ >= options_.stance_mpc_period - 1e-9;
   if (due) {
-    const int n = options_.mpc.horizon_steps;
-    fill(n, options_.mpc.dt);
+    StanceMpc& mpc = impact ? mpc_impact_ : mpc_;
+    mpc_impact_active_ = impact;
+    fill(mpc.options().horizon_steps, mpc.StepEndTimes());
     StanceMpcState x0;
     x0.R_WB = in.body.R_WB;
     x0.p_W = in.body.p_W;
@@ -1111,7 +1125,7 @@ bool LandingController::MpcForces(const plant::ControllerInput& in, Fill fill) n
     for (int leg = 0; leg < plant::kNumLegs; ++leg) feet[leg] = FootWorld(in, leg);
     ++mpc_solves_;
     const StanceMpcStatus st =
-        mpc_.Solve(x0, feet, stance_, mpc_ref_.data(), mpc_f_ref_.data(), &mpc_forces_);
+        mpc.Solve(x0, feet, stance_, mpc_ref_.data(), mpc_f_ref_.data(), &mpc_forces_);
     mpc_valid_ = st == StanceMpcStatus::kOk || st == StanceMpcStatus::kNoContact;
     mpc_t_ = in.t;
     mpc_stance_ = stance_;

@@ -275,6 +275,13 @@ struct LandingControllerOptions {
   bool stance_mpc_during_plan = true;
   StanceMpcOptions mpc;
   double stance_mpc_period = 0.01;  // s between MPC solves (the forces are held between)
+  // The impact: for the first mpc_impact_time s after touchdown (0: never) the MPC runs with
+  // mpc_impact instead, whose horizon starts with short steps (StanceMpcOptions::first_steps).
+  // A 30 ms first step resolves a 7 m/s impact too coarsely: it asks for less than half the
+  // force that stops the trunk above the knee stops. Short steps all through stance, though,
+  // tip more of the Table 1 drops (reports/closed_loop.md section 10).
+  double mpc_impact_time = 0.0;
+  StanceMpcOptions mpc_impact;
   double stand_ramp_time = 0.5;   // s to move from the plan's final height to stand_height
   // Touchdown without a feasible plan (kFinal / kFallback doc above).
   NoPlanAction no_plan_action = NoPlanAction::kStand;
@@ -452,6 +459,8 @@ class LandingController final : public plant::Controller {
   // Stance-MPC solves since Reset, and those that failed (each also a kMpcFailure event).
   long MpcSolves() const noexcept { return mpc_solves_; }
   long MpcFailures() const noexcept { return mpc_failures_; }
+  // The forces in effect come from the impact MPC (mpc_impact_time after touchdown).
+  bool MpcImpactActive() const noexcept { return mpc_impact_active_; }
 
  private:
   void Push(const ControllerEvent& e) noexcept;
@@ -556,7 +565,8 @@ class LandingController final : public plant::Controller {
   std::array<Eigen::Vector3d, plant::kNumLegs> obs_force_{};
 
   // Stance MPC state and scratch.
-  StanceMpc mpc_;
+  StanceMpc mpc_, mpc_impact_;
+  bool mpc_impact_active_ = false;  // the last MPC solve was mpc_impact_'s
   std::array<StanceMpcState, StanceMpc::kMaxSteps> mpc_ref_{};
   std::array<std::array<Eigen::Vector3d, plant::kNumLegs>, StanceMpc::kMaxSteps> mpc_f_ref_{};
   std::array<Eigen::Vector3d, plant::kNumLegs> mpc_forces_{};

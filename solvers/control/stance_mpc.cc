@@ -36,6 +36,10 @@ void StanceMpcOptions::Validate() const {
   Require(horizon_steps >= 1 && horizon_steps <= StanceMpc::kMaxSteps, "horizon_steps",
           "must be in [1, " + std::to_string(StanceMpc::kMaxSteps) + "]");
   Require(std::isfinite(dt) && dt > 0.0, "dt", "must be finite and > 0");
+  Require(first_steps >= 0 && first_steps <= horizon_steps, "first_steps",
+          "must be in [0, horizon_steps]");
+  Require(first_steps == 0 || (std::isfinite(first_dt) && first_dt > 0.0), "first_dt",
+          "must be finite and > 0");
   Require(blocks >= 1 && blocks <= std::min(horizon_steps, StanceMpc::kMaxBlocks), "blocks",
           "must be in [1, min(horizon_steps, " + std::to_string(StanceMpc::kMaxBlocks) + ")]");
   for (double w : weights) Require(std::isfinite(w) && w >= 0.0, "weights", "must be finite and >= 0");
@@ -74,6 +78,12 @@ StanceMpc::StanceMpc(double mass, const Eigen::Matrix3d& inertia_B, double gravi
   block_start_[nb] = n;
   for (int b = 0; b < nb; ++b)
     for (int k = block_start_[b]; k < block_start_[b + 1]; ++k) block_of_step_[k] = b;
+  double t = 0.0;
+  for (int k = 0; k < n; ++k) {
+    step_dt_[k] = k < options_.first_steps ? options_.first_dt : options_.dt;
+    t += step_dt_[k];
+    step_end_[k] = t;
+  }
   const int max_u = 3 * kNumLegs * nb, max_in = 6 * kNumLegs * nb;
   gamma_.setZero(kX, max_u);
   qgamma_.setZero(kX, max_u);
@@ -119,23 +129,17 @@ StanceMpcStatus StanceMpc::Solve(const StanceMpcState& x0,
   if (nc == 0) return StanceMpcStatus::kNoContact;
 
   const int nu_block = 3 * nc, nu = nu_block * nb, n_in = 6 * nc * nb;
-  const double dt = options_.dt;
   const Eigen::Matrix3d I_W = x0.R_WB * inertia_B_ * x0.R_WB.transpose();
   const Eigen::Matrix3d I_W_inv = I_W.inverse();
-  // Per-step input matrix of the contact feet (12 × 3 nc) and constant term c.
-  Eigen::Matrix<double, kX, 3 * kNumLegs> B;
-  B.setZero();
-  for (int i = 0; i < nc; ++i) {
-    const Eigen::Matrix3d ang = I_W_inv * plant::Skew<double>(feet_W[legs[i]] - x0.p_W);
-    B.block<3, 3>(0, 3 * i) = 0.5 * dt * dt * ang;
-    B.block<3, 3>(3, 3 * i) = (0.5 * dt * dt / mass_) * Eigen::Matrix3d::Identity();
-    B.block<3, 3>(6, 3 * i) = dt * ang;
-    B.block<3, 3>(9, 3 * i) = (dt / mass_) * Eigen::Matrix3d::Identity();
-  }
+  // Per unit step: the angular and linear acceleration of a unit force at each contact foot
+  // (3 × 3 nc each) and the constant accelerations; step k scales them by dt_k²/2 (pose rows)
+  // and dt_k (rate rows).
+  Eigen::Matrix<double, 3, 3 * kNumLegs> ang_of_f;
+  ang_of_f.setZero();
+  for (int i = 0; i < nc; ++i)
+    ang_of_f.block<3, 3>(0, 3 * i) = I_W_inv * plant::Skew<double>(feet_W[legs[i]] - x0.p_W);
   const Eigen::Vector3d alpha0 = -I_W_inv * x0.omega_W.cross(I_W * x0.omega_W);
   const Eigen::Vector3d a0(0.0, 0.0, -gravity_);
-  Eigen::Matrix<double, kX, 1> c;
-  c << 0.5 * dt * dt * alpha0, 0.5 * dt * dt * a0, dt * alpha0, dt * a0;
 
   // Condensation: x_k = x_free,k + Γ_k U, Γ_{k+1} = A Γ_k + B S_{block(k)}, with A Γ adding
   // dt × the rate rows to the pose rows.
@@ -152,27 +156,37 @@ StanceMpcStatus StanceMpc::Solve(const StanceMpcState& x0,
   for (int j = 0; j < kX; ++j) q(j) = options_.weights[j];
   const double alpha = options_.force_weight;
   for (int k = 0; k < n; ++k) {
-    // Step k → k + 1.
+    // Step k → k + 1 (length dt).
+    const double dt = step_dt_[k], half_dt2 = 0.5 * dt * dt, w = dt / options_.dt;
     gamma.topRows<3>() += dt * gamma.middleRows<3>(6);
     gamma.middleRows<3>(3) += dt * gamma.bottomRows<3>();
     x_free.head<3>() += dt * x_free.segment<3>(6);
     x_free.segment<3>(3) += dt * x_free.tail<3>();
     const int b = block_of_step_[k];
-    gamma.middleCols(b * nu_block, nu_block) += B.leftCols(nu_block);
-    x_free += c;
-    // Cost of x_{k+1} against reference[k].
+    auto cols = gamma.middleCols(b * nu_block, nu_block);
+    cols.topRows<3>() += half_dt2 * ang_of_f.leftCols(nu_block);
+    cols.middleRows<3>(6) += dt * ang_of_f.leftCols(nu_block);
+    for (int i = 0; i < nc; ++i) {
+      cols.block<3, 3>(3, 3 * i).diagonal().array() += half_dt2 / mass_;
+      cols.block<3, 3>(9, 3 * i).diagonal().array() += dt / mass_;
+    }
+    x_free.head<3>() += half_dt2 * alpha0;
+    x_free.segment<3>(3) += half_dt2 * a0;
+    x_free.segment<3>(6) += dt * alpha0;
+    x_free.tail<3>() += dt * a0;
+    // Cost of x_{k+1} against reference[k], weighted by the step's length.
     const StanceMpcState& r = reference[k];
     Eigen::Matrix<double, kX, 1> e;
     e << x_free.head<3>() - LogRotation(r.R_WB * x0.R_WB.transpose()),
         x_free.segment<3>(3) - r.p_W, x_free.segment<3>(6) - r.omega_W, x_free.tail<3>() - r.v_W;
-    qgamma.noalias() = q.asDiagonal() * gamma;
+    qgamma.noalias() = (w * q).asDiagonal() * gamma;
     G.noalias() += gamma.transpose() * qgamma;
     g.noalias() += qgamma.transpose() * e;
     // Force regularization of step k (its block's variables).
     for (int i = 0; i < nc; ++i) {
       const int col = b * nu_block + 3 * i;
-      G.diagonal().segment<3>(col).array() += alpha;
-      g.segment<3>(col) -= alpha * f_ref[k][legs[i]];
+      G.diagonal().segment<3>(col).array() += w * alpha;
+      g.segment<3>(col) -= w * alpha * f_ref[k][legs[i]];
     }
   }
   // Friction pyramid and normal-force bounds per contact foot and block.

@@ -17,11 +17,13 @@
 // is linear in the forces. With forces constant over a step of length dt the discretization
 // is exact for this model: x_{k+1} = A x_k + B u_k + c with A = I + dt A_c (A_c² = 0),
 // B = [dt²/2 I_W⁻¹[r]×; dt²/2 /m; dt I_W⁻¹[r]×; dt /m], c from gravity and the gyroscopic term.
+// Steps may differ in length (a few short first steps, then long ones): each step uses its own
+// dt_k in A, B and c, and its costs are weighted by dt_k / dt.
 //
 // Decisions: the forces of the contact feet, held over `blocks` blocks of steps (move blocking:
 // block 0 is the first step, the others split the rest of the horizon evenly, the last takes
 // the remainder), so the QP has 3 n_contact blocks variables. Cost
-//   Σ_{k=1..N} (x_k − x_ref,k)ᵀ Q (x_k − x_ref,k) + α Σ_k |u_k − f_ref,k|²
+//   Σ_{k=1..N} w_k [(x_k − x_ref,k)ᵀ Q (x_k − x_ref,k) + α |u_k − f_ref,k|²],  w_k = dt_k / dt
 // (Q diagonal: `weights`), condensed to ½ Uᵀ G U + gᵀ U and solved with the Goldfarb–Idnani
 // solver of qp_solver.h under, per contact foot and block, fz_min ≤ f_z ≤ fz_max and
 // |f_x|, |f_y| ≤ μ f_z. The answer is the first block's forces.
@@ -43,6 +45,12 @@ namespace landkit::solvers {
 struct StanceMpcOptions {
   int horizon_steps = 10;  // N, in [1, kMaxSteps]
   double dt = 0.03;        // s per step, > 0
+  // The first `first_steps` steps (in [0, N]) are `first_dt` long instead (s, > 0 when used):
+  // a horizon that resolves the first tens of milliseconds (an impact) finely and still looks
+  // far ahead. Each step's state and force costs are weighted by its length over dt, so the
+  // cost stays a sum over time whatever the steps.
+  int first_steps = 0;
+  double first_dt = 0.01;
   int blocks = 3;          // force blocks, in [1, min(N, kMaxBlocks)]
   // Diagonal of Q: θ (rad), p (m), ω (rad/s), v (m/s), each per world axis x, y, z; >= 0.
   std::array<double, 12> weights{20.0, 20.0, 5.0, 10.0, 10.0, 50.0,
@@ -81,7 +89,8 @@ class StanceMpc {
   StanceMpc(double mass, const Eigen::Matrix3d& inertia_B, double gravity,
             const StanceMpcOptions& options);
 
-  // reference[k - 1] is the state wanted at step k (k = 1..N; its R_WB, p_W, omega_W, v_W),
+  // reference[k - 1] is the state wanted at the end of step k (k = 1..N, at StepEndTime(k - 1)
+  // from now; its R_WB, p_W, omega_W, v_W),
   // f_ref[k - 1] the forces of step k the cost pulls towards (non-contact feet ignored).
   // Writes the first block's force of every contact foot (zero for the others) to *forces.
   // No allocation, no throw.
@@ -101,6 +110,10 @@ class StanceMpc {
   }
   // First step of each block (block_start(blocks) = N).
   int BlockStart(int block) const { return block_start_[block]; }
+  // Length of step k and the time from now at its end (k in [0, N)).
+  double StepDt(int k) const { return step_dt_[k]; }
+  double StepEndTime(int k) const { return step_end_[k]; }
+  const double* StepEndTimes() const { return step_end_.data(); }
 
  private:
   StanceMpcOptions options_;
@@ -108,6 +121,7 @@ class StanceMpc {
   Eigen::Matrix3d inertia_B_;
   std::array<int, kMaxBlocks + 1> block_start_{};
   std::array<int, kMaxSteps> block_of_step_{};
+  std::array<double, kMaxSteps> step_dt_{}, step_end_{};
 
   QpWorkspace workspace_;
   std::array<QpResult, plant::kNumLegs + 1> results_;  // by number of contact feet

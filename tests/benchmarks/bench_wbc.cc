@@ -409,7 +409,7 @@ BENCHMARK(BM_LandingTickBesideSolve)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchm
 
 // BM_StanceMpcSolve: one StanceMpc::Solve (stance_mpc.h) of the stance forces, four feet down,
 // the options of data/controllers/landing.yaml with Arg(0) force blocks, Arg(1) horizon
-// steps and Arg(2) the step dt in ms; the state is a rolled, falling trunk after touchdown (64 seeded variants), the
+// steps, Arg(2) the step dt in ms and Arg(3) how many first steps are 10 ms long instead; the state is a rolled, falling trunk after touchdown (64 seeded variants), the
 // reference level at rest. Counter qp_iterations: mean active-set changes.
 void BM_StanceMpcSolve(benchmark::State& state) {
   using namespace landkit::solvers;
@@ -419,6 +419,8 @@ void BM_StanceMpcSolve(benchmark::State& state) {
   o.blocks = static_cast<int>(state.range(0));
   o.horizon_steps = static_cast<int>(state.range(1));
   o.dt = 1e-3 * static_cast<double>(state.range(2));
+  o.first_steps = static_cast<int>(state.range(3));
+  o.first_dt = 0.01;
   const Eigen::Matrix3d inertia = Eigen::Vector3d(0.07, 0.26, 0.24).asDiagonal();
   StanceMpc mpc(9.0, inertia, 9.81, o);
   std::mt19937 rng(3);
@@ -457,13 +459,15 @@ void BM_StanceMpcSolve(benchmark::State& state) {
   state.counters["failed"] = static_cast<double>(failed);
 }
 BENCHMARK(BM_StanceMpcSolve)
-    ->Args({3, 30, 10})
-    ->Args({3, 20, 15})
-    ->Args({3, 10, 30})
-    ->Args({2, 10, 30})
-    ->Args({1, 10, 30})
-    ->Args({5, 10, 30})
-    ->Args({3, 6, 30})
+    ->Args({3, 30, 10, 0})
+    ->Args({3, 20, 15, 0})
+    ->Args({3, 10, 30, 0})
+    ->Args({3, 12, 30, 3})
+    ->Args({4, 12, 30, 3})
+    ->Args({2, 10, 30, 0})
+    ->Args({1, 10, 30, 0})
+    ->Args({5, 10, 30, 0})
+    ->Args({3, 6, 30, 0})
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

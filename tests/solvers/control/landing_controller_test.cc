@@ -621,6 +621,64 @@ TEST(LandingController, StanceMpcNeverAsksAFootToPull) {
   EXPECT_GE(min_fz[1], -1e-9);
 }
 
+// mpc_impact_time: for that long after touchdown the stance forces come from the impact MPC
+// (a horizon whose first steps are 10 ms), then from the usual one. With the trunk sinking at
+// 3 m/s the two MPCs ask for different forces inside the window; after it, both controllers
+// see the same inputs and run the same MPC, so they ask for the same forces.
+TEST(LandingController, ImpactMpcRunsForItsWindowAfterTouchdown) {
+  const plant::RobotModel model = ControllerTestModel();
+  constexpr double kWindow = 0.04;
+  std::vector<double> t[2];
+  std::vector<std::array<Eigen::Vector3d, plant::kNumLegs>> forces[2];
+  std::vector<bool> active[2];
+  double td[2] = {0.0, 0.0};
+  for (int impact = 0; impact < 2; ++impact) {
+    LandingControllerOptions o = FastOptions();
+    o.stance_mpc = true;
+    o.mpc_impact_time = impact == 1 ? kWindow : 0.0;
+    o.mpc_impact = o.mpc;
+    o.mpc_impact.horizon_steps = 12;
+    o.mpc_impact.first_steps = 3;
+    o.mpc_impact.first_dt = 0.01;
+    auto cp = TouchedDown(model, o);
+    LandingController& c = *cp;
+    ASSERT_EQ(c.Phase(), LandingPhase::kStance);
+    td[impact] = c.TouchdownTime();
+    for (int i = 1; i <= 50; ++i) {
+      plant::ControllerInput in = FallingInput(0.3 + 0.002 * i);
+      in.body.v_W = Eigen::Vector3d(0.0, 0.0, -3.0);
+      in.body.omega_B.setZero();
+      const plant::ControllerOutput out = c.Tick(in);
+      ASSERT_NE(out.status, plant::ControllerStatus::kFault) << out.message;
+      std::array<Eigen::Vector3d, plant::kNumLegs> f;
+      ASSERT_TRUE(c.DesiredForces(&f));
+      t[impact].push_back(in.t);
+      forces[impact].push_back(f);
+      active[impact].push_back(c.MpcImpactActive());
+    }
+    EXPECT_EQ(c.MpcFailures(), 0);
+  }
+  ASSERT_EQ(td[0], td[1]);
+  int inside = 0, after = 0;
+  for (std::size_t i = 0; i < t[0].size(); ++i) {
+    const double since = t[0][i] - td[0];
+    EXPECT_FALSE(active[0][i]);
+    EXPECT_EQ(active[1][i], since < kWindow - 1e-9) << "t - touchdown " << since;
+    double diff = 0.0;
+    for (int leg = 0; leg < plant::kNumLegs; ++leg)
+      diff = std::max(diff, (forces[1][i][leg] - forces[0][i][leg]).norm());
+    if (since < kWindow - 1e-9) {
+      EXPECT_GT(diff, 1.0) << "inside the window, t - touchdown " << since;
+      ++inside;
+    } else if (since > kWindow + 0.011) {  // after the usual MPC's next solve
+      EXPECT_LT(diff, 1e-6) << "after the window, t - touchdown " << since;
+      ++after;
+    }
+  }
+  EXPECT_GE(inside, 15);
+  EXPECT_GE(after, 20);
+}
+
 // stance_reacquire: with the trunk 5 cm above where it touched down, every stance foot is
 // more than reacquire_height above the ground estimate, so each becomes a swing leg reaching
 // below the ground estimate; back at the touchdown height they are stance legs again. (The

@@ -36,22 +36,23 @@ Forces StandingFeet(double z_body) {
   return feet;
 }
 
-// The cost of a force sequence (u[k] for steps k = 0..N-1), by stepping the model.
+// The cost of a force sequence (u[k] for steps k = 0..N-1), by stepping the model: step k is
+// first_dt long for k < first_steps and dt after, and its costs count dt_k / dt times.
 double SimulatedCost(const StanceMpcOptions& o, const StanceMpcState& x0, const Forces& feet,
                      const StanceMask& contact, const std::vector<StanceMpcState>& ref,
                      const std::vector<Forces>& f_ref, const std::vector<Forces>& u) {
   const Eigen::Matrix3d I_W = x0.R_WB * kInertia * x0.R_WB.transpose();
-  const double dt = o.dt;
   Eigen::Vector3d th = Eigen::Vector3d::Zero(), p = x0.p_W, w = x0.omega_W, v = x0.v_W;
   const Eigen::Vector3d gyro = -x0.omega_W.cross(I_W * x0.omega_W);
   double cost = 0.0;
   for (int k = 0; k < o.horizon_steps; ++k) {
+    const double dt = k < o.first_steps ? o.first_dt : o.dt, wk = dt / o.dt;
     Eigen::Vector3d force = Eigen::Vector3d::Zero(), moment = gyro;
     for (int i = 0; i < kNumLegs; ++i) {
       if (!contact[i]) continue;
       force += u[k][i];
       moment += (feet[i] - x0.p_W).cross(u[k][i]);
-      cost += o.force_weight * (u[k][i] - f_ref[k][i]).squaredNorm();
+      cost += wk * o.force_weight * (u[k][i] - f_ref[k][i]).squaredNorm();
     }
     const Eigen::Vector3d a = force / kMass - Eigen::Vector3d(0.0, 0.0, kG);
     const Eigen::Vector3d alpha = I_W.lu().solve(moment);
@@ -63,7 +64,7 @@ double SimulatedCost(const StanceMpcOptions& o, const StanceMpcState& x0, const 
     const Eigen::Vector3d th_ref = aa.angle() * aa.axis();
     Eigen::Matrix<double, 12, 1> e;
     e << th - th_ref, p - ref[k].p_W, w - ref[k].omega_W, v - ref[k].v_W;
-    for (int j = 0; j < 12; ++j) cost += o.weights[j] * e(j) * e(j);
+    for (int j = 0; j < 12; ++j) cost += wk * o.weights[j] * e(j) * e(j);
   }
   return cost;
 }
@@ -120,7 +121,17 @@ TEST(StanceMpc, ForcesAreOptimalForTheSimulatedCostAndFeasible) {
     o.horizon_steps = 4 + trial % 9;
     o.blocks = 1 + trial % std::min(o.horizon_steps, 4);
     o.dt = 0.02 + 0.01 * (trial % 3);
+    // Every other trial: its first 1-3 steps short (5-10 ms).
+    if (trial % 2 == 1) {
+      o.first_steps = std::min(o.horizon_steps, 1 + (trial / 2) % 3);
+      o.first_dt = 0.005 + 0.0025 * (trial % 3);
+    }
     StanceMpc mpc(kMass, kInertia, kG, o);
+    double t_end = 0.0;
+    for (int k = 0; k < o.horizon_steps; ++k) {
+      t_end += k < o.first_steps ? o.first_dt : o.dt;
+      ASSERT_NEAR(mpc.StepEndTime(k), t_end, 1e-15) << "trial " << trial << " step " << k;
+    }
     StanceMask contact{};
     for (int i = 0; i < kNumLegs; ++i) contact[i] = ((trial + 1) >> i) & 1 || i == trial % 4;
     StanceMpcState x0;
@@ -233,6 +244,12 @@ TEST(StanceMpc, BadInputIsAStatusAndBadOptionsThrow) {
   throws([](StanceMpcOptions& b) { b.horizon_steps = StanceMpc::kMaxSteps + 1; });
   throws([](StanceMpcOptions& b) { b.blocks = 11; });
   throws([](StanceMpcOptions& b) { b.dt = -0.01; });
+  throws([](StanceMpcOptions& b) { b.first_steps = b.horizon_steps + 1; });
+  throws([](StanceMpcOptions& b) { b.first_steps = -1; });
+  throws([](StanceMpcOptions& b) {
+    b.first_steps = 2;
+    b.first_dt = 0.0;
+  });
   throws([](StanceMpcOptions& b) { b.force_weight = 0.0; });
   throws([](StanceMpcOptions& b) { b.weights[4] = -1.0; });
   throws([](StanceMpcOptions& b) { b.fz_max = b.fz_min; });
