@@ -260,6 +260,7 @@ nlohmann::json LandingConfigToJson(const solvers::LandingControllerConfig& cfg) 
           {"fz_max", c.mpc.fz_max},
           {"impact",
            {{"time", c.mpc_impact_time},
+            {"min_sink_speed", c.mpc_impact_min_speed},
             {"horizon_steps", c.mpc_impact.horizon_steps},
             {"first_steps", c.mpc_impact.first_steps},
             {"first_dt", c.mpc_impact.first_dt}}}}}}},

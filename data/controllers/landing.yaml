@@ -72,8 +72,9 @@ stance:
                                 # and ended the 1 m roll 0.3 drop on the belly)
     fz_min: 0.0                 # N
     fz_max: 1000.0              # N per foot
-    impact:                     # for `time` s after touchdown a horizon with short first steps (0: off)
-      time: 0.0
+    impact:                     # for `time` s after a touchdown faster than min_sink_speed, a horizon
+      time: 0.05                # with short first steps (0: off)
+      min_sink_speed: 6.0       # m/s, trunk -v_z at touchdown (Table 1 ends at 6)
       horizon_steps: 12         # first_steps of first_dt, then steps of dt
       first_steps: 3
       first_dt: 0.01            # s

@@ -124,6 +124,7 @@ void LandingControllerOptions::Validate() const {
   mpc.Validate();
   RequirePositive("stance_mpc_period", stance_mpc_period);
   RequireNonNegative("mpc_impact_time", mpc_impact_time);
+  RequireNonNegative("mpc_impact_min_speed", mpc_impact_min_speed);
   mpc_impact.Validate();
   RequirePositive("reacquire_height", reacquire_height);
   RequireNonNegative("stand_shift_time", stand_shift_time);
@@ -221,6 +222,7 @@ LandingControllerConfig LoadLandingControllerConfig(const std::string& yaml_path
     // The impact MPC: the same options, with its own horizon.
     common::YamlReader im = m.Child("impact");
     o.mpc_impact_time = im.DoubleInRange("time", 0.0, 10.0);
+    o.mpc_impact_min_speed = im.DoubleInRange("min_sink_speed", 0.0, 100.0);
     o.mpc_impact = o.mpc;
     o.mpc_impact.horizon_steps = im.IntInRange("horizon_steps", 1, StanceMpc::kMaxSteps);
     o.mpc_impact.first_steps = im.IntInRange("first_steps", 0, StanceMpc::kMaxSteps);
@@ -466,6 +468,8 @@ void LandingController::Reset(const plant::ControllerInput& first) {
   last_qd_des_.setZero();
   leg_touched_.fill(false);
   t_touchdown_ = -1.0;
+  touchdown_sink_speed_ = 0.0;
+  airborne_sink_speed_ = 0.0;
   no_plan_at_touchdown_ = false;
   plan_free_ = false;
   final_t_stop_ = 0.0;
@@ -681,8 +685,14 @@ void LandingController::DetectTouchdown(const plant::ControllerInput& in) noexce
     e.message = why;
     Push(e);
   }
+  // The sink speed the robot hits the ground with: the first contact's impulse can already have
+  // slowed the trunk in this tick's state (by 2.7 m/s in a 7 m/s drop), so the last airborne
+  // tick's counts too.
+  const double sink_before = airborne_sink_speed_;
+  if (phase_ == LandingPhase::kAirborne) airborne_sink_speed_ = -in.body.v_W.z();
   if (!any_new || phase_ != LandingPhase::kAirborne) return;
   t_touchdown_ = in.t;
+  touchdown_sink_speed_ = std::max(sink_before, -in.body.v_W.z());
   planner_->Abandon();  // a plan released from now on could not be used
   no_plan_at_touchdown_ = !has_plan_;
   if (!body_ok) {
@@ -1109,6 +1119,7 @@ void LandingController::FinalTarget(double t_rel, Eigen::Vector3d* p, Eigen::Vec
 template <typename Fill>
 bool LandingController::MpcForces(const plant::ControllerInput& in, Fill fill) noexcept {
   const bool impact = options_.mpc_impact_time > 0.0 && t_touchdown_ >= 0.0 &&
+                      touchdown_sink_speed_ > options_.mpc_impact_min_speed &&
                       in.t - t_touchdown_ < options_.mpc_impact_time - 1e-9;
   const bool due = !mpc_valid_ || mpc_stance_ != stance_ || impact != mpc_impact_active_ ||
                    in.t - mpc_t_ >= options_.stance_mpc_period - 1e-9;

@@ -275,12 +275,15 @@ struct LandingControllerOptions {
   bool stance_mpc_during_plan = true;
   StanceMpcOptions mpc;
   double stance_mpc_period = 0.01;  // s between MPC solves (the forces are held between)
-  // The impact: for the first mpc_impact_time s after touchdown (0: never) the MPC runs with
-  // mpc_impact instead, whose horizon starts with short steps (StanceMpcOptions::first_steps).
-  // A 30 ms first step resolves a 7 m/s impact too coarsely: it asks for less than half the
-  // force that stops the trunk above the knee stops. Short steps all through stance, though,
-  // tip more of the Table 1 drops (reports/closed_loop.md section 10).
+  // The impact: for the first mpc_impact_time s after a touchdown whose measured sink speed
+  // (−v_z of the trunk at the last airborne tick or the touchdown tick) is above mpc_impact_min_speed, the MPC runs with mpc_impact instead,
+  // whose horizon starts with short steps (StanceMpcOptions::first_steps). A 30 ms first step
+  // resolves a 7 m/s impact too coarsely: it asks for less than half the force that stops the
+  // trunk above the knee stops. At the Table 1 speeds (≤ 6 m/s), though, short first steps tip
+  // more drops, in the impact window as well as all through stance (reports/closed_loop.md
+  // section 10). 0 time: never.
   double mpc_impact_time = 0.0;
+  double mpc_impact_min_speed = 6.0;  // m/s
   StanceMpcOptions mpc_impact;
   double stand_ramp_time = 0.5;   // s to move from the plan's final height to stand_height
   // Touchdown without a feasible plan (kFinal / kFallback doc above).
@@ -533,6 +536,8 @@ class LandingController final : public plant::Controller {
   plant::JointVector last_qd_des_;           // q̇_des of the previous command (detector)
   std::array<bool, plant::kNumLegs> leg_touched_{};
   double t_touchdown_ = -1.0;
+  double touchdown_sink_speed_ = 0.0;  // −v_z of the trunk hitting the ground at t_touchdown_, m/s
+  double airborne_sink_speed_ = 0.0;   // −v_z of the trunk at the last airborne tick, m/s
   bool no_plan_at_touchdown_ = false;
   double plan_t_touchdown_ = 0.0;  // plan time aligned with t_touchdown_
   PlanAlignment alignment_;

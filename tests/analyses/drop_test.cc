@@ -441,6 +441,23 @@ TEST_F(DropCli, LandingControllerNoseDownSucceeds) {
   EXPECT_NE(r.out.find("phases airborne -> stance -> final"), std::string::npos) << r.out;
 }
 
+// Three drops a new user tried outside the tests above, each once a failure: 2.5 m with
+// v_x 1 m/s (a 6.9 m/s impact, beyond Table 1's 6 m/s: it lands because the first 50 ms of
+// stance use the impact MPC with 10 ms first steps; with stance.mpc.impact.time 0 the knees
+// reach their stops and it tips, reports/closed_loop.md section 10), 1.5 m nose up 0.8 rad
+// (once knee contact) and 2.5 m rolling at 0.4 rad/s (once slipped). Default fixed latency:
+// the runs are deterministic.
+TEST_F(DropCli, LandingControllerLandsTheEvidenceDrops) {
+  for (const char* args : {"--height 2.5 --vx 1.0", "--height 1.5 --pitch -0.8",
+                           "--height 2.5 --wx 0.4"}) {
+    const RunResult r = Landkit(std::string("drop --controller landing ") + args +
+                                " --no-plots --out run");
+    ASSERT_EQ(r.exit_code, 0) << args << ": " << r.err;
+    const nlohmann::json o = Outcome("run");
+    EXPECT_EQ(o["class"], "success") << args << ": " << o["message"];
+  }
+}
+
 // Every solve fails: the touchdown comes without a plan, the controller says so (a
 // no_plan_landing event, the outcome's no_plan flag) and lands plan-free (stance on the
 // detected feet, the fall stopped, level): a 0.5 m level drop lands.

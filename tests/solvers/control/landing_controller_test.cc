@@ -621,21 +621,24 @@ TEST(LandingController, StanceMpcNeverAsksAFootToPull) {
   EXPECT_GE(min_fz[1], -1e-9);
 }
 
-// mpc_impact_time: for that long after touchdown the stance forces come from the impact MPC
-// (a horizon whose first steps are 10 ms), then from the usual one. With the trunk sinking at
-// 3 m/s the two MPCs ask for different forces inside the window; after it, both controllers
-// see the same inputs and run the same MPC, so they ask for the same forces.
-TEST(LandingController, ImpactMpcRunsForItsWindowAfterTouchdown) {
+// mpc_impact_time: for that long after a touchdown faster than mpc_impact_min_speed the
+// stance forces come from the impact MPC (a horizon whose first steps are 10 ms), then from the
+// usual one. With the trunk sinking at 3 m/s the two MPCs ask for different forces inside the
+// window; after it, both controllers see the same inputs and run the same MPC, so they ask for
+// the same forces. A touchdown slower than the threshold never uses the impact MPC.
+TEST(LandingController, ImpactMpcRunsForItsWindowAfterAFastTouchdown) {
   const plant::RobotModel model = ControllerTestModel();
   constexpr double kWindow = 0.04;
-  std::vector<double> t[2];
-  std::vector<std::array<Eigen::Vector3d, plant::kNumLegs>> forces[2];
-  std::vector<bool> active[2];
-  double td[2] = {0.0, 0.0};
-  for (int impact = 0; impact < 2; ++impact) {
+  // Runs: 0 impact MPC off, 1 on (threshold 0), 2 on with a threshold above this touchdown.
+  std::vector<double> t[3];
+  std::vector<std::array<Eigen::Vector3d, plant::kNumLegs>> forces[3];
+  std::vector<bool> active[3];
+  double td[3] = {0.0, 0.0, 0.0};
+  for (int run = 0; run < 3; ++run) {
     LandingControllerOptions o = FastOptions();
     o.stance_mpc = true;
-    o.mpc_impact_time = impact == 1 ? kWindow : 0.0;
+    o.mpc_impact_time = run > 0 ? kWindow : 0.0;
+    o.mpc_impact_min_speed = run == 2 ? 20.0 : 0.0;  // the scripted fall lands at ≈ 3 m/s
     o.mpc_impact = o.mpc;
     o.mpc_impact.horizon_steps = 12;
     o.mpc_impact.first_steps = 3;
@@ -643,7 +646,7 @@ TEST(LandingController, ImpactMpcRunsForItsWindowAfterTouchdown) {
     auto cp = TouchedDown(model, o);
     LandingController& c = *cp;
     ASSERT_EQ(c.Phase(), LandingPhase::kStance);
-    td[impact] = c.TouchdownTime();
+    td[run] = c.TouchdownTime();
     for (int i = 1; i <= 50; ++i) {
       plant::ControllerInput in = FallingInput(0.3 + 0.002 * i);
       in.body.v_W = Eigen::Vector3d(0.0, 0.0, -3.0);
@@ -652,26 +655,32 @@ TEST(LandingController, ImpactMpcRunsForItsWindowAfterTouchdown) {
       ASSERT_NE(out.status, plant::ControllerStatus::kFault) << out.message;
       std::array<Eigen::Vector3d, plant::kNumLegs> f;
       ASSERT_TRUE(c.DesiredForces(&f));
-      t[impact].push_back(in.t);
-      forces[impact].push_back(f);
-      active[impact].push_back(c.MpcImpactActive());
+      t[run].push_back(in.t);
+      forces[run].push_back(f);
+      active[run].push_back(c.MpcImpactActive());
     }
     EXPECT_EQ(c.MpcFailures(), 0);
   }
   ASSERT_EQ(td[0], td[1]);
+  ASSERT_EQ(td[0], td[2]);
+  auto max_diff = [&](int a, int b, std::size_t i) {
+    double d = 0.0;
+    for (int leg = 0; leg < plant::kNumLegs; ++leg)
+      d = std::max(d, (forces[a][i][leg] - forces[b][i][leg]).norm());
+    return d;
+  };
   int inside = 0, after = 0;
   for (std::size_t i = 0; i < t[0].size(); ++i) {
     const double since = t[0][i] - td[0];
     EXPECT_FALSE(active[0][i]);
+    EXPECT_FALSE(active[2][i]);
+    EXPECT_EQ(max_diff(0, 2, i), 0.0) << "t - touchdown " << since;
     EXPECT_EQ(active[1][i], since < kWindow - 1e-9) << "t - touchdown " << since;
-    double diff = 0.0;
-    for (int leg = 0; leg < plant::kNumLegs; ++leg)
-      diff = std::max(diff, (forces[1][i][leg] - forces[0][i][leg]).norm());
     if (since < kWindow - 1e-9) {
-      EXPECT_GT(diff, 1.0) << "inside the window, t - touchdown " << since;
+      EXPECT_GT(max_diff(0, 1, i), 1.0) << "inside the window, t - touchdown " << since;
       ++inside;
     } else if (since > kWindow + 0.011) {  // after the usual MPC's next solve
-      EXPECT_LT(diff, 1e-6) << "after the window, t - touchdown " << since;
+      EXPECT_LT(max_diff(0, 1, i), 1e-6) << "after the window, t - touchdown " << since;
       ++after;
     }
   }
