@@ -131,15 +131,26 @@ StanceMpcStatus StanceMpc::Solve(const StanceMpcState& x0,
   const int nu_block = 3 * nc, nu = nu_block * nb, n_in = 6 * nc * nb;
   const Eigen::Matrix3d I_W = x0.R_WB * inertia_B_ * x0.R_WB.transpose();
   const Eigen::Matrix3d I_W_inv = I_W.inverse();
-  // Per unit step: the angular and linear acceleration of a unit force at each contact foot
-  // (3 × 3 nc each) and the constant accelerations; step k scales them by dt_k²/2 (pose rows)
-  // and dt_k (rate rows).
-  Eigen::Matrix<double, 3, 3 * kNumLegs> ang_of_f;
-  ang_of_f.setZero();
-  for (int i = 0; i < nc; ++i)
-    ang_of_f.block<3, 3>(0, 3 * i) = I_W_inv * plant::Skew<double>(feet_W[legs[i]] - x0.p_W);
+  // Per-step input matrix of the contact feet (12 × 3 nc) and constant term c, for the two step
+  // lengths (index 0: dt, 1: first_dt):
+  // B = [dt²/2 I_W⁻¹[r]×; dt²/2 /m; dt I_W⁻¹[r]×; dt /m].
   const Eigen::Vector3d alpha0 = -I_W_inv * x0.omega_W.cross(I_W * x0.omega_W);
   const Eigen::Vector3d a0(0.0, 0.0, -gravity_);
+  const int lengths = options_.first_steps > 0 ? 2 : 1;
+  std::array<Eigen::Matrix<double, kX, 3 * kNumLegs>, 2> B;
+  std::array<Eigen::Matrix<double, kX, 1>, 2> c;
+  for (int l = 0; l < lengths; ++l) {
+    const double dt = l == 0 ? options_.dt : options_.first_dt, h = 0.5 * dt * dt;
+    B[l].setZero();
+    for (int i = 0; i < nc; ++i) {
+      const Eigen::Matrix3d ang = I_W_inv * plant::Skew<double>(feet_W[legs[i]] - x0.p_W);
+      B[l].block<3, 3>(0, 3 * i) = h * ang;
+      B[l].block<3, 3>(3, 3 * i) = (h / mass_) * Eigen::Matrix3d::Identity();
+      B[l].block<3, 3>(6, 3 * i) = dt * ang;
+      B[l].block<3, 3>(9, 3 * i) = (dt / mass_) * Eigen::Matrix3d::Identity();
+    }
+    c[l] << h * alpha0, h * a0, dt * alpha0, dt * a0;
+  }
 
   // Condensation: x_k = x_free,k + Γ_k U, Γ_{k+1} = A Γ_k + B S_{block(k)}, with A Γ adding
   // dt × the rate rows to the pose rows.
@@ -157,23 +168,15 @@ StanceMpcStatus StanceMpc::Solve(const StanceMpcState& x0,
   const double alpha = options_.force_weight;
   for (int k = 0; k < n; ++k) {
     // Step k → k + 1 (length dt).
-    const double dt = step_dt_[k], half_dt2 = 0.5 * dt * dt, w = dt / options_.dt;
+    const int l = k < options_.first_steps ? 1 : 0;
+    const double dt = step_dt_[k], w = dt / options_.dt;
     gamma.topRows<3>() += dt * gamma.middleRows<3>(6);
     gamma.middleRows<3>(3) += dt * gamma.bottomRows<3>();
     x_free.head<3>() += dt * x_free.segment<3>(6);
     x_free.segment<3>(3) += dt * x_free.tail<3>();
     const int b = block_of_step_[k];
-    auto cols = gamma.middleCols(b * nu_block, nu_block);
-    cols.topRows<3>() += half_dt2 * ang_of_f.leftCols(nu_block);
-    cols.middleRows<3>(6) += dt * ang_of_f.leftCols(nu_block);
-    for (int i = 0; i < nc; ++i) {
-      cols.block<3, 3>(3, 3 * i).diagonal().array() += half_dt2 / mass_;
-      cols.block<3, 3>(9, 3 * i).diagonal().array() += dt / mass_;
-    }
-    x_free.head<3>() += half_dt2 * alpha0;
-    x_free.segment<3>(3) += half_dt2 * a0;
-    x_free.segment<3>(6) += dt * alpha0;
-    x_free.tail<3>() += dt * a0;
+    gamma.middleCols(b * nu_block, nu_block) += B[l].leftCols(nu_block);
+    x_free += c[l];
     // Cost of x_{k+1} against reference[k], weighted by the step's length.
     const StanceMpcState& r = reference[k];
     Eigen::Matrix<double, kX, 1> e;
