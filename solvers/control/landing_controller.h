@@ -275,13 +275,14 @@ struct LandingControllerOptions {
   bool stance_mpc_during_plan = true;
   StanceMpcOptions mpc;
   double stance_mpc_period = 0.01;  // s between MPC solves (the forces are held between)
-  // The impact: for the first mpc_impact_time s after a touchdown whose measured sink speed
-  // (−v_z of the trunk at the last airborne tick or the touchdown tick) is above mpc_impact_min_speed, the MPC runs with mpc_impact instead,
-  // whose horizon starts with short steps (StanceMpcOptions::first_steps). A 30 ms first step
-  // resolves a 7 m/s impact too coarsely: it asks for less than half the force that stops the
-  // trunk above the knee stops. At the Table 1 speeds (≤ 6 m/s), though, short first steps tip
-  // more drops, in the impact window as well as all through stance (reports/closed_loop.md
-  // section 10). 0 time: never.
+  // The impact: for the first mpc_impact_time s after a touchdown whose sink speed (the
+  // trunk's −v_z at the last airborne tick or the touchdown tick, whichever is larger) is above
+  // mpc_impact_min_speed, the MPC runs with mpc_impact instead, whose horizon starts with short
+  // steps (StanceMpcOptions::first_steps). A 30 ms first step resolves a 7 m/s impact too
+  // coarsely: it asks for less than half the force that stops the trunk above the knee stops.
+  // At the Table 1 speeds (≤ 6 m/s), though, short first steps tip more drops, in the impact
+  // window as well as all through stance (reports/closed_loop.md section 10).
+  // mpc_impact_time 0: never.
   double mpc_impact_time = 0.0;
   double mpc_impact_min_speed = 6.0;  // m/s
   StanceMpcOptions mpc_impact;

@@ -409,8 +409,10 @@ BENCHMARK(BM_LandingTickBesideSolve)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchm
 
 // BM_StanceMpcSolve: one StanceMpc::Solve (stance_mpc.h) of the stance forces, four feet down,
 // the options of data/controllers/landing.yaml with Arg(0) force blocks, Arg(1) horizon
-// steps, Arg(2) the step dt in ms and Arg(3) how many first steps are 10 ms long instead; the state is a rolled, falling trunk after touchdown (64 seeded variants), the
-// reference level at rest. Counter qp_iterations: mean active-set changes.
+// steps, Arg(2) the step dt in ms and Arg(3) how many first steps are 10 ms long instead
+// ({3, 12, 30, 3}: the impact horizon of stance.mpc.impact). The state is a rolled, falling
+// trunk after touchdown (64 seeded variants), the reference level at rest. Counter
+// qp_iterations: mean active-set changes.
 void BM_StanceMpcSolve(benchmark::State& state) {
   using namespace landkit::solvers;
   const LandingControllerConfig cfg =
