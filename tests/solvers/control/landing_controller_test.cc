@@ -1024,6 +1024,24 @@ TEST(LandingControllerOptions, ValidateAndYaml) {
   EXPECT_EQ(cfg.planner.nlp.NumKnots(), 21);
   EXPECT_EQ(cfg.controller.no_plan_action, NoPlanAction::kStand);
   EXPECT_FALSE(cfg.controller.ignore_plan_at_touchdown);
+  // The impact MPC: its own horizon, every other option the stance MPC's.
+  const LandingControllerOptions& c = cfg.controller;
+  EXPECT_DOUBLE_EQ(c.mpc_impact_time, 0.05);
+  EXPECT_DOUBLE_EQ(c.mpc_impact_min_speed, 6.0);
+  EXPECT_EQ(c.mpc_impact.horizon_steps, 12);
+  EXPECT_EQ(c.mpc_impact.first_steps, 3);
+  EXPECT_DOUBLE_EQ(c.mpc_impact.first_dt, 0.01);
+  EXPECT_EQ(c.mpc.first_steps, 0);
+  EXPECT_DOUBLE_EQ(c.mpc_impact.dt, c.mpc.dt);
+  EXPECT_EQ(c.mpc_impact.blocks, c.mpc.blocks);
+  EXPECT_EQ(c.mpc_impact.weights, c.mpc.weights);
+  EXPECT_DOUBLE_EQ(c.mpc_impact.mu, c.mpc.mu);
+  o = LandingControllerOptions();
+  o.mpc_impact.first_steps = o.mpc_impact.horizon_steps + 1;
+  EXPECT_THROW(o.Validate(), common::ConfigError);
+  o = LandingControllerOptions();
+  o.mpc_impact_min_speed = -1.0;
+  EXPECT_THROW(o.Validate(), common::ConfigError);
   o = LandingControllerOptions();
   o.roll_compensation = 2.5;
   EXPECT_THROW(o.Validate(), common::ConfigError);
