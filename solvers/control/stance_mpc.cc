@@ -139,16 +139,19 @@ StanceMpcStatus StanceMpc::Solve(const StanceMpcState& x0,
   const int lengths = options_.first_steps > 0 ? 2 : 1;
   std::array<Eigen::Matrix<double, kX, 3 * kNumLegs>, 2> B;
   std::array<Eigen::Matrix<double, kX, 1>, 2> c;
-  for (int l = 0; l < lengths; ++l) {
-    const double dt = l == 0 ? options_.dt : options_.first_dt, h = 0.5 * dt * dt;
-    B[l].setZero();
-    for (int i = 0; i < nc; ++i) {
-      const Eigen::Matrix3d ang = I_W_inv * plant::Skew<double>(feet_W[legs[i]] - x0.p_W);
+  for (int l = 0; l < lengths; ++l) B[l].setZero();
+  for (int i = 0; i < nc; ++i) {
+    const Eigen::Matrix3d ang = I_W_inv * plant::Skew<double>(feet_W[legs[i]] - x0.p_W);
+    for (int l = 0; l < lengths; ++l) {
+      const double dt = l == 0 ? options_.dt : options_.first_dt, h = 0.5 * dt * dt;
       B[l].block<3, 3>(0, 3 * i) = h * ang;
       B[l].block<3, 3>(3, 3 * i) = (h / mass_) * Eigen::Matrix3d::Identity();
       B[l].block<3, 3>(6, 3 * i) = dt * ang;
       B[l].block<3, 3>(9, 3 * i) = (dt / mass_) * Eigen::Matrix3d::Identity();
     }
+  }
+  for (int l = 0; l < lengths; ++l) {
+    const double dt = l == 0 ? options_.dt : options_.first_dt, h = 0.5 * dt * dt;
     c[l] << h * alpha0, h * a0, dt * alpha0, dt * a0;
   }
 

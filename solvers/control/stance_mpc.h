@@ -110,8 +110,7 @@ class StanceMpc {
   }
   // First step of each block (block_start(blocks) = N).
   int BlockStart(int block) const { return block_start_[block]; }
-  // Length of step k and the time from now at its end (k in [0, N)).
-  double StepDt(int k) const { return step_dt_[k]; }
+  // The time from now at the end of step k (k in [0, N)).
   double StepEndTime(int k) const { return step_end_[k]; }
   const double* StepEndTimes() const { return step_end_.data(); }
 
